@@ -1,0 +1,303 @@
+"""The environment interface every trainer uses: a batch of N environments of one scenario (`VecEnv`),
+and SMAC's single-environment API on top of it (`SingleEnv`).
+
+The sight range d is a parameter of the observation function Z(s, n, d) (paper, section 3.1):
+`set_sight_range` changes it between episodes, and observations are computed lazily from the current
+state and d, so setting d right after an automatic reset gives the new episode's first observation
+under the new range. The observation size never depends on d.
+"""
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+from typing import Any, Sequence
+
+import numpy as np
+
+
+def check_sight_range(d: Any, max_sight_range: float, who: str = "sight range") -> np.ndarray:
+    """Validate one or many sight ranges: positive, finite, and no larger than the env can serve."""
+    arr = np.asarray(d, dtype=np.float64)
+    if arr.size == 0 or not np.all(np.isfinite(arr)) or np.any(arr <= 0):
+        raise ValueError(f"{who} must be positive and finite, got {d!r}")
+    if np.any(arr > max_sight_range + 1e-9):
+        raise ValueError(f"{who} {d!r} is above this environment's maximum sight range {max_sight_range:g}")
+    return arr
+
+
+class VecEnv(ABC):
+    """N environments of one scenario stepped together, with SMAC's API and a leading env axis.
+
+    `step` takes actions shaped (n_envs, n_agents) and returns `(rewards, terminated, infos)`, each of
+    length n_envs. With `autoreset` (the default) a finished env resets itself at once: its info then
+    carries `episode` (return, length, outcome, sight range) and the episode's `final_obs`,
+    `final_state` and `final_avail_actions`. A timeout is reported as `terminated` with
+    `info["episode_limit"] = True` (SMAC's convention): trainers bootstrap through it.
+    """
+
+    n_envs: int
+    n_agents: int
+    n_actions: int
+    obs_dim: int
+    state_dim: int
+    episode_limit: int
+    max_sight_range: float
+    return_scale: float
+    name: str
+
+    def __init__(self, n_envs: int, sight_range: Any, autoreset: bool):
+        if isinstance(n_envs, bool) or not isinstance(n_envs, (int, np.integer)) or n_envs < 1:
+            raise ValueError(f"n_envs must be a positive integer, got {n_envs!r}")
+        self.n_envs = int(n_envs)
+        self.autoreset = autoreset
+        self._sight = np.broadcast_to(check_sight_range(sight_range, self.max_sight_range), (self.n_envs,)).copy()
+        self._ep_return = np.zeros(self.n_envs)
+        self._ep_length = np.zeros(self.n_envs, dtype=np.int64)
+        self._ep_sight = self._sight.copy()
+        self._finished = np.zeros(self.n_envs, dtype=bool)
+        self._needs_reset = True
+        self._invalidate()
+
+    # ----- what a concrete environment provides ---------------------------------------------------
+    @abstractmethod
+    def _seed(self, seed: int | None) -> None:
+        """Reseed the env's generators: env i draws from a generator seeded by (seed, i)."""
+
+    @abstractmethod
+    def _reset_envs(self, env_ids: np.ndarray) -> None:
+        """Start a new episode in the given envs."""
+
+    @abstractmethod
+    def _step(self, actions: np.ndarray) -> tuple[np.ndarray, np.ndarray, list[dict]]:
+        """Advance all envs one step with validated int actions; return rewards, terminated, infos."""
+
+    @abstractmethod
+    def _compute_obs(self) -> np.ndarray:
+        """(n_envs, n_agents, obs_dim) float32 observations under the current sight ranges."""
+
+    @abstractmethod
+    def _compute_state(self) -> np.ndarray:
+        """(n_envs, state_dim) float32 states."""
+
+    @abstractmethod
+    def _compute_avail(self) -> np.ndarray:
+        """(n_envs, n_agents, n_actions) int8 masks of available actions."""
+
+    def render(self, env_id: int = 0) -> np.ndarray:
+        """An RGB frame (H, W, 3) uint8 of one env."""
+        raise NotImplementedError(f"{type(self).__name__} has no renderer")
+
+    def close(self) -> None:
+        """Release resources; the env cannot be used afterwards."""
+
+    def extra_env_info(self) -> dict:
+        return {}
+
+    # ----- the interface ---------------------------------------------------------------------------
+    def _invalidate(self) -> None:
+        self._obs = self._state = self._avail = None
+
+    def reset(self, seed: int | None = None, sight_range: Any = None) -> tuple[np.ndarray, np.ndarray]:
+        """Reset every env; optionally reseed (reproducible episodes) and set the sight range first."""
+        if seed is not None:
+            self._seed(int(seed))
+        if sight_range is not None:
+            self._sight[:] = check_sight_range(sight_range, self.max_sight_range)
+        ids = np.arange(self.n_envs)
+        self._reset_envs(ids)
+        self._begin_episodes(ids)
+        self._needs_reset = False
+        return self.get_obs(), self.get_state()
+
+    def _begin_episodes(self, ids: np.ndarray) -> None:
+        self._ep_return[ids] = 0.0
+        self._ep_length[ids] = 0
+        self._ep_sight[ids] = self._sight[ids]
+        self._finished[ids] = False
+        self._invalidate()
+
+    def step(self, actions: Any) -> tuple[np.ndarray, np.ndarray, list[dict]]:
+        if self._needs_reset:
+            raise RuntimeError("call reset() before step()")
+        if self._finished.any():
+            raise RuntimeError("the episode is over: call reset() before stepping again")
+        acts = self._check_actions(actions)
+        rewards, terminated, infos = self._step(acts)
+        self._invalidate()
+        self._ep_return += rewards
+        self._ep_length += 1
+        done = np.flatnonzero(terminated)
+        if done.size:
+            obs, state, avail = self.get_obs(), self.get_state(), self.get_avail_actions()
+            for i in done:
+                info = infos[i]
+                info["episode"] = {
+                    "return": float(self._ep_return[i]),
+                    "length": int(self._ep_length[i]),
+                    "sight_range": float(self._ep_sight[i]),
+                    **{k: info[k] for k in ("battle_won", "episode_limit") if k in info},
+                }
+                info["final_obs"] = obs[i].copy()
+                info["final_state"] = state[i].copy()
+                info["final_avail_actions"] = avail[i].copy()
+            if self.autoreset:
+                self._reset_envs(done)
+                self._begin_episodes(done)
+            else:
+                self._finished[done] = True
+        return rewards, terminated, infos
+
+    def _check_actions(self, actions: Any) -> np.ndarray:
+        try:
+            acts = np.asarray(actions)
+        except Exception:  # ragged nested sequences
+            raise ValueError(f"actions must be an array of shape ({self.n_envs}, {self.n_agents}) of ints") from None
+        if acts.ndim == 1 and self.n_envs == 1:
+            acts = acts[None]
+        if acts.shape != (self.n_envs, self.n_agents):
+            raise ValueError(
+                f"expected {self.n_agents} actions per env for {self.n_envs} env(s) (shape "
+                f"({self.n_envs}, {self.n_agents})), got shape {acts.shape}")
+        if acts.dtype.kind not in "iu":
+            if acts.dtype.kind == "f" and np.all(acts == np.round(acts)):
+                raise ValueError(f"actions must be integers, got floats {acts.tolist()}")
+            raise ValueError(f"actions must be integers, got dtype {acts.dtype}")
+        acts = acts.astype(np.int64)
+        avail = self.get_avail_actions()
+        bad_range = (acts < 0) | (acts >= self.n_actions)
+        ok = ~bad_range & (np.take_along_axis(avail, np.clip(acts, 0, self.n_actions - 1)[..., None], -1)[..., 0] > 0)
+        if not ok.all():
+            e, a = map(int, np.argwhere(~ok)[0])
+            act = int(acts[e, a])
+            where = f"env {e}, " if self.n_envs > 1 else ""
+            if bad_range[e, a]:
+                raise ValueError(f"{where}agent {a}: action {act} is out of range 0..{self.n_actions - 1}")
+            legal = np.flatnonzero(avail[e, a]).tolist()
+            raise ValueError(f"{where}agent {a}: action {act} ({self.action_name(act)}) is not available; "
+                             f"available actions: {legal}")
+        return acts
+
+    def action_name(self, action: int) -> str:
+        return str(action)
+
+    def get_obs(self) -> np.ndarray:
+        if self._obs is None:
+            self._obs = self._compute_obs()
+        return self._obs
+
+    def get_state(self) -> np.ndarray:
+        if self._state is None:
+            self._state = self._compute_state()
+        return self._state
+
+    def get_avail_actions(self) -> np.ndarray:
+        if self._avail is None:
+            self._avail = self._compute_avail()
+        return self._avail
+
+    @property
+    def sight_range(self) -> np.ndarray:
+        """The current sight range of each env, shape (n_envs,)."""
+        return self._sight.copy()
+
+    def set_sight_range(self, d: Any, env_ids: Sequence[int] | np.ndarray | None = None) -> None:
+        """Set d for all envs (one value, or one per env), or for `env_ids` only.
+
+        Called at an episode boundary (for an env that just reset itself, before its first action),
+        it also sets the range that the new episode reports in its `episode` info.
+        """
+        arr = check_sight_range(d, self.max_sight_range)
+        ids = np.arange(self.n_envs) if env_ids is None else np.asarray(env_ids, dtype=np.int64).reshape(-1)
+        self._sight[ids] = np.broadcast_to(arr, ids.shape)
+        fresh = ids[self._ep_length[ids] == 0]
+        self._ep_sight[fresh] = self._sight[fresh]
+        self._obs = None
+
+    def get_env_info(self) -> dict:
+        return {
+            "state_shape": self.state_dim,
+            "obs_shape": self.obs_dim,
+            "n_actions": self.n_actions,
+            "n_agents": self.n_agents,
+            "episode_limit": self.episode_limit,
+            "max_sight_range": self.max_sight_range,
+            "return_scale": self.return_scale,
+            **self.extra_env_info(),
+        }
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+
+
+class SingleEnv:
+    """SMAC's single-environment API (`reset() -> (obs, state)`, `step(actions) -> (reward, terminated,
+    info)`) over a one-env `VecEnv` without automatic reset."""
+
+    def __init__(self, vec: VecEnv):
+        if vec.n_envs != 1 or vec.autoreset:
+            raise ValueError("SingleEnv wraps a VecEnv with n_envs=1 and autoreset=False")
+        self.vec = vec
+        self.n_agents = vec.n_agents
+        self.n_actions = vec.n_actions
+        self.episode_limit = vec.episode_limit
+        self.max_sight_range = vec.max_sight_range
+        self.name = vec.name
+
+    def reset(self, seed: int | None = None, sight_range: float | None = None) -> tuple[np.ndarray, np.ndarray]:
+        obs, state = self.vec.reset(seed=seed, sight_range=sight_range)
+        return obs[0], state[0]
+
+    def step(self, actions: Any) -> tuple[float, bool, dict]:
+        acts = np.asarray(actions) if not isinstance(actions, np.ndarray) else actions
+        if acts.ndim != 1:
+            raise ValueError(f"expected {self.n_agents} actions (one per agent), got shape {acts.shape}")
+        rewards, terminated, infos = self.vec.step(acts[None])
+        return float(rewards[0]), bool(terminated[0]), infos[0]
+
+    def get_obs(self) -> np.ndarray:
+        return self.vec.get_obs()[0]
+
+    def get_obs_agent(self, agent_id: int) -> np.ndarray:
+        return self.get_obs()[agent_id]
+
+    def get_state(self) -> np.ndarray:
+        return self.vec.get_state()[0]
+
+    def get_avail_actions(self) -> np.ndarray:
+        return self.vec.get_avail_actions()[0]
+
+    def get_avail_agent_actions(self, agent_id: int) -> np.ndarray:
+        return self.get_avail_actions()[agent_id]
+
+    def get_obs_size(self) -> int:
+        return self.vec.obs_dim
+
+    def get_state_size(self) -> int:
+        return self.vec.state_dim
+
+    def get_total_actions(self) -> int:
+        return self.n_actions
+
+    def get_env_info(self) -> dict:
+        return self.vec.get_env_info()
+
+    @property
+    def sight_range(self) -> float:
+        return float(self.vec.sight_range[0])
+
+    def set_sight_range(self, d: float) -> None:
+        self.vec.set_sight_range(d)
+
+    def render(self) -> np.ndarray:
+        return self.vec.render(0)
+
+    def close(self) -> None:
+        self.vec.close()
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()

@@ -1,0 +1,84 @@
+"""A PettingZoo `ParallelEnv` over any `SingleEnv` of the package.
+
+Observations are dicts `{"observation": float32 vector, "action_mask": int8 vector}` (PettingZoo's
+convention for masked actions); every agent gets the team reward; agents stay in `agents` until the
+episode ends (dead combat units can only take the no-op), then all leave together, with a timeout
+reported as truncation. `state()` is the env's state; `reset(options={"sight_range": d})` sets d.
+"""
+from __future__ import annotations
+
+import functools
+
+import numpy as np
+from gymnasium import spaces
+from pettingzoo import ParallelEnv
+
+from smaclite_dsr.envs.base import SingleEnv
+
+
+class PettingZooEnv(ParallelEnv):
+    metadata = {"render_modes": ["rgb_array"], "name": "smaclite_dsr", "is_parallelizable": True}
+
+    def __init__(self, env: SingleEnv, render_mode: str | None = None):
+        if render_mode not in (None, "rgb_array"):
+            raise ValueError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
+        self.env = env
+        self.render_mode = render_mode
+        self.possible_agents = [f"agent_{i}" for i in range(env.n_agents)]
+        self.agents: list[str] = []
+        vec = env.vec
+        bound = np.float32(1e6)
+        self._obs_space = spaces.Dict({
+            "observation": spaces.Box(-bound, bound, (vec.obs_dim,), np.float32),
+            "action_mask": spaces.Box(0, 1, (vec.n_actions,), np.int8),
+        })
+        self.state_space = spaces.Box(-bound, bound, (vec.state_dim,), np.float32)
+        self._act_space = spaces.Discrete(vec.n_actions)
+        self.metadata = {**self.metadata, "name": vec.name}
+
+    @functools.lru_cache(maxsize=None)
+    def observation_space(self, agent: str) -> spaces.Space:
+        return self._obs_space
+
+    @functools.lru_cache(maxsize=None)
+    def action_space(self, agent: str) -> spaces.Space:
+        return self._act_space
+
+    def _observations(self) -> dict:
+        obs, avail = self.env.get_obs(), self.env.get_avail_actions()
+        return {a: {"observation": obs[i], "action_mask": avail[i].astype(np.int8)}
+                for i, a in enumerate(self.possible_agents)}
+
+    def reset(self, seed: int | None = None, options: dict | None = None):
+        sight = (options or {}).get("sight_range")
+        self.env.reset(seed=seed, sight_range=sight)
+        self.agents = list(self.possible_agents)
+        return self._observations(), {a: {} for a in self.agents}
+
+    def step(self, actions: dict):
+        missing = [a for a in self.agents if a not in actions]
+        if missing:
+            raise ValueError(f"missing actions for {missing}")
+        acts = np.array([int(actions[a]) for a in self.possible_agents], dtype=np.int64)
+        reward, terminated, info = self.env.step(acts)
+        obs = self._observations()
+        timeout = bool(info.get("episode_limit", False))
+        agents = self.agents
+        rewards = {a: reward for a in agents}
+        terms = {a: terminated and not timeout for a in agents}
+        truncs = {a: terminated and timeout for a in agents}
+        infos = {a: {k: v for k, v in info.items() if not k.startswith("final_")} for a in agents}
+        if terminated:
+            self.agents = []
+        return obs, rewards, terms, truncs, infos
+
+    def state(self) -> np.ndarray:
+        return self.env.get_state()
+
+    def render(self):
+        if self.render_mode is None:
+            return None
+        return self.env.render()
+
+    def close(self):
+        self.env.close()

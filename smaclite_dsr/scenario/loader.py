@@ -1,0 +1,45 @@
+"""`load_scenario(name_or_path, **overrides)`: any scenario file, by name (a file in `scenarios/`) or
+by path, validated into its typed record. The file's `kind` picks the parser (`combat` by default)."""
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any, Callable
+
+from smaclite_dsr.paths import scenario_dir
+from smaclite_dsr.validate import ConfigError, apply_overrides, load_yaml
+
+PARSERS: dict[str, Callable[[dict, str], Any]] = {}
+"""kind -> parser(data, source); each kind's module registers itself here."""
+
+
+def register_kind(kind: str, parser: Callable[[dict, str], Any]) -> None:
+    PARSERS[kind] = parser
+
+
+def known_scenarios() -> list[str]:
+    return sorted(p.stem for p in scenario_dir().glob("*.yaml") if p.stem != "units")
+
+
+def scenario_path(name_or_path: str | Path) -> Path:
+    """The file of a scenario name, or the path itself; an unknown name lists the known ones."""
+    p = Path(name_or_path)
+    if p.suffix in (".yaml", ".yml") or p.exists():
+        if not p.is_file():
+            raise ConfigError(f"{p}: no such scenario file")
+        return p
+    path = scenario_dir() / f"{name_or_path}.yaml"
+    if str(name_or_path) == "units" or not path.is_file():
+        raise ConfigError(f"unknown scenario {str(name_or_path)!r}; known scenarios: {', '.join(known_scenarios())} "
+                          "(or give the path of a YAML file)")
+    return path
+
+
+def load_scenario(name_or_path: str | Path, **overrides: Any):
+    """Load and validate a scenario; `overrides` replace top-level (or dotted) fields before validation."""
+    path = scenario_path(name_or_path)
+    data = load_yaml(path)
+    kind = data.get("kind", "combat")
+    if kind not in PARSERS:
+        raise ConfigError(f"{path}: field 'kind': expected one of {sorted(PARSERS)}, got {kind!r}")
+    source = str(path) if not overrides else f"{path} (with overrides {sorted(overrides)})"
+    return apply_overrides(data, overrides, lambda d: PARSERS[kind](d, source))

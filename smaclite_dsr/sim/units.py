@@ -1,0 +1,130 @@
+"""Unit types as data: one frozen record per type, and a `UnitTable` of per-type arrays that the
+combat kernels index by type id (SMAX's layout: stats are tables, units are rows)."""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Mapping, Sequence
+
+import numpy as np
+from numba import njit
+
+from smaclite_dsr.sim.clock import LOOP_SECONDS, seconds_to_loops
+
+# columns of `UnitTable.stats_matrix()`, the kernels' view of the unit types
+(C_HP, C_SHIELD, C_ARMOR, C_DAMAGE, C_ATTACKS, C_COOLDOWN, C_RANGE, C_SPEED, C_RADIUS, C_AIR, C_HITS_GROUND,
+ C_HITS_AIR, C_HEAL, C_ENERGY, C_BEAM_W, C_BEAM_D, C_SCAN) = range(17)
+
+
+@dataclass(frozen=True)
+class UnitType:
+    """One unit type's stats, in Faster-speed seconds (liquipedia's values)."""
+
+    name: str
+    hp: float
+    shield: float
+    armor: float
+    damage: float
+    """Damage of one attack, before bonus and armor."""
+    attacks: int
+    """Attacks per volley (zealot 2, colossus 2)."""
+    bonus: Mapping[str, float]
+    """Extra damage per attack against targets with an attribute, e.g. {"armored": 10}."""
+    cooldown: float
+    """Seconds between volleys."""
+    range: float
+    """Attack (or heal) range, edge to edge."""
+    speed: float
+    """Movement speed, units per second."""
+    radius: float
+    attributes: tuple[str, ...]
+    air: bool
+    """Air units fly over ground units (no collision with them)."""
+    hits_ground: bool
+    hits_air: bool
+    heal_rate: float = 0.0
+    """Hp healed per second (medivac 12.6); a unit with heal_rate > 0 is a healer and never attacks."""
+    energy: float = 0.0
+    """Maximum energy (medivac 200)."""
+    start_energy: float = 0.0
+    beam_width: float = 0.0
+    """Colossus: its attack hits every enemy ground unit in a beam this wide across the target..."""
+    beam_depth: float = 0.0
+    """... and this deep along the line of fire."""
+    scan_range: float = 5.0
+    """Distance (edge to edge) at which the scripted AI acquires targets; at least the attack range."""
+    cooldown_norm: float = 15.0
+    """SMAC's normaliser of the cooldown (or, for healers, energy) feature of the global state, in loops."""
+
+    @property
+    def healer(self) -> bool:
+        return self.heal_rate > 0
+
+    @property
+    def cooldown_loops(self) -> int:
+        return seconds_to_loops(self.cooldown) if self.cooldown > 0 else 1
+
+
+@dataclass
+class UnitTable:
+    """Per-type arrays, indexed by type id (the order of `types`)."""
+
+    types: tuple[UnitType, ...]
+    names: tuple[str, ...] = field(init=False)
+    hp: np.ndarray = field(init=False)
+
+    def __post_init__(self):
+        t = self.types
+        self.names = tuple(u.name for u in t)
+        f = lambda attr: np.array([float(getattr(u, attr)) for u in t], dtype=np.float64)  # noqa: E731
+        self.hp = f("hp")
+        self.shield = f("shield")
+        self.armor = f("armor")
+        self.damage = f("damage")
+        self.attacks = np.array([u.attacks for u in t], dtype=np.int64)
+        self.cooldown_loops = np.array([u.cooldown_loops for u in t], dtype=np.float64)
+        self.range = f("range")
+        self.speed = f("speed")
+        self.step_length = self.speed * LOOP_SECONDS
+        self.radius = f("radius")
+        self.air = np.array([u.air for u in t], dtype=np.bool_)
+        self.hits_ground = np.array([u.hits_ground for u in t], dtype=np.bool_)
+        self.hits_air = np.array([u.hits_air for u in t], dtype=np.bool_)
+        self.heal_per_loop = f("heal_rate") * LOOP_SECONDS
+        self.healer = self.heal_per_loop > 0
+        self.energy = f("energy")
+        self.start_energy = f("start_energy")
+        self.beam_width = f("beam_width")
+        self.beam_depth = f("beam_depth")
+        self.scan_range = np.maximum(f("scan_range"), self.range)
+        self.cooldown_norm = f("cooldown_norm")
+        # bonus[a, b]: extra damage per attack of type a against type b
+        self.bonus = np.array([[sum(a.bonus.get(attr, 0.0) for attr in b.attributes) for b in t] for a in t],
+                              dtype=np.float64).reshape(len(t), len(t))
+
+    def stats_matrix(self) -> np.ndarray:
+        """(n_types, 17) float64 matrix, columns C_HP ... C_SCAN."""
+        cols = [self.hp, self.shield, self.armor, self.damage, self.attacks.astype(np.float64),
+                self.cooldown_loops, self.range, self.speed, self.radius, self.air.astype(np.float64),
+                self.hits_ground.astype(np.float64), self.hits_air.astype(np.float64), self.heal_per_loop,
+                self.energy, self.beam_width, self.beam_depth, self.scan_range]
+        return np.ascontiguousarray(np.stack(cols, axis=1))
+
+    @classmethod
+    def of(cls, types: Sequence[UnitType]) -> "UnitTable":
+        return cls(tuple(types))
+
+    def index(self, name: str) -> int:
+        return self.names.index(name)
+
+    def __len__(self) -> int:
+        return len(self.types)
+
+
+@njit(cache=True, inline="always")
+def can_hit(stats, attacker_type, target_type):
+    """Whether a unit type can attack another: healers never attack; air targets need anti-air."""
+    if stats[attacker_type, C_HEAL] > 0 or stats[attacker_type, C_DAMAGE] <= 0:
+        return False
+    if stats[target_type, C_AIR] > 0:
+        return stats[attacker_type, C_HITS_AIR] > 0
+    return stats[attacker_type, C_HITS_GROUND] > 0
