@@ -16,21 +16,16 @@ import numpy as np
 
 from smaclite_dsr.envs.base import VecEnv
 from smaclite_dsr.envs.combat_features import (
-    MOVE_DIRECTIONS,
     N_FIXED_ACTIONS,
     FeatureLayout,
     compute_avail,
     compute_global_state,
     compute_obs,
 )
+from smaclite_dsr.envs.combat_rules import REWARD_DEATH, REWARD_SCALE_RATE, REWARD_WIN, battle_outcome, issue_orders
 from smaclite_dsr.scenario.combat import CombatScenario
-from smaclite_dsr.sim import BattleWorld, Order, UnitTable
+from smaclite_dsr.sim import BattleWorld, UnitTable
 
-REWARD_DEATH = 10.0
-REWARD_WIN = 200.0
-REWARD_SCALE_RATE = 20.0
-"""SMAC scales rewards so that the best possible episode return is 20."""
-MOVE_AMOUNT = 2.0
 STATES = ("concat_obs", "global")
 ACTION_NAMES = ["no-op", "stop", "move north", "move south", "move east", "move west"]
 
@@ -80,6 +75,12 @@ class CombatVecEnv(VecEnv):
         team = np.array([0] * self.n_agents + [1] * self.n_enemies)
         self.world = BattleWorld(n_envs, team, t, scenario.playable)
         self._spawn = scenario.spawn_layout()
+        r = t.radius[self.slot_types][:, None]
+        self._spawn_lo = np.array(scenario.playable[:2]) + r
+        self._spawn_hi = np.array(scenario.playable[2:]) - r
+        self._types = np.ascontiguousarray(np.broadcast_to(self.slot_types, (n_envs, len(self.slot_types))))
+        self._present = np.ones(self._types.shape, dtype=bool)
+        self._attack_point = np.tile(np.array(scenario.attack_point, dtype=np.float64), (n_envs, 1))
         self._playable = np.array(scenario.playable, dtype=np.float64)
         mw, mh = scenario.map_size
         x0, y0, x1, y1 = scenario.playable
@@ -103,69 +104,28 @@ class CombatVecEnv(VecEnv):
         if jitter > 0:
             for i, e in enumerate(env_ids):
                 pos[i] += self._rngs[e].uniform(-jitter, jitter, size=self._spawn.shape)
-            r = self.table.radius[self.slot_types]
-            x0, y0, x1, y1 = self.scenario.playable
-            pos[..., 0] = np.clip(pos[..., 0], x0 + r, x1 - r)
-            pos[..., 1] = np.clip(pos[..., 1], y0 + r, y1 - r)
-        types = np.broadcast_to(self.slot_types, (k, len(self.slot_types)))
-        present = np.ones(types.shape, dtype=bool)
-        attack_point = np.broadcast_to(np.array(self.scenario.attack_point), (k, 2))
-        self.world.reset_envs(env_ids, types, pos, present, attack_point)
+            np.clip(pos, self._spawn_lo, self._spawn_hi, out=pos)
+        self.world.reset_envs(env_ids, self._types[:k], pos, self._present[:k], self._attack_point[:k])
         self._last_action[env_ids] = -1
         self._steps[env_ids] = 0
 
     def _step(self, actions: np.ndarray):
-        w, A = self.world, self.n_agents
-        self._issue_orders(actions)
+        w, A, n = self.world, self.n_agents, self.n_envs
+        issue_orders(actions, w.alive, w.type_id, self.table.healer, w.pos, w.order, w.target, w.goal, A)
         self._last_action[:] = actions
         before = w.hp[:, A:] + w.shield[:, A:]
         alive_before = w.alive[:, A:].copy()
         w.step()
-        after = w.hp[:, A:] + w.shield[:, A:]
-        delta = np.where(alive_before, before - after, 0.0).sum(axis=1)
-        kills = (alive_before & ~w.alive[:, A:]).sum(axis=1)
         self._steps += 1
-        healer = self.table.healer[w.type_id]
-        fighters = w.alive & ~healer
-        ally_fighters = fighters[:, :A].any(axis=1)
-        enemy_fighters = fighters[:, A:].any(axis=1)
-        won = ally_fighters & ~enemy_fighters
-        over = ~ally_fighters | ~enemy_fighters
-        timeout = ~over & (self._steps >= self.episode_limit)
-        reward = np.abs(delta + REWARD_DEATH * kills) + REWARD_WIN * won
-        reward = (reward / self.reward_scale).astype(np.float32)
-        terminated = over | timeout
-        dead_allies = (~w.alive[:, :A]).sum(axis=1)
-        dead_enemies = (~w.alive[:, A:]).sum(axis=1)
+        reward = np.zeros(n, dtype=np.float32)
+        won, terminated, timeout = (np.zeros(n, dtype=np.bool_) for _ in range(3))
+        dead_allies, dead_enemies = np.zeros(n, dtype=np.int64), np.zeros(n, dtype=np.int64)
+        battle_outcome(before, alive_before, w.hp, w.shield, w.alive, w.type_id, self.table.healer, self._steps,
+                       self.episode_limit, self.reward_scale, A, reward, won, terminated, timeout, dead_allies,
+                       dead_enemies)
         infos = [{"battle_won": bool(won[e]), "dead_allies": int(dead_allies[e]),
-                  "dead_enemies": int(dead_enemies[e]), "episode_limit": bool(timeout[e])}
-                 for e in range(self.n_envs)]
+                  "dead_enemies": int(dead_enemies[e]), "episode_limit": bool(timeout[e])} for e in range(n)]
         return reward, terminated, infos
-
-    def _issue_orders(self, actions: np.ndarray) -> None:
-        """SMAC's actions to unit orders: 1 stop, 2-5 move 2 units, 6+j attack enemy j (healers: heal ally j)."""
-        w, A = self.world, self.n_agents
-        alive = w.alive[:, :A]
-        order = w.order[:, :A]
-        target = w.target[:, :A]
-        goal = w.goal[:, :A]
-        stop = alive & (actions == 1)
-        order[stop] = Order.STOP
-        move = alive & (actions >= 2) & (actions <= 5)
-        if move.any():
-            dirs = MOVE_DIRECTIONS[np.clip(actions - 2, 0, 3)]
-            goal[move] = w.pos[:, :A][move] + MOVE_AMOUNT * dirs[move]
-            order[move] = Order.MOVE
-        act = alive & (actions >= N_FIXED_ACTIONS)
-        if act.any():
-            healer = self.table.healer[w.type_id[:, :A]]
-            j = actions - N_FIXED_ACTIONS
-            heal = act & healer
-            attack = act & ~healer
-            order[heal] = Order.HEAL
-            target[heal] = j[heal]
-            order[attack] = Order.ATTACK
-            target[attack] = A + j[attack]
 
     def _compute_avail(self) -> np.ndarray:
         w = self.world

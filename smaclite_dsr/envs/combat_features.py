@@ -20,10 +20,8 @@ SHOOT_RANGE = 6.0
 """An enemy (or, for a healer, an ally) is targetable within 6 of the agent's centre (SMAC)."""
 MOVE_CHECK = 1.0
 """A move is available when the point MOVE_CHECK ahead is inside the playable area (SMAC: move_amount/2)."""
-MOVE_DIRECTIONS = np.array([[0.0, 1.0], [0.0, -1.0], [1.0, 0.0], [-1.0, 0.0]])
-"""Actions 2-5: north, south, east, west."""
 N_FIXED_ACTIONS = 6
-"""0 no-op (dead agents only), 1 stop, 2-5 move; targets start at 6."""
+"""0 no-op (dead agents only), 1 stop, 2-5 move north, south, east, west; targets start at 6."""
 
 
 @dataclass(frozen=True)

@@ -15,6 +15,9 @@ LOOP_SECONDS = 1.0 / LOOPS_PER_SECOND
 """Length of one tick, in Faster-speed seconds: the physics time step."""
 LOOPS_PER_STEP = 8
 """Game loops per env step (SMAC's step_mul)."""
+PHYSICS_LOOPS = 2
+"""pymunk integrates movement over 2 game loops at a time (dt = 2/22.4 s, 0.14 units of marine travel
+per loop); the combat rules still run every loop. Halves the physics cost, the largest of a step."""
 LOOPS_PER_NORMAL_SECOND = 16.0
 
 SHIELD_REGEN_PER_LOOP = 2.0 / LOOPS_PER_NORMAL_SECOND

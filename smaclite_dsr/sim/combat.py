@@ -1,10 +1,10 @@
 """The combat rules of one game loop, for all units of all envs, as one numba kernel.
 
-Pipeline of a loop (`tick`): the scripted side picks its orders (`smaclite_dsr.sim.enemy_ai`); every
+Pipeline of a loop (`_loop`): the scripted side picks its orders (`smaclite_dsr.sim.enemy_ai`); every
 live unit turns its order into a desired velocity and, when in range and off cooldown, fires; all
 volleys of the loop are then applied together (SMAX's simultaneous resolution: a unit killed this loop
 still fires this loop), then heals, regeneration, cooldowns and deaths. pymunk moves the units
-afterwards (`smaclite_dsr.sim.physics`).
+after every `PHYSICS_LOOPS` loops (`smaclite_dsr.sim.physics`); `tick` runs the loops of one such span.
 
 Damage of one attack (SC2): `damage + bonus(target attributes)`; shields absorb it first; what passes
 loses the target's armor, with SC2's minimum of 0.5. A volley is `attacks` such attacks (zealot 2).
@@ -18,7 +18,6 @@ from smaclite_dsr.sim.clock import (
     ENERGY_REGEN_PER_LOOP,
     HEAL_ENERGY_PER_HP,
     HEAL_START_ENERGY,
-    LOOP_SECONDS,
     SHIELD_REGEN_DELAY_LOOPS,
     SHIELD_REGEN_PER_LOOP,
 )
@@ -53,94 +52,26 @@ def apply_attack(e, t, amount, armor, hp, shield, shield_delay):
 
 @njit(cache=True)
 def tick(pos, vel, alive, team, type_id, hp, shield, energy, cooldown, shield_delay, heal_active,
-         order, target, goal, last_attacker, cmd_vel, killed, stats, bonus, attack_point, scripted_team):
-    """Advance the rules by one game loop; fill `cmd_vel` (velocities for the physics) and `killed`.
+         order, target, goal, last_attacker, cmd_vel, killed, stats, bonus, attack_point, scripted_team, n_loops,
+         dt, playable):
+    """Run the rules for `n_loops` game loops, the span of the next physics step of length `dt`.
 
-    Returns the number of units that died this loop."""
+    Fills `vel` with the velocities for that physics step and `killed` with the units that died;
+    returns their number."""
     n_envs, n_units = hp.shape
     fire_src = np.empty(n_units, np.int64)
     fire_dst = np.empty(n_units, np.int64)
     desired = np.zeros((n_units, 2))
     n_killed = 0
     for e in range(n_envs):
-        choose_orders(e, pos, alive, team, type_id, hp, order, target, goal, last_attacker, stats,
-                      attack_point, scripted_team)
-        n_fire = 0
-        for u in range(n_units):
-            desired[u, 0] = 0.0
-            desired[u, 1] = 0.0
-            if not alive[e, u]:
-                continue
-            tu = type_id[e, u]
-            speed = stats[tu, C_SPEED]
-            o = order[e, u]
-            if o == ATTACK or o == HEAL:
-                t = target[e, u]
-                if t < 0 or not alive[e, t]:
-                    order[e, u] = STOP
-                    heal_active[e, u] = False
-                    continue
-                dx = pos[e, t, 0] - pos[e, u, 0]
-                dy = pos[e, t, 1] - pos[e, u, 1]
-                d = np.sqrt(dx * dx + dy * dy)
-                reach = stats[tu, C_RANGE] + stats[tu, C_RADIUS] + stats[type_id[e, t], C_RADIUS]
-                if d > reach:
-                    desired[u, 0] = dx / d * speed
-                    desired[u, 1] = dy / d * speed
-                    heal_active[e, u] = False
-                elif o == ATTACK:
-                    if cooldown[e, u] <= 0 and can_hit(stats, tu, type_id[e, t]):
-                        fire_src[n_fire] = u
-                        fire_dst[n_fire] = t
-                        n_fire += 1
-                else:
-                    _heal(e, u, t, tu, stats, type_id, hp, energy, heal_active)
-            elif o == MOVE or o == ATTACK_MOVE:
-                dx = goal[e, u, 0] - pos[e, u, 0]
-                dy = goal[e, u, 1] - pos[e, u, 1]
-                d = np.sqrt(dx * dx + dy * dy)
-                if d <= ARRIVED:
-                    if o == MOVE:
-                        order[e, u] = STOP
-                else:
-                    v = min(speed, d / LOOP_SECONDS)
-                    desired[u, 0] = dx / d * v
-                    desired[u, 1] = dy / d * v
-        # volleys of this loop, applied together
-        for k in range(n_fire):
-            u = fire_src[k]
-            t = fire_dst[k]
-            tu = type_id[e, u]
-            cooldown[e, u] = stats[tu, C_COOLDOWN]
-            last_attacker[e, t] = u
-            n_att = int(stats[tu, C_ATTACKS])
-            amount = stats[tu, C_DAMAGE] + bonus[tu, type_id[e, t]]
-            for _ in range(n_att):
-                apply_attack(e, t, amount, stats[type_id[e, t], C_ARMOR], hp, shield, shield_delay)
-            if stats[tu, C_BEAM_W] > 0:
-                _beam(e, u, t, tu, n_att, pos, alive, team, type_id, hp, shield, shield_delay, stats, bonus,
-                      last_attacker)
-        # regeneration, cooldowns, deaths, velocities
+        for _ in range(n_loops):
+            n_killed += _loop(e, pos, alive, team, type_id, hp, shield, energy, cooldown, shield_delay,
+                              heal_active, order, target, goal, last_attacker, killed, stats, bonus, attack_point,
+                              scripted_team, dt, desired, fire_src, fire_dst)
         for u in range(n_units):
             if not alive[e, u]:
-                continue
-            tu = type_id[e, u]
-            if cooldown[e, u] > 0:
-                cooldown[e, u] = max(cooldown[e, u] - 1.0, 0.0)
-            if shield_delay[e, u] > 0:
-                shield_delay[e, u] -= 1
-            elif shield[e, u] < stats[tu, C_SHIELD]:
-                shield[e, u] = min(shield[e, u] + SHIELD_REGEN_PER_LOOP, stats[tu, C_SHIELD])
-            if stats[tu, C_ENERGY] > 0:
-                energy[e, u] = min(energy[e, u] + ENERGY_REGEN_PER_LOOP, stats[tu, C_ENERGY])
-            if hp[e, u] <= 0:
-                hp[e, u] = 0.0
-                shield[e, u] = 0.0
-                alive[e, u] = False
-                killed[e, u] = True
-                n_killed += 1
-                cmd_vel[e, u, 0] = 0.0
-                cmd_vel[e, u, 1] = 0.0
+                vel[e, u, 0] = vel[e, u, 1] = 0.0
+                cmd_vel[e, u, 0] = cmd_vel[e, u, 1] = 0.0
                 continue
             # Keep the solver's velocity (and so its contact impulses) while the wanted velocity of a
             # moving unit has not changed; rewrite it when it has, and always hold still units still.
@@ -152,10 +83,109 @@ def tick(pos, vel, alive, team, type_id, hp, shield, energy, cooldown, shield_de
                 vel[e, u, 1] = desired[u, 1]
             cmd_vel[e, u, 0] = desired[u, 0]
             cmd_vel[e, u, 1] = desired[u, 1]
-        for u in range(n_units):
-            if not alive[e, u]:
-                vel[e, u, 0] = 0.0
-                vel[e, u, 1] = 0.0
+            _keep_inside(e, u, pos, vel, stats[type_id[e, u], C_RADIUS], dt, playable)
+    return n_killed
+
+
+@njit(cache=True, inline="always")
+def _keep_inside(e, u, pos, vel, r, dt, playable):
+    """The playable area's walls, as a pathing limit on velocities: a unit's step ends at the edge.
+
+    (Static pymunk segments did the same at 7-10% of a whole env step's cost; a unit pushed a little
+    past the edge by contacts is walked back in on the next physics step.)"""
+    for k in range(2):
+        lo = playable[k] + r
+        hi = playable[k + 2] - r
+        nxt = pos[e, u, k] + vel[e, u, k] * dt
+        if nxt < lo:
+            vel[e, u, k] = (lo - pos[e, u, k]) / dt
+        elif nxt > hi:
+            vel[e, u, k] = (hi - pos[e, u, k]) / dt
+
+
+@njit(cache=True)
+def _loop(e, pos, alive, team, type_id, hp, shield, energy, cooldown, shield_delay, heal_active, order, target,
+          goal, last_attacker, killed, stats, bonus, attack_point, scripted_team, dt, desired, fire_src, fire_dst):
+    """One game loop of env e: scripted orders, desired velocities, volleys together, heals, upkeep."""
+    n_units = hp.shape[1]
+    n_killed = 0
+    choose_orders(e, pos, alive, team, type_id, hp, order, target, goal, last_attacker, stats,
+                  attack_point, scripted_team)
+    n_fire = 0
+    for u in range(n_units):
+        desired[u, 0] = 0.0
+        desired[u, 1] = 0.0
+        if not alive[e, u]:
+            continue
+        tu = type_id[e, u]
+        speed = stats[tu, C_SPEED]
+        o = order[e, u]
+        if o == ATTACK or o == HEAL:
+            t = target[e, u]
+            if t < 0 or not alive[e, t]:
+                order[e, u] = STOP
+                heal_active[e, u] = False
+                continue
+            dx = pos[e, t, 0] - pos[e, u, 0]
+            dy = pos[e, t, 1] - pos[e, u, 1]
+            d = np.sqrt(dx * dx + dy * dy)
+            reach = stats[tu, C_RANGE] + stats[tu, C_RADIUS] + stats[type_id[e, t], C_RADIUS]
+            if d > reach:
+                v = min(speed, (d - reach) / dt + 1e-3)
+                desired[u, 0] = dx / d * v
+                desired[u, 1] = dy / d * v
+                heal_active[e, u] = False
+            elif o == ATTACK:
+                if cooldown[e, u] <= 0 and can_hit(stats, tu, type_id[e, t]):
+                    fire_src[n_fire] = u
+                    fire_dst[n_fire] = t
+                    n_fire += 1
+            else:
+                _heal(e, u, t, tu, stats, type_id, hp, energy, heal_active)
+        elif o == MOVE or o == ATTACK_MOVE:
+            dx = goal[e, u, 0] - pos[e, u, 0]
+            dy = goal[e, u, 1] - pos[e, u, 1]
+            d = np.sqrt(dx * dx + dy * dy)
+            if d <= ARRIVED:
+                if o == MOVE:
+                    order[e, u] = STOP
+            else:
+                v = min(speed, d / dt)
+                desired[u, 0] = dx / d * v
+                desired[u, 1] = dy / d * v
+    # volleys of this loop, applied together
+    for k in range(n_fire):
+        u = fire_src[k]
+        t = fire_dst[k]
+        tu = type_id[e, u]
+        cooldown[e, u] = stats[tu, C_COOLDOWN]
+        last_attacker[e, t] = u
+        n_att = int(stats[tu, C_ATTACKS])
+        amount = stats[tu, C_DAMAGE] + bonus[tu, type_id[e, t]]
+        for _ in range(n_att):
+            apply_attack(e, t, amount, stats[type_id[e, t], C_ARMOR], hp, shield, shield_delay)
+        if stats[tu, C_BEAM_W] > 0:
+            _beam(e, u, t, tu, n_att, pos, alive, team, type_id, hp, shield, shield_delay, stats, bonus,
+                  last_attacker)
+    # regeneration, cooldowns, deaths
+    for u in range(n_units):
+        if not alive[e, u]:
+            continue
+        tu = type_id[e, u]
+        if cooldown[e, u] > 0:
+            cooldown[e, u] = max(cooldown[e, u] - 1.0, 0.0)
+        if shield_delay[e, u] > 0:
+            shield_delay[e, u] -= 1
+        elif shield[e, u] < stats[tu, C_SHIELD]:
+            shield[e, u] = min(shield[e, u] + SHIELD_REGEN_PER_LOOP, stats[tu, C_SHIELD])
+        if stats[tu, C_ENERGY] > 0:
+            energy[e, u] = min(energy[e, u] + ENERGY_REGEN_PER_LOOP, stats[tu, C_ENERGY])
+        if hp[e, u] <= 0:
+            hp[e, u] = 0.0
+            shield[e, u] = 0.0
+            alive[e, u] = False
+            killed[e, u] = True
+            n_killed += 1
     return n_killed
 
 

@@ -1,10 +1,10 @@
 """Movement and collisions in pymunk, for all envs of a batch in one `Space`.
 
-Each env's playable area is a walled box, and the boxes sit side by side in one space, far enough
-apart never to touch, so one `space.step` moves every unit of every env and one batched read or write
+Each env's playable area is a box, and the boxes sit side by side in one space, far enough apart
+never to touch, so one `space.step` moves every unit of every env and one batched read or write
 (`pymunk.batch`) moves all their data. Units are dynamic circle bodies with infinite moment (no spin),
-no elasticity and no friction; ground units collide with ground units, air units with air units, and
-both with the walls. A dead unit keeps its body but its shape filter collides with nothing; bodies are
+no elasticity and no friction; ground units collide with ground units and air units with air units.
+The box's walls are a pathing limit applied to the velocities (`combat._keep_inside`). A dead unit keeps its body but its shape filter collides with nothing; bodies are
 never removed mid-episode (removal reorders the batch records).
 """
 from __future__ import annotations
@@ -12,13 +12,15 @@ from __future__ import annotations
 import numpy as np
 import pymunk
 import pymunk.batch as pb
+from pymunk._chipmunk import ffi, lib
 
-GROUND, AIR, WALL = 0b001, 0b010, 0b100
-_FILTERS = {
-    "ground": pymunk.ShapeFilter(categories=GROUND, mask=GROUND | WALL),
-    "air": pymunk.ShapeFilter(categories=AIR, mask=AIR | WALL),
-    "dead": pymunk.ShapeFilter(categories=0, mask=0),
-}
+GROUND, AIR = 0b01, 0b10
+_DEAD, _GROUND, _AIR = 0, 1, 2
+_LAYER_FILTERS = (
+    pymunk.ShapeFilter(categories=0, mask=0),
+    pymunk.ShapeFilter(categories=GROUND, mask=GROUND),
+    pymunk.ShapeFilter(categories=AIR, mask=AIR),
+)
 ENV_GAP = 16.0
 """Distance between neighbouring envs' boxes in the shared space."""
 COLLISION_SLOP = 0.01
@@ -31,7 +33,7 @@ class PhysicsWorld:
 
     def __init__(self, n_envs: int, n_units: int, playable: tuple[float, float, float, float]):
         self.n_envs, self.n_units = n_envs, n_units
-        x0, y0, x1, y1 = playable
+        x0, _, x1, _ = playable
         self.space = pymunk.Space()
         self.space.collision_slop = COLLISION_SLOP
         self.space.iterations = SOLVER_ITERATIONS
@@ -39,69 +41,85 @@ class PhysicsWorld:
         stride = (x1 - x0) + ENV_GAP
         self.offset = np.zeros((n_envs, 1, 2))
         self.offset[:, 0, 0] = np.arange(n_envs) * stride
-        walls = []
-        for e in range(n_envs):
-            ox = float(self.offset[e, 0, 0])
-            corners = [(x0 + ox, y0), (x1 + ox, y0), (x1 + ox, y1), (x0 + ox, y1)]
-            for a, b in zip(corners, corners[1:] + corners[:1]):
-                seg = pymunk.Segment(self.space.static_body, a, b, 0.0)
-                seg.filter = pymunk.ShapeFilter(categories=WALL, mask=GROUND | AIR)
-                seg.elasticity = seg.friction = 0.0
-                walls.append(seg)
-        self.space.add(*walls)
         self.bodies: list[pymunk.Body] = []
         self.shapes: list[pymunk.Circle] = []
         for _ in range(n_envs * n_units):
             body = pymunk.Body(1.0, float("inf"))
             shape = pymunk.Circle(body, 0.5)
             shape.elasticity = shape.friction = 0.0
-            shape.filter = _FILTERS["dead"]
+            shape.filter = _LAYER_FILTERS[_DEAD]
             self.space.add(body, shape)
             self.bodies.append(body)
             self.shapes.append(shape)
-        # batch records cover the dynamic bodies first, in insertion order, then the static body
-        self._read = pb.Buffer()
-        pb.get_space_bodies(self.space, pb.BodyFields.POSITION, self._read)
-        self.n_records = len(np.frombuffer(self._read.float_buf(), np.float64)) // 2
-        self._vel = np.zeros((self.n_records, 2))
-        self._pos = np.zeros((self.n_records, 2))
-        self._vel_buf = pb.Buffer()
-        self._vel_buf.set_float_buf(self._vel.reshape(-1))
-        self._pos_buf = pb.Buffer()
-        self._pos_buf.set_float_buf(self._pos.reshape(-1))
+        # Batch records cover the dynamic bodies first, in insertion order, then the static body. The
+        # hot path calls the batch iterators of `pymunk.batch` directly on preallocated numpy records
+        # (what `pb.get_space_bodies` / `pb.set_space_bodies` do, minus ~10 us of Python per call).
+        probe = pb.Buffer()
+        pb.get_space_bodies(self.space, pb.BodyFields.POSITION, probe)
+        self.n_records = len(np.frombuffer(probe.float_buf(), np.float64)) // 2
         self._n = n_envs * n_units
+        self._vel = np.zeros((self.n_records, 2))
+        # position, velocity; spare rows so the appending reader never reallocates the numpy memory
+        self._rec = np.zeros((self.n_records + 4, 4))
+        self._vel_buf, self._rec_buf = pb.Buffer(), pb.Buffer()
+        self._vel_buf.set_float_buf(self._vel.reshape(-1))
+        self._rec_buf.set_float_buf(self._rec.reshape(-1))
+        self._set_vel = self._batch(pb.BodyFields.VELOCITY, self._vel_buf)
+        self._get_rec = self._batch(pb.BodyFields.POSITION | pb.BodyFields.VELOCITY, self._rec_buf)
+        self._set_rec = self._batch(pb.BodyFields.POSITION | pb.BodyFields.VELOCITY, self._rec_buf)
+        self._set_fn = ffi.addressof(lib, "pmSpaceBodySetIteratorFuncBatched")
+        self._get_fn = ffi.addressof(lib, "pmSpaceBodyGetIteratorFuncBatched")
+        self._vel_view = self._vel[: self._n].reshape(n_envs, n_units, 2)
+        self._rec_pos = self._rec[: self._n, 0:2].reshape(n_envs, n_units, 2)
+        self._rec_vel = self._rec[: self._n, 2:4].reshape(n_envs, n_units, 2)
+        self._checked = False
+        self._radius = np.full((n_envs, n_units), 0.5)
+        self._layer = np.full((n_envs, n_units), _DEAD)
 
-    def place(self, env_ids: np.ndarray, pos: np.ndarray, radius: np.ndarray, air: np.ndarray,
-              alive: np.ndarray, all_pos: np.ndarray) -> None:
-        """Start episodes: put the units of `env_ids` at `pos` (local coordinates), at rest.
+    @staticmethod
+    def _batch(fields: pb.BodyFields, buf: pb.Buffer):
+        data = ffi.new("pmBatchedData *")
+        data.fields = fields.value
+        data.floatArray = buf._float_arr
+        data.intArray = buf._int_arr
+        return data
 
-        `all_pos` is the (n_envs, n_units, 2) array of every env's current positions, which the batch
+    def place(self, env_ids: np.ndarray, radius: np.ndarray, air: np.ndarray, alive: np.ndarray,
+              all_pos: np.ndarray, all_vel: np.ndarray) -> None:
+        """Start episodes in `env_ids`: give their units these radii, layers and liveness, then write
+        every env's positions and velocities (n_envs, n_units, 2; local coordinates), which the batch
         write needs in full."""
+        layer = np.where(alive, np.where(air, _AIR, _GROUND), _DEAD)
         for k, e in enumerate(env_ids):
-            for u in range(self.n_units):
-                i = e * self.n_units + u
-                shape = self.shapes[i]
-                if shape.radius != radius[k, u]:
-                    shape.unsafe_set_radius(float(radius[k, u]))
-                    self.bodies[i].mass = float(radius[k, u]) ** 2 * 4.0
-                shape.filter = _FILTERS["dead" if not alive[k, u] else ("air" if air[k, u] else "ground")]
-        world = all_pos + self.offset
-        self._pos[: self._n] = world.reshape(-1, 2)
-        self._vel[:] = 0.0
-        pb.set_space_bodies(self.space, pb.BodyFields.POSITION, self._pos_buf)
-        pb.set_space_bodies(self.space, pb.BodyFields.VELOCITY, self._vel_buf)
-        self.space.reindex_shapes_for_body(self.space.static_body)
+            base = e * self.n_units
+            for u in np.flatnonzero(self._radius[e] != radius[k]):
+                self.shapes[base + u].unsafe_set_radius(float(radius[k, u]))
+                self.bodies[base + u].mass = float(radius[k, u]) ** 2 * 4.0
+                self._radius[e, u] = radius[k, u]
+                self._checked = False
+            for u in np.flatnonzero(self._layer[e] != layer[k]):
+                self.shapes[base + u].filter = _LAYER_FILTERS[layer[k, u]]
+                self._layer[e, u] = layer[k, u]
+        np.add(all_pos, self.offset, out=self._rec_pos)
+        self._rec_vel[:] = all_vel
+        self._set_rec.floatArray.num = 0
+        lib.cpSpaceEachBody(self.space._space, self._set_fn, self._set_rec)
 
     def kill(self, env: int, unit: int) -> None:
-        self.shapes[env * self.n_units + unit].filter = _FILTERS["dead"]
+        self.shapes[env * self.n_units + unit].filter = _LAYER_FILTERS[_DEAD]
+        self._layer[env, unit] = _DEAD
 
     def step(self, vel: np.ndarray, dt: float, out_pos: np.ndarray, out_vel: np.ndarray) -> None:
         """Set every unit's velocity (n_envs, n_units, 2), advance dt, read positions and velocities."""
-        self._vel[: self._n] = vel.reshape(-1, 2)
-        pb.set_space_bodies(self.space, pb.BodyFields.VELOCITY, self._vel_buf)
-        self.space.step(dt)
-        self._read.clear()
-        pb.get_space_bodies(self.space, pb.BodyFields.POSITION | pb.BodyFields.VELOCITY, self._read)
-        rec = np.frombuffer(self._read.float_buf(), np.float64).reshape(-1, 4)[: self._n]
-        out_pos[:] = rec[:, 0:2].reshape(self.n_envs, self.n_units, 2) - self.offset
-        out_vel[:] = rec[:, 2:4].reshape(self.n_envs, self.n_units, 2)
+        self._vel_view[:] = vel
+        self._set_vel.floatArray.num = 0
+        lib.cpSpaceEachBody(self.space._space, self._set_fn, self._set_vel)
+        if self._checked:
+            lib.cpSpaceStep(self.space._space, dt)  # = space.step: nothing is added, removed or called back
+        else:
+            self.space.step(dt)  # the public step checks the masses set by `place` once
+            self._checked = True
+        self._get_rec.floatArray.num = 0
+        lib.cpSpaceEachBody(self.space._space, self._get_fn, self._get_rec)
+        np.subtract(self._rec_pos, self.offset, out=out_pos)
+        out_vel[:] = self._rec_vel

@@ -1,0 +1,91 @@
+"""SMAC's action semantics, reward and end-of-battle rules, as numba kernels over all envs.
+
+Reward (SMAC's default, `reward_only_positive`): per step, the absolute value of the damage dealt to
+enemies (hp + shield lost by enemies alive at the step's start) plus 10 per kill, plus 200 on a win,
+divided by max_reward / 20, where max_reward = 10 n_enemies + 200 + sum of enemies' hp + shield.
+End (SMAC's `update_units`): lost when no ally that can fight is left (no allies, or only medivacs),
+won when allies can fight and no enemy can (no enemies, or only medivacs); at the episode limit the
+battle is over and lost, a truncation.
+"""
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+from smaclite_dsr.sim.orders import ATTACK, HEAL, MOVE, STOP
+
+from smaclite_dsr.envs.combat_features import N_FIXED_ACTIONS
+MOVE_AMOUNT = 2.0
+"""A move order walks 2 units (SMAC's move_amount)."""
+REWARD_DEATH = 10.0
+REWARD_WIN = 200.0
+REWARD_SCALE_RATE = 20.0
+"""SMAC scales rewards so that the best possible episode return is 20."""
+
+
+@njit(cache=True)
+def issue_orders(actions, alive, type_id, healer, pos, order, target, goal, n_agents):
+    """1 stop, 2-5 move north/south/east/west by MOVE_AMOUNT, 6+j attack enemy j (healers: heal ally j);
+    0 (the dead's no-op) leaves the order as it is. Allied units never act on their own."""
+    n_envs = actions.shape[0]
+    for e in range(n_envs):
+        for a in range(n_agents):
+            act = actions[e, a]
+            if not alive[e, a] or act == 0:
+                continue
+            if act == 1:
+                order[e, a] = STOP
+            elif act < N_FIXED_ACTIONS:
+                k = act - 2
+                dx = 0.0 if k < 2 else (1.0 if k == 2 else -1.0)
+                dy = 0.0 if k >= 2 else (1.0 if k == 0 else -1.0)
+                goal[e, a, 0] = pos[e, a, 0] + MOVE_AMOUNT * dx
+                goal[e, a, 1] = pos[e, a, 1] + MOVE_AMOUNT * dy
+                order[e, a] = MOVE
+            elif healer[type_id[e, a]]:
+                order[e, a] = HEAL
+                target[e, a] = act - N_FIXED_ACTIONS
+            else:
+                order[e, a] = ATTACK
+                target[e, a] = n_agents + act - N_FIXED_ACTIONS
+
+
+@njit(cache=True)
+def battle_outcome(before, alive_before, hp, shield, alive, type_id, healer, steps, episode_limit, reward_scale,
+                   n_agents, reward, won, terminated, timeout, dead_allies, dead_enemies):
+    """Reward of the step just played and the end rules, per env; `before` is enemies' hp + shield and
+    `alive_before` their liveness at the step's start."""
+    n_envs, n_units = hp.shape
+    for e in range(n_envs):
+        delta = 0.0
+        kills = 0
+        for u in range(n_agents, n_units):
+            j = u - n_agents
+            if alive_before[e, j]:
+                delta += before[e, j] - (hp[e, u] + shield[e, u])
+                if not alive[e, u]:
+                    kills += 1
+        ally_fight = False
+        enemy_fight = False
+        da = 0
+        de = 0
+        for u in range(n_units):
+            if alive[e, u]:
+                if not healer[type_id[e, u]]:
+                    if u < n_agents:
+                        ally_fight = True
+                    else:
+                        enemy_fight = True
+            elif u < n_agents:
+                da += 1
+            else:
+                de += 1
+        w = ally_fight and not enemy_fight
+        over = not (ally_fight and enemy_fight)
+        won[e] = w
+        timeout[e] = (not over) and steps[e] >= episode_limit
+        terminated[e] = over or timeout[e]
+        r = abs(delta + REWARD_DEATH * kills) + (REWARD_WIN if w else 0.0)
+        reward[e] = r / reward_scale
+        dead_allies[e] = da
+        dead_enemies[e] = de
