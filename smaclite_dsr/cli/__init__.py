@@ -41,12 +41,15 @@ def main(argv: list[str] | None = None) -> int:
     else:
         parser = _parser("", TRAIN_MODULE, "train a run")
         args = parser.parse_args(argv)
+    from smaclite_dsr.validate import ConfigError
+
     try:
         return int(args._run(args) or 0)
+    except ConfigError as exc:  # a bad file, scenario name or override: the message says what and where
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
     except KeyboardInterrupt:
         print("interrupted", file=sys.stderr)
         return 130
 
 
-if __name__ == "__main__":
-    sys.exit(main())

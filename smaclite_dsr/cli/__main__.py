@@ -1,0 +1,5 @@
+import sys
+
+from smaclite_dsr.cli import main
+
+sys.exit(main())

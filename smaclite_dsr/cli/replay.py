@@ -1,0 +1,44 @@
+"""Write an animated GIF of one episode of a combat map under a scripted policy.
+
+  smaclite-train replay 3s5z --out replay.gif --policy focus_fire --sight 6 --seed 0
+"""
+from __future__ import annotations
+
+import argparse
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    from smaclite_dsr.envs.policies import POLICIES
+
+    parser.add_argument("scenario", help="scenario name (see `smaclite-train scenarios`) or YAML path")
+    parser.add_argument("--out", default="replay.gif", help="GIF file to write (default: replay.gif)")
+    parser.add_argument("--policy", default="focus_fire", choices=sorted(POLICIES),
+                        help="scripted policy of the agents (default: focus_fire)")
+    parser.add_argument("--sight", type=float, default=None, help="sight range d (default: the scenario's)")
+    parser.add_argument("--seed", type=int, default=0, help="episode seed (default: 0)")
+    parser.add_argument("--fps", type=int, default=8, help="frames per second (default: 8)")
+
+
+def run(args: argparse.Namespace) -> int:
+    from smaclite_dsr import load_scenario, make_vec_env
+    from smaclite_dsr.envs.policies import POLICIES, RandomPolicy
+    from smaclite_dsr.envs.render import write_gif
+
+    scen = load_scenario(args.scenario)
+    if scen.kind != "combat":
+        raise SystemExit(f"replay draws combat maps; {scen.name} is a {scen.kind} scenario")
+    env = make_vec_env(scen, 1, sight_range=args.sight, seed=args.seed, autoreset=False)
+    env.reset()
+    policy = RandomPolicy(args.seed) if POLICIES[args.policy] is RandomPolicy else POLICIES[args.policy]()
+    frames = [env.render(0)]
+    while True:
+        _, terminated, infos = env.step(policy(env))
+        frames.append(env.render(0))
+        if terminated[0]:
+            break
+    ep = infos[0]["episode"]
+    path = write_gif(frames, args.out, fps=args.fps)
+    outcome = "won" if ep["battle_won"] else ("timed out" if ep["episode_limit"] else "lost")
+    print(f"wrote {path} ({len(frames)} frames): {scen.name}, {args.policy} policy, d={env.sight_range[0]:g}, "
+          f"{outcome}, return {ep['return']:.2f}")
+    return 0
