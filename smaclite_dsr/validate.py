@@ -40,7 +40,10 @@ def load_yaml(path: str | Path) -> dict:
 
 
 def describe(value: Any) -> str:
-    return f"{value!r} ({type(value).__name__})" if not isinstance(value, (dict, list)) else type(value).__name__
+    text = repr(value)
+    if isinstance(value, (dict, list)):
+        return text if len(text) <= 80 else f"a {type(value).__name__} of {len(value)} items"
+    return f"{text} ({type(value).__name__})"
 
 
 class Fields:

@@ -210,7 +210,7 @@ class VecEnv(ABC):
         self._sight[ids] = np.broadcast_to(arr, ids.shape)
         fresh = ids[self._ep_length[ids] == 0]
         self._ep_sight[fresh] = self._sight[fresh]
-        self._obs = None
+        self._invalidate()  # observations, and anything derived from them (a concat_obs state), change
 
     def get_env_info(self) -> dict:
         return {

@@ -7,6 +7,11 @@ Departures from SMAC, each deliberate:
 - with `attack_requires_sight=True`, an enemy beyond the sight range cannot be targeted (SMAC lets
   agents target any enemy within 6, seen or not, which is also our default);
 - SC2's randomness is modelled by the scenario's `spawn_jitter`.
+
+Dynamic-team scenarios (REFIL's SMAC-DT) run on the same env: slots are padded to the largest team,
+unused slots are dead from the start (their agents can only take the no-op), and `split` picks the
+training or the test team sizes. Every combat map also offers REFIL's entity view
+(`get_entities`, `get_obs_mask`, `get_entity_mask`; see `entity_features`).
 """
 from __future__ import annotations
 
@@ -22,8 +27,11 @@ from smaclite_dsr.envs.combat_features import (
     compute_global_state,
     compute_obs,
 )
-from smaclite_dsr.envs.combat_rules import REWARD_DEATH, REWARD_SCALE_RATE, REWARD_WIN, battle_outcome, issue_orders
+from smaclite_dsr.envs.combat_rules import REWARD_SCALE_RATE, battle_outcome, issue_orders
+from smaclite_dsr.envs.entity_features import EntityLayout, compute_entities, compute_obs_mask
+from smaclite_dsr.envs.rosters import DynamicRoster, FixedRoster
 from smaclite_dsr.scenario.combat import CombatScenario
+from smaclite_dsr.scenario.dynamic import DynamicTeamScenario
 from smaclite_dsr.sim import BattleWorld, UnitTable
 
 STATES = ("concat_obs", "global")
@@ -37,30 +45,34 @@ class CombatVecEnv(VecEnv):
     "global": SMAC's global state with last actions) and `attack_requires_sight`.
     """
 
-    OPTIONS = ("state", "attack_requires_sight")
+    OPTIONS = ("state", "attack_requires_sight", "split")
 
-    def __init__(self, scenario: CombatScenario, n_envs: int = 1, sight_range: Any = 9.0, seed: int | None = None,
-                 autoreset: bool = True, state: str = "concat_obs", attack_requires_sight: bool = False):
+    def __init__(self, scenario: CombatScenario | DynamicTeamScenario, n_envs: int = 1, sight_range: Any = 9.0,
+                 seed: int | None = None, autoreset: bool = True, state: str = "concat_obs",
+                 attack_requires_sight: bool = False, split: str = "train"):
         if state not in STATES:
             raise ValueError(f"state must be one of {STATES}, got {state!r}")
+        if split not in ("train", "test"):
+            raise ValueError(f"split must be 'train' or 'test', got {split!r}")
         self.scenario = scenario
         self.name = scenario.name
         self.state_kind = state
+        self.split = split
         self.attack_requires_sight = bool(attack_requires_sight)
-        names = scenario.ally_names() + scenario.enemy_names()
-        self.table = UnitTable.of(list(scenario.units.values()))
-        t = self.table
-        self.n_agents = scenario.n_agents
-        self.n_enemies = scenario.n_enemies
-        self.slot_types = np.array([t.index(n) for n in names], dtype=np.int64)
-        ally_types = self.slot_types[: self.n_agents]
-        enemy_types = self.slot_types[self.n_agents:]
-        self.has_healer = bool(t.healer[ally_types].any())
+        self.table = t = UnitTable.of(list(scenario.units.values()))
+        self.roster = (DynamicRoster(scenario, t, n_envs, split) if scenario.kind == "dynamic_team"
+                       else FixedRoster(scenario, t, n_envs))
+        ro = self.roster
+        self.n_agents, self.n_enemies = ro.n_agents, ro.n_enemies
+        self.has_healer = bool(t.healer[ro.ally_types].any())
         self.n_actions = N_FIXED_ACTIONS + max(self.n_enemies, self.n_agents if self.has_healer else 0)
         self.layout = FeatureLayout(
-            type_names=scenario.unit_types, ally_shields=bool((t.shield[ally_types] > 0).any()),
-            enemy_shields=bool((t.shield[enemy_types] > 0).any()), n_agents=self.n_agents,
+            type_names=scenario.unit_types, ally_shields=bool((t.shield[ro.ally_types] > 0).any()),
+            enemy_shields=bool((t.shield[ro.enemy_types] > 0).any()), n_agents=self.n_agents,
             n_enemies=self.n_enemies, n_actions=self.n_actions)
+        self.entity_layout = EntityLayout(
+            n_agents=self.n_agents, n_enemies=self.n_enemies, n_actions=self.n_actions,
+            type_names=scenario.unit_types, shields=self.layout.ally_shields or self.layout.enemy_shields)
         self.obs_dim = self.layout.obs_dim
         self.state_dim = (self.n_agents * self.obs_dim if state == "concat_obs" else self.layout.global_state_dim)
         self.episode_limit = scenario.episode_limit
@@ -69,23 +81,16 @@ class CombatVecEnv(VecEnv):
         self.onehot = np.full(len(t), -1, dtype=np.int64)
         for i, name in enumerate(scenario.unit_types):
             self.onehot[t.index(name)] = i
-        self.max_reward = (self.n_enemies * REWARD_DEATH + REWARD_WIN
-                           + float((t.hp[enemy_types] + t.shield[enemy_types]).sum()))
+        self.max_reward = ro.max_reward
         self.reward_scale = self.max_reward / REWARD_SCALE_RATE
         team = np.array([0] * self.n_agents + [1] * self.n_enemies)
         self.world = BattleWorld(n_envs, team, t, scenario.playable)
-        self._spawn = scenario.spawn_layout()
-        r = t.radius[self.slot_types][:, None]
-        self._spawn_lo = np.array(scenario.playable[:2]) + r
-        self._spawn_hi = np.array(scenario.playable[2:]) - r
-        self._types = np.ascontiguousarray(np.broadcast_to(self.slot_types, (n_envs, len(self.slot_types))))
-        self._present = np.ones(self._types.shape, dtype=bool)
-        self._attack_point = np.tile(np.array(scenario.attack_point, dtype=np.float64), (n_envs, 1))
         self._playable = np.array(scenario.playable, dtype=np.float64)
         mw, mh = scenario.map_size
         x0, y0, x1, y1 = scenario.playable
         self._centre = np.array([mw / 2, mh / 2])
         self._extent = np.array([x1 - x0, y1 - y0])
+        self._present = np.zeros((n_envs, self.n_agents + self.n_enemies), dtype=bool)
         self._last_action = np.full((n_envs, self.n_agents), -1, dtype=np.int64)
         self._steps = np.zeros(n_envs, dtype=np.int64)
         self._rngs: list[np.random.Generator] = []
@@ -98,16 +103,15 @@ class CombatVecEnv(VecEnv):
         self._rngs = [np.random.default_rng(s) for s in root.spawn(self.n_envs)]
 
     def _reset_envs(self, env_ids: np.ndarray) -> None:
-        k = len(env_ids)
-        pos = np.broadcast_to(self._spawn, (k,) + self._spawn.shape).copy()
-        jitter = self.scenario.spawn_jitter
-        if jitter > 0:
-            for i, e in enumerate(env_ids):
-                pos[i] += self._rngs[e].uniform(-jitter, jitter, size=self._spawn.shape)
-            np.clip(pos, self._spawn_lo, self._spawn_hi, out=pos)
-        self.world.reset_envs(env_ids, self._types[:k], pos, self._present[:k], self._attack_point[:k])
+        types, present, pos, attack_point = self.roster.draw(self._rngs, env_ids)
+        self.world.reset_envs(env_ids, types, pos, present, attack_point)
+        self._present[env_ids] = present
         self._last_action[env_ids] = -1
         self._steps[env_ids] = 0
+
+    def _invalidate(self) -> None:
+        super()._invalidate()
+        self._entities = self._obs_mask = None
 
     def _step(self, actions: np.ndarray):
         w, A, n = self.world, self.n_agents, self.n_envs
@@ -153,6 +157,32 @@ class CombatVecEnv(VecEnv):
                              self.n_agents, self.n_enemies, self.n_actions, out)
         return out
 
+    # ----- the entity view (REFIL's scheme) --------------------------------------------------------
+    def get_entities(self) -> np.ndarray:
+        """(n_envs, n_entities, entity_dim) float32 entity features; `entity_layout.names()` names them."""
+        if self._entities is None:
+            w, t, lay = self.world, self.table, self.entity_layout
+            out = np.zeros((self.n_envs, lay.n_entities, lay.entity_dim), dtype=np.float32)
+            compute_entities(w.pos, w.alive, self._present, w.type_id, w.hp, w.shield, w.energy, w.cooldown,
+                             self.get_avail_actions(), t.hp, t.shield, t.energy, t.cooldown_norm, t.healer,
+                             self.onehot, len(lay.type_names), int(lay.shields), self._centre, self._extent,
+                             self.n_agents, self.n_actions, out)
+            self._entities = out
+        return self._entities
+
+    def get_obs_mask(self) -> np.ndarray:
+        """(n_envs, n_agents, n_entities) int8: 1 where the entity is hidden from the agent under d."""
+        if self._obs_mask is None:
+            w = self.world
+            out = np.zeros((self.n_envs, self.n_agents, self.n_agents + self.n_enemies), dtype=np.int8)
+            compute_obs_mask(w.pos, w.alive, self._present, self._sight, self.n_agents, out)
+            self._obs_mask = out
+        return self._obs_mask
+
+    def get_entity_mask(self) -> np.ndarray:
+        """(n_envs, n_entities) int8: 1 where the slot holds no unit this episode (padding)."""
+        return (~self._present).astype(np.int8)
+
     def action_name(self, action: int) -> str:
         if action < N_FIXED_ACTIONS:
             return ACTION_NAMES[action]
@@ -160,7 +190,8 @@ class CombatVecEnv(VecEnv):
 
     def extra_env_info(self) -> dict:
         return {"n_enemies": self.n_enemies, "state_kind": self.state_kind,
-                "obs_feature_names": self.layout.obs_names()}
+                "obs_feature_names": self.layout.obs_names(), "n_entities": self.entity_layout.n_entities,
+                "entity_shape": self.entity_layout.entity_dim}
 
     def render(self, env_id: int = 0) -> np.ndarray:
         from smaclite_dsr.envs.render import render_combat
