@@ -1,0 +1,63 @@
+"""The entity-attention agent of IM-Qatten (CAMA's `EntityAttentionRNNICMAgent`, coach branch off),
+and its inverse model.
+
+Per agent i (parameters shared by all agents; agents are the first n_agents entities):
+    e_j  = ReLU(W1 x_j) for every entity j          x_j: entity features (+ previous action for agents)
+    f_i  = EntityAttention(e, observability mask)   f_i in R^attn_embed_dim: what agent i attends to
+    h_i  = GRU(ReLU(W2 f_i), h_i)                   Q_i = W3 h_i
+The inverse model predicts agent i's own action a_t from [f_i(t); f_i(t+1)] (CAMA's AEM), an
+auxiliary loss that shapes the shared encoder and attention.
+"""
+from __future__ import annotations
+
+import torch
+from torch import nn
+from torch.nn import functional as F
+
+from smaclite_dsr.nets.entity_attention import EntityAttention
+
+
+class EntityAttentionAgent(nn.Module):
+    recurrent = True
+
+    def __init__(self, entity_dim: int, n_agents: int, n_actions: int, attn_embed_dim: int = 128,
+                 attn_n_heads: int = 4, hidden_dim: int = 64):
+        super().__init__()
+        self.n_agents, self.n_actions, self.hidden_dim = n_agents, n_actions, hidden_dim
+        self.fc1 = nn.Linear(entity_dim + n_actions, attn_embed_dim)
+        self.attention = EntityAttention(attn_embed_dim, attn_embed_dim, attn_n_heads)
+        self.fc2 = nn.Linear(attn_embed_dim, hidden_dim)
+        self.rnn = nn.GRUCell(hidden_dim, hidden_dim)
+        self.fc3 = nn.Linear(hidden_dim, n_actions)
+
+    def initial_hidden(self, batch: int, device: torch.device | str = "cpu") -> torch.Tensor:
+        return torch.zeros(batch, self.n_agents, self.hidden_dim, device=device)
+
+    def features(self, entities: torch.Tensor, last_actions: torch.Tensor, obs_mask: torch.Tensor,
+                 top_k: torch.Tensor | None = None) -> torch.Tensor:
+        """entities [B, n_ent, d], last_actions [B, n_agents, n_actions] one-hot, obs_mask [B, n_agents,
+        n_ent] -> attention features f [B, n_agents, attn_embed_dim]."""
+        pad = entities.new_zeros(entities.shape[0], entities.shape[1] - self.n_agents, self.n_actions)
+        x = torch.cat([entities, torch.cat([last_actions, pad], dim=1)], dim=-1)
+        return self.attention(F.relu(self.fc1(x)), obs_mask, self.n_agents, top_k)
+
+    def step(self, entities, last_actions, obs_mask, hidden, agent_mask, top_k=None):
+        """One timestep for a batch: -> (Q [B, n_agents, n_actions], new hidden, features f).
+        `agent_mask` [B, n_agents] (1 = absent) zeroes the Q-values of padded agent slots."""
+        f = self.features(entities, last_actions, obs_mask, top_k)
+        b = f.shape[0]
+        h = self.rnn(F.relu(self.fc2(f)).reshape(b * self.n_agents, -1), hidden.reshape(b * self.n_agents, -1))
+        h = h.view(b, self.n_agents, -1)
+        q = self.fc3(h).masked_fill(agent_mask.bool().unsqueeze(-1), 0.0)
+        return q, h, f
+
+
+class InverseModel(nn.Module):
+    """g([f_t; f_t+1]) -> logits of the action taken between the two steps."""
+
+    def __init__(self, feature_dim: int, n_actions: int, hidden_dim: int = 64):
+        super().__init__()
+        self.net = nn.Sequential(nn.Linear(2 * feature_dim, hidden_dim), nn.ReLU(), nn.Linear(hidden_dim, n_actions))
+
+    def forward(self, f_now: torch.Tensor, f_next: torch.Tensor) -> torch.Tensor:
+        return self.net(torch.cat([f_now, f_next], dim=-1))
