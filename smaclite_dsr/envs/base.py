@@ -54,6 +54,8 @@ class VecEnv(ABC):
         self._ep_length = np.zeros(self.n_envs, dtype=np.int64)
         self._ep_sight = self._sight.copy()
         self._finished = np.zeros(self.n_envs, dtype=bool)
+        self._flat_base = np.arange(self.n_envs * self.n_agents, dtype=np.int64).reshape(
+            self.n_envs, self.n_agents) * self.n_actions
         self._needs_reset = True
         self._invalidate()
 
@@ -118,7 +120,7 @@ class VecEnv(ABC):
     def step(self, actions: Any) -> tuple[np.ndarray, np.ndarray, list[dict]]:
         if self._needs_reset:
             raise RuntimeError("call reset() before step()")
-        if self._finished.any():
+        if not self.autoreset and self._finished.any():
             raise RuntimeError("the episode is over: call reset() before stepping again")
         acts = self._check_actions(actions)
         rewards, terminated, infos = self._step(acts)
@@ -147,6 +149,25 @@ class VecEnv(ABC):
         return rewards, terminated, infos
 
     def _check_actions(self, actions: Any) -> np.ndarray:
+        # The common case first (an int array of the right shape, every action available): a few
+        # microseconds instead of about 50. Anything else takes the slow path, which normalises other
+        # inputs and explains a rejected action.
+        if (type(actions) is np.ndarray and actions.shape == (self.n_envs, self.n_agents)
+                and actions.dtype.kind in "iu"):
+            acts = actions.astype(np.int64)
+            avail = self.get_avail_actions()
+            if acts.size <= 8:  # plain Python beats numpy's per-call cost on a few agents
+                n = self.n_actions
+                if all(0 <= a < n and ok[a] for row, oks in zip(acts.tolist(), avail.tolist())
+                       for a, ok in zip(row, oks)):
+                    return acts
+            elif not np.count_nonzero(acts.view(np.uint64) >= self.n_actions):  # negatives wrap to huge
+                chosen = avail.reshape(-1)[self._flat_base + acts]
+                if np.count_nonzero(chosen) == chosen.size:
+                    return acts
+        return self._check_actions_slow(actions)
+
+    def _check_actions_slow(self, actions: Any) -> np.ndarray:
         try:
             acts = np.asarray(actions)
         except Exception:  # ragged nested sequences

@@ -33,29 +33,7 @@ class GridVecEnv(VecEnv):
     def _init_grid(self, n_envs: int, sight_range: Any, seed: int | None, autoreset: bool) -> None:
         self._check_whole(sight_range)
         super().__init__(n_envs, sight_range, autoreset)
-        self._flat_base = np.arange(self.n_envs * self.n_agents, dtype=np.int64).reshape(
-            self.n_envs, self.n_agents) * self.n_actions
-        self._small_batch = self.n_envs * self.n_agents <= 8
         self._seed(seed)
-
-    def _check_actions(self, actions: Any) -> np.ndarray:
-        # A fast path for the common case (an int array of the right shape, every action available):
-        # a few microseconds instead of about 50. Anything else goes through the base class, which
-        # normalises other inputs and explains a rejected action.
-        if (type(actions) is np.ndarray and actions.shape == (self.n_envs, self.n_agents)
-                and actions.dtype.kind in "iu"):
-            acts = actions.astype(np.int64)
-            avail = self.get_avail_actions()
-            if self._small_batch:  # plain Python beats numpy's per-call cost on a few agents
-                n = self.n_actions
-                if all(0 <= a < n and ok[a] for row, oks in zip(acts.tolist(), avail.tolist())
-                       for a, ok in zip(row, oks)):
-                    return acts
-            elif not np.count_nonzero(acts.view(np.uint64) >= self.n_actions):  # negatives wrap to huge
-                chosen = avail.reshape(-1)[self._flat_base + acts]
-                if np.count_nonzero(chosen) == chosen.size:
-                    return acts
-        return super()._check_actions(actions)
 
     def _check_whole(self, d: Any) -> None:
         arr = check_sight_range(d, self.max_sight_range)
