@@ -1,0 +1,107 @@
+"""Run test episodes from a run's latest checkpoint and print the result.
+
+The policy plays with its evaluation epsilon at the controller's evaluation range (DSR: the range with
+the best window mean; fixed: its range; schedule: the current phase's), unless --sight says otherwise.
+
+Examples:
+  smaclite-train eval runs/5m_vs_6m/qmix/dsr3-6-9/seed0
+  smaclite-train eval runs/5m_vs_6m/qmix/dsr3-6-9/seed0 --episodes 200 --sight 9 --gif replay.gif
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("run_dir", metavar="RUN_DIR", help="a run folder (holds config.yaml and checkpoints/)")
+    parser.add_argument("--checkpoint", metavar="PATH", help="a model_<step>.pt file (default: the latest)")
+    parser.add_argument("--episodes", type=int, metavar="N", help="test episodes (default: the run's test_episodes)")
+    parser.add_argument("--sight", type=float, metavar="D", help="sight range (default: the controller's choice)")
+    parser.add_argument("--epsilon", type=float, metavar="E",
+                        help="exploration epsilon (default: the run's evaluation_epsilon)")
+    parser.add_argument("--seed", type=int, default=12345, metavar="K", help="seed of the test episodes")
+    parser.add_argument("--envs", type=int, metavar="N", help="envs stepped together (default: test_parallel_envs)")
+    parser.add_argument("--device", choices=["cpu", "cuda"], help="torch device (default: the run's)")
+    parser.add_argument("--gif", metavar="PATH", help="also write a GIF replay of one episode (combat maps)")
+    parser.add_argument("--json", action="store_true", help="print the result as JSON")
+
+
+def run(args: argparse.Namespace) -> int:
+    import dataclasses
+
+    import torch
+
+    from smaclite_dsr.learners import LEARNERS
+    from smaclite_dsr.sight import build_controller
+    from smaclite_dsr.train import checkpoint
+    from smaclite_dsr.train.config import load_run_config
+    from smaclite_dsr.train.evaluation import record_episode, run_test_episodes
+    from smaclite_dsr.train.loop import make_envs
+    from smaclite_dsr.validate import ConfigError
+
+    def error(message: str) -> int:
+        print(f"smaclite-train eval: error: {message}", file=sys.stderr)
+        return 2
+
+    try:
+        cfg = load_run_config(args.run_dir)
+        path = Path(args.checkpoint) if args.checkpoint else checkpoint.latest_model(args.run_dir)
+    except (ConfigError, FileNotFoundError) as exc:
+        return error(str(exc))
+    if args.epsilon is not None:
+        if not 0 <= args.epsilon <= 1:
+            return error(f"--epsilon must be in [0, 1], got {args.epsilon}")
+        cfg = dataclasses.replace(cfg, algo=dataclasses.replace(cfg.algo, evaluation_epsilon=args.epsilon))
+    device = args.device or cfg.device
+    torch.set_num_threads(cfg.torch_threads)
+    episodes = args.episodes or cfg.test_episodes
+    n_envs = min(args.envs or cfg.test_parallel_envs, episodes)
+    try:
+        env = make_envs(cfg, n_envs, seed=args.seed)
+        if args.sight is not None and args.sight > env.max_sight_range:
+            return error(f"--sight {args.sight:g} is above the maximum sight range {env.max_sight_range:g} "
+                         f"of {cfg.scenario}")
+    except ValueError as exc:
+        return error(str(exc))
+    info = env.get_env_info()
+    state = checkpoint.load_model(path, device)
+    learner_cls, _ = LEARNERS[cfg.learner]
+    learner = learner_cls(cfg.algo, info["n_agents"], info["obs_shape"], info["state_shape"], info["n_actions"], device)
+    learner.load_state_dict(state["learner"], agent_only=True)
+    controller = build_controller(cfg.sight, float(info["return_scale"]), cfg.t_max)
+    controller.load_state_dict(state["controller"])
+    d = float(args.sight) if args.sight is not None else float(controller.best())
+
+    result = run_test_episodes(learner, env, episodes, d, args.seed)
+    env.close()
+    summary = {"checkpoint": str(path), "t_env": int(state["t_env"]), "sight_range": d,
+               "episodes": result["episodes"], "return_mean": result["return_mean"],
+               "return_std": result["return_std"], "ep_length_mean": result["ep_length_mean"]}
+    if "win_rate" in result:
+        summary["win_rate"] = result["win_rate"]
+    if args.gif:
+        gif_env = make_envs(cfg, 1, seed=args.seed, autoreset=False)
+        try:
+            frames, ep = record_episode(learner, gif_env, d, args.seed)
+        except NotImplementedError as exc:
+            return error(f"--gif: {exc}")
+        finally:
+            gif_env.close()
+        from smaclite_dsr.envs.render import write_gif
+
+        summary["gif"] = str(write_gif(frames, args.gif))
+    if args.json:
+        print(json.dumps(summary))
+    else:
+        line = (f"{cfg.scenario} | {cfg.trainer} | {path.name} (step {summary['t_env']:,}) | d = {d:g} | "
+                f"{summary['episodes']} episodes: return {summary['return_mean']:.4f} ± {summary['return_std']:.4f}")
+        if "win_rate" in summary:
+            line += f", win rate {summary['win_rate']:.3f}"
+        line += f", length {summary['ep_length_mean']:.1f}"
+        if args.gif:
+            line += f"\nreplay: {summary['gif']}"
+        print(line)
+    return 0

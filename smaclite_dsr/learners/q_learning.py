@@ -1,0 +1,286 @@
+"""The Q-learning family, as EPyMARL's `q_learner`: IQL (no mixer), VDN (sum) and QMIX (hypernetwork mixer).
+
+Read top to bottom: the hyperparameters, how agent inputs are built, acting (epsilon-greedy, one
+network call for all agents of all envs), then one training step on a batch of whole episodes:
+
+    Q_i(t)      shared agent network over each agent's episode (obs + one-hot agent id [+ last action])
+    chosen      Q_i(t, a_i(t)) for t = 0..T-1, mixed into Q_tot(t) with the state s(t)
+    target      double Q: a* = argmax over available actions of the live Q_i(t+1),
+                Q'_tot(t+1) = target mixer of target-network Q'_i(t+1, a*) with s(t+1)
+    y(t)        r(t) + gamma * (1 - terminated(t)) * Q'_tot(t+1)        (r standardised if asked)
+    loss        sum over real transitions of (Q_tot(t) - y(t))^2 / their number
+
+`terminated` is 1 only at true terminals, so a timeout bootstraps. Target networks are hard copies,
+refreshed every `target_update_interval` episodes. The learner knows nothing of environments or of
+sight ranges: a batch is just observations, states, masks, actions and rewards.
+"""
+from __future__ import annotations
+
+import copy
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+import torch
+from torch import nn
+from torch.nn import functional as F
+
+from smaclite_dsr.learners.action_selection import LinearSchedule, epsilon_greedy
+from smaclite_dsr.learners.batch import EpisodeBatch
+from smaclite_dsr.learners.running_stats import RunningMeanStd
+from smaclite_dsr.nets import AGENTS, QMixer, VDNMixer
+
+UNAVAILABLE = -9999999.0
+"""Q-value given to unavailable actions before an argmax (EPyMARL's constant)."""
+
+
+@dataclass(frozen=True)
+class QLearningConfig:
+    mixer: str | None = "qmix"
+    """qmix, vdn, or null for IQL (independent Q-learners)."""
+    agent: str = "gru"
+    """Agent network: gru (EPyMARL use_rnn: True) or mlp."""
+    hidden_dim: int = 128
+    """Width of the agent network."""
+    obs_agent_id: bool = True
+    """Append a one-hot agent id to each agent's input (parameter sharing)."""
+    obs_last_action: bool = False
+    """Append the agent's previous action, one-hot, to its input."""
+    lr: float = 0.0005
+    """Learning rate."""
+    optimizer: str = "adam"
+    """adam or rmsprop."""
+    optim_alpha: float = 0.99
+    """RMSprop smoothing constant (rmsprop only)."""
+    optim_eps: float = 1e-5
+    """RMSprop epsilon (rmsprop only)."""
+    gamma: float = 0.99
+    """Discount factor."""
+    batch_size: int = 32
+    """Episodes per training batch."""
+    buffer_size: int = 5000
+    """Replay buffer capacity, in episodes."""
+    grad_norm_clip: float = 10.0
+    """Clip the gradient's global norm to this."""
+    double_q: bool = True
+    """Double Q-learning: the live network picks the target action."""
+    target_update_interval: int = 200
+    """Episodes between hard copies of the networks into the targets."""
+    standardise_rewards: bool = True
+    """Standardise rewards with running mean and std (EPyMARL's RunningMeanStd)."""
+    epsilon_start: float = 1.0
+    """Exploration epsilon at step 0."""
+    epsilon_finish: float = 0.05
+    """Exploration epsilon after annealing."""
+    epsilon_anneal_time: int = 50000
+    """Env steps of linear annealing from epsilon_start to epsilon_finish."""
+    evaluation_epsilon: float = 0.05
+    """Epsilon of test episodes (the DSR paper's tables: 0.05; EPyMARL's default: 0)."""
+    mixing_embed_dim: int = 32
+    """QMIX mixing network width."""
+    hypernet_layers: int = 2
+    """QMIX hypernetwork depth (1 or 2)."""
+    hypernet_embed: int = 64
+    """QMIX hypernetwork hidden width (hypernet_layers 2)."""
+
+    def check(self) -> list[tuple[str, str]]:
+        """(field, what is wrong) for each invalid value."""
+        bad = []
+        if self.mixer not in (None, "qmix", "vdn"):
+            bad.append(("mixer", "one of qmix, vdn, null (IQL)"))
+        if self.agent not in AGENTS:
+            bad.append(("agent", f"one of {sorted(AGENTS)}"))
+        if self.optimizer not in ("adam", "rmsprop"):
+            bad.append(("optimizer", "adam or rmsprop"))
+        for name in ("hidden_dim", "batch_size", "buffer_size", "target_update_interval", "mixing_embed_dim",
+                     "hypernet_embed"):
+            if getattr(self, name) < 1:
+                bad.append((name, "a positive integer"))
+        if self.hypernet_layers not in (1, 2):
+            bad.append(("hypernet_layers", "1 or 2"))
+        if self.buffer_size < self.batch_size:
+            bad.append(("buffer_size", f"at least batch_size ({self.batch_size})"))
+        if not 0 <= self.gamma <= 1:
+            bad.append(("gamma", "a number in [0, 1]"))
+        for name in ("epsilon_start", "epsilon_finish", "evaluation_epsilon"):
+            if not 0 <= getattr(self, name) <= 1:
+                bad.append((name, "a probability in [0, 1]"))
+        if self.lr <= 0:
+            bad.append(("lr", "a positive number"))
+        if self.epsilon_anneal_time < 0:
+            bad.append(("epsilon_anneal_time", "an integer >= 0"))
+        return bad
+
+
+@dataclass
+class Acting:
+    """Per-env acting state: the agents' hidden states and previous actions."""
+
+    hidden: torch.Tensor
+    """[n_envs * n_agents, hidden]."""
+    last_actions: np.ndarray
+    """[n_envs, n_agents] int, -1 at an episode start."""
+
+
+class QLearner:
+    def __init__(self, cfg: QLearningConfig, n_agents: int, obs_dim: int, state_dim: int, n_actions: int,
+                 device: str | torch.device = "cpu"):
+        self.cfg = cfg
+        self.n_agents, self.obs_dim, self.state_dim, self.n_actions = n_agents, obs_dim, state_dim, n_actions
+        self.device = torch.device(device)
+        self.input_dim = obs_dim + (n_agents if cfg.obs_agent_id else 0) + (n_actions if cfg.obs_last_action else 0)
+        self.agent = AGENTS[cfg.agent](self.input_dim, cfg.hidden_dim, n_actions).to(self.device)
+        if cfg.mixer == "qmix":
+            self.mixer: nn.Module | None = QMixer(n_agents, state_dim, cfg.mixing_embed_dim, cfg.hypernet_layers,
+                                                  cfg.hypernet_embed).to(self.device)
+        elif cfg.mixer == "vdn":
+            self.mixer = VDNMixer().to(self.device)
+        else:
+            self.mixer = None
+        self.target_agent = copy.deepcopy(self.agent)
+        self.target_mixer = copy.deepcopy(self.mixer)
+        self.params = list(self.agent.parameters()) + (list(self.mixer.parameters()) if self.mixer else [])
+        if cfg.optimizer == "adam":
+            self.optimiser: torch.optim.Optimizer = torch.optim.Adam(self.params, lr=cfg.lr)
+        else:
+            self.optimiser = torch.optim.RMSprop(self.params, lr=cfg.lr, alpha=cfg.optim_alpha, eps=cfg.optim_eps)
+        self.epsilon = LinearSchedule(cfg.epsilon_start, cfg.epsilon_finish, cfg.epsilon_anneal_time)
+        self.reward_stats = RunningMeanStd(device=self.device)
+        self.last_target_update_episode = 0
+        self._agent_ids = torch.eye(n_agents, device=self.device)
+
+    # ----- agent inputs ----------------------------------------------------------------------------
+    def _inputs(self, obs: torch.Tensor, last_actions: torch.Tensor | None) -> torch.Tensor:
+        """obs [..., n_agents, obs_dim] (+ last actions [..., n_agents] long, -1 for none) -> agent inputs."""
+        parts = [obs]
+        if self.cfg.obs_last_action:
+            parts.append(F.one_hot(last_actions.clamp_min(0), self.n_actions).to(obs.dtype)
+                         * (last_actions >= 0).unsqueeze(-1).to(obs.dtype))
+        if self.cfg.obs_agent_id:
+            parts.append(self._agent_ids.expand(*obs.shape[:-1], self.n_agents))
+        return torch.cat(parts, dim=-1) if len(parts) > 1 else obs
+
+    # ----- acting ----------------------------------------------------------------------------------
+    def start_acting(self, n_envs: int) -> Acting:
+        return Acting(self.agent.initial_hidden(n_envs * self.n_agents, self.device),
+                      np.full((n_envs, self.n_agents), -1, dtype=np.int64))
+
+    def reset_acting(self, acting: Acting, env_ids: np.ndarray | list[int]) -> None:
+        """New episodes start in these envs: zero their hidden states and previous actions."""
+        ids = np.asarray(env_ids, dtype=np.int64)
+        if ids.size == 0:
+            return
+        rows = (ids[:, None] * self.n_agents + np.arange(self.n_agents)).reshape(-1)
+        acting.hidden[torch.as_tensor(rows, device=self.device)] = 0.0
+        acting.last_actions[ids] = -1
+
+    @torch.no_grad()
+    def act(self, acting: Acting, obs: np.ndarray, avail: np.ndarray, t_env: int, test_mode: bool,
+            rng: np.random.Generator) -> np.ndarray:
+        """obs [n_envs, n_agents, obs_dim], avail [n_envs, n_agents, n_actions] -> actions [n_envs, n_agents]."""
+        n_envs = obs.shape[0]
+        obs_t = torch.as_tensor(obs, device=self.device)
+        last = torch.as_tensor(acting.last_actions, device=self.device) if self.cfg.obs_last_action else None
+        inputs = self._inputs(obs_t, last).reshape(n_envs * self.n_agents, self.input_dim)
+        q, acting.hidden = self.agent.step(inputs, acting.hidden)
+        q = q.reshape(n_envs, self.n_agents, self.n_actions).cpu().numpy()
+        epsilon = self.cfg.evaluation_epsilon if test_mode else self.epsilon(t_env)
+        actions = epsilon_greedy(q, avail, epsilon, rng)
+        acting.last_actions = actions
+        return actions
+
+    # ----- training --------------------------------------------------------------------------------
+    def _episode_q(self, agent: nn.Module, batch: EpisodeBatch) -> torch.Tensor:
+        """Q-values [B, T+1, n_agents, n_actions] of every step of every episode, in one network call."""
+        b, t1 = batch.obs.shape[:2]
+        last = None
+        if self.cfg.obs_last_action:
+            last = torch.full((b, t1, self.n_agents), -1, dtype=torch.long, device=self.device)
+            last[:, 1:] = batch.actions
+        inputs = self._inputs(batch.obs, last)  # [B, T+1, n, in]
+        seqs = inputs.permute(0, 2, 1, 3).reshape(b * self.n_agents, t1, self.input_dim)
+        q = agent(seqs)  # [B*n, T+1, A]
+        return q.view(b, self.n_agents, t1, self.n_actions).permute(0, 2, 1, 3)
+
+    def td_targets(self, batch: EpisodeBatch, q: torch.Tensor, rewards: torch.Tensor) -> torch.Tensor:
+        """y(t) for t = 0..T-1: [B, T, 1] with a mixer, [B, T, n_agents] for IQL. `q` is the live net's."""
+        with torch.no_grad():
+            target_q = self._episode_q(self.target_agent, batch)[:, 1:]  # [B, T, n, A]
+            avail_next = batch.avail[:, 1:]
+            if self.cfg.double_q:
+                best = q.detach()[:, 1:].masked_fill(~avail_next, UNAVAILABLE).argmax(-1, keepdim=True)
+                target_max = target_q.gather(-1, best).squeeze(-1)
+            else:
+                target_max = target_q.masked_fill(~avail_next, UNAVAILABLE).max(-1).values
+            if self.target_mixer is not None:
+                target_max = self.target_mixer(target_max, batch.state[:, 1:])  # [B, T, 1]
+            # [B, T, 1] rewards and terminals; for IQL they broadcast over the agents
+            r, term = rewards.unsqueeze(-1), batch.terminated.unsqueeze(-1)
+            return r + self.cfg.gamma * (1.0 - term) * target_max
+
+    def train(self, batch: EpisodeBatch, episode: int) -> dict[str, float]:
+        """One gradient step on a batch of episodes; `episode` counts the episodes collected so far
+        (for the target update). Returns the step's statistics."""
+        rewards = batch.reward
+        if self.cfg.standardise_rewards:
+            # EPyMARL standardises the whole [B, T] reward tensor, padding included
+            self.reward_stats.update(rewards)
+            rewards = self.reward_stats.normalise(rewards)
+
+        q = self._episode_q(self.agent, batch)  # [B, T+1, n, A]
+        chosen = q[:, :-1].gather(-1, batch.actions.unsqueeze(-1)).squeeze(-1)  # [B, T, n]
+        if self.mixer is not None:
+            chosen = self.mixer(chosen, batch.state[:, :-1])  # [B, T, 1]
+        targets = self.td_targets(batch, q, rewards)
+
+        mask = batch.filled.unsqueeze(-1).expand_as(chosen)
+        td_error = (chosen - targets) * mask
+        loss = td_error.square().sum() / mask.sum()
+
+        self.optimiser.zero_grad(set_to_none=True)
+        loss.backward()
+        grad_norm = torch.nn.utils.clip_grad_norm_(self.params, self.cfg.grad_norm_clip)
+        self.optimiser.step()
+
+        if episode - self.last_target_update_episode >= self.cfg.target_update_interval:
+            self.update_targets()
+            self.last_target_update_episode = episode
+
+        n = mask.sum()
+        return {
+            "loss": loss.item(),
+            "td_error_abs": (td_error.abs().sum() / n).item(),
+            "grad_norm": float(grad_norm),
+            "q_taken_mean": ((chosen * mask).sum() / n).item(),
+            "target_mean": ((targets * mask).sum() / n).item(),
+        }
+
+    def update_targets(self) -> None:
+        self.target_agent.load_state_dict(self.agent.state_dict())
+        if self.mixer is not None:
+            self.target_mixer.load_state_dict(self.mixer.state_dict())
+
+    # ----- checkpoints -----------------------------------------------------------------------------
+    def state_dict(self) -> dict[str, Any]:
+        return {
+            "agent": self.agent.state_dict(),
+            "mixer": self.mixer.state_dict() if self.mixer is not None else None,
+            "target_agent": self.target_agent.state_dict(),
+            "target_mixer": self.target_mixer.state_dict() if self.mixer is not None else None,
+            "optimiser": self.optimiser.state_dict(),
+            "reward_stats": self.reward_stats.state_dict(),
+            "last_target_update_episode": self.last_target_update_episode,
+        }
+
+    def load_state_dict(self, state: dict[str, Any], agent_only: bool = False) -> None:
+        """Restore everything, or with `agent_only` just the acting network (evaluation)."""
+        self.agent.load_state_dict(state["agent"])
+        if agent_only:
+            return
+        if self.mixer is not None:
+            self.mixer.load_state_dict(state["mixer"])
+            self.target_mixer.load_state_dict(state["target_mixer"])
+        self.target_agent.load_state_dict(state["target_agent"])
+        self.optimiser.load_state_dict(state["optimiser"])
+        self.reward_stats.load_state_dict(state["reward_stats"])
+        self.last_target_update_episode = int(state["last_target_update_episode"])

@@ -1,0 +1,63 @@
+"""Agent networks shared by all agents (parameter sharing): per-agent input -> Q-values (or logits).
+
+`GRUAgent` is EPyMARL's `RNNAgent` with `use_rnn: True` (fc1 -> ReLU -> GRU -> fc2). Training runs
+the GRU over whole episodes in one call (`forward`, [N, T, input]); acting runs one step for all
+agents of all envs (`step`, [N, input]) with the same weights, via `torch.gru_cell`.
+`MLPAgent` is EPyMARL's `use_rnn: False` network (appendix "not using GRU"), under its own name.
+"""
+from __future__ import annotations
+
+import torch
+from torch import nn
+from torch.nn import functional as F
+
+
+class GRUAgent(nn.Module):
+    recurrent = True
+
+    def __init__(self, input_dim: int, hidden_dim: int, n_actions: int):
+        super().__init__()
+        self.hidden_dim = hidden_dim
+        self.fc1 = nn.Linear(input_dim, hidden_dim)
+        self.rnn = nn.GRU(hidden_dim, hidden_dim, batch_first=True)
+        self.fc2 = nn.Linear(hidden_dim, n_actions)
+
+    def initial_hidden(self, n: int, device: torch.device | str = "cpu") -> torch.Tensor:
+        return torch.zeros(n, self.hidden_dim, device=device)
+
+    def forward(self, inputs: torch.Tensor, hidden: torch.Tensor | None = None) -> torch.Tensor:
+        """inputs [N, T, input_dim] -> Q [N, T, n_actions], from `hidden` [N, hidden] (zeros if None)."""
+        x = F.relu(self.fc1(inputs))
+        h0 = None if hidden is None else hidden.unsqueeze(0)
+        out, _ = self.rnn(x, h0)
+        return self.fc2(out)
+
+    def step(self, inputs: torch.Tensor, hidden: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+        """One step: inputs [N, input_dim], hidden [N, hidden] -> (Q [N, n_actions], new hidden)."""
+        x = F.relu(self.fc1(inputs))
+        rnn = self.rnn
+        h = torch.gru_cell(x, hidden, rnn.weight_ih_l0, rnn.weight_hh_l0, rnn.bias_ih_l0, rnn.bias_hh_l0)
+        return self.fc2(h), h
+
+
+class MLPAgent(nn.Module):
+    recurrent = False
+
+    def __init__(self, input_dim: int, hidden_dim: int, n_actions: int):
+        super().__init__()
+        self.hidden_dim = hidden_dim
+        self.fc1 = nn.Linear(input_dim, hidden_dim)
+        self.fc_mid = nn.Linear(hidden_dim, hidden_dim)
+        self.fc2 = nn.Linear(hidden_dim, n_actions)
+
+    def initial_hidden(self, n: int, device: torch.device | str = "cpu") -> torch.Tensor:
+        return torch.zeros(n, 0, device=device)
+
+    def forward(self, inputs: torch.Tensor, hidden: torch.Tensor | None = None) -> torch.Tensor:
+        return self.fc2(F.relu(self.fc_mid(F.relu(self.fc1(inputs)))))
+
+    def step(self, inputs: torch.Tensor, hidden: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+        return self.forward(inputs), hidden
+
+
+AGENTS = {"gru": GRUAgent, "mlp": MLPAgent}

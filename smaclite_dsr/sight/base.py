@@ -1,0 +1,108 @@
+"""What every sight-range controller is: asked for d at an episode start, told the return at its end.
+
+A controller never sees networks or environments (DESIGN.md, "The one idea"): the training loop calls
+`select(t_env)` when an episode starts, `update(d, episode_return)` when it ends, and `best()` for
+evaluation. `ReturnWindow` keeps the last `window` (range, scaled return) pairs; SW-UCB decides from
+it, and the other controllers keep one only to report the same per-range statistics.
+"""
+from __future__ import annotations
+
+from typing import Any, Protocol, Sequence, runtime_checkable
+
+import numpy as np
+
+
+@runtime_checkable
+class SightController(Protocol):
+    ranges: tuple[float, ...]
+    """The sight ranges this controller can choose from, in the order given."""
+
+    def select(self, t_env: int = 0) -> float:
+        """The sight range d of an episode that starts now (after `t_env` training env steps)."""
+
+    def update(self, d: float, episode_return: float) -> None:
+        """An episode played with range d ended with this (unscaled) return."""
+
+    def best(self) -> float:
+        """The range to evaluate with."""
+
+    def stats(self) -> dict[float, tuple[float, int]]:
+        """Per range: (mean scaled return, count) over the controller's window."""
+
+    def state_dict(self) -> dict[str, Any]: ...
+
+    def load_state_dict(self, state: dict[str, Any]) -> None: ...
+
+
+def check_ranges(ranges: Sequence[float]) -> tuple[float, ...]:
+    values = tuple(float(d) for d in ranges)
+    if not values:
+        raise ValueError("a sight-range set needs at least one range")
+    if any(not np.isfinite(d) or d <= 0 for d in values):
+        raise ValueError(f"sight ranges must be positive and finite, got {list(ranges)}")
+    if len(set(values)) != len(values):
+        raise ValueError(f"sight ranges must be distinct, got {list(ranges)}")
+    return values
+
+
+class ReturnWindow:
+    """The last `size` episodes as (range index, scaled return), in a ring buffer.
+
+    Sums are recomputed from the ring (`np.bincount`) rather than kept incrementally, so they never
+    drift, and the raw ring is what gets saved, so a resumed run sums in exactly the same order.
+    """
+
+    def __init__(self, n_ranges: int, size: int):
+        if isinstance(size, bool) or not isinstance(size, (int, np.integer)) or size < 1:
+            raise ValueError(f"window size must be a positive integer, got {size!r}")
+        self.n_ranges = n_ranges
+        self.size = int(size)
+        self.index = np.zeros(self.size, dtype=np.int64)
+        self.value = np.zeros(self.size, dtype=np.float64)
+        self.total = 0
+        """Episodes recorded since the start (e in equation (3))."""
+
+    def add(self, i: int, value: float) -> None:
+        slot = self.total % self.size
+        self.index[slot] = i
+        self.value[slot] = value
+        self.total += 1
+
+    def __len__(self) -> int:
+        return min(self.total, self.size)
+
+    def counts(self) -> np.ndarray:
+        n = len(self)
+        return np.bincount(self.index[:n], minlength=self.n_ranges)
+
+    def sums(self) -> np.ndarray:
+        n = len(self)
+        return np.bincount(self.index[:n], weights=self.value[:n], minlength=self.n_ranges)
+
+    def means(self) -> np.ndarray:
+        """Mean per range; NaN for a range with no episode in the window."""
+        counts = self.counts()
+        with np.errstate(invalid="ignore", divide="ignore"):
+            return np.where(counts > 0, self.sums() / np.maximum(counts, 1), np.nan)
+
+    def state_dict(self) -> dict[str, Any]:
+        return {"size": self.size, "index": self.index.tolist(), "value": self.value.tolist(), "total": self.total}
+
+    def load_state_dict(self, state: dict[str, Any]) -> None:
+        if int(state["size"]) != self.size or len(state["index"]) != self.size:
+            raise ValueError(f"saved window has size {state['size']}, this controller's is {self.size}")
+        self.index = np.asarray(state["index"], dtype=np.int64)
+        self.value = np.asarray(state["value"], dtype=np.float64)
+        self.total = int(state["total"])
+
+
+def range_index(ranges: tuple[float, ...], d: float) -> int:
+    try:
+        return ranges.index(float(d))
+    except ValueError:
+        raise ValueError(f"sight range {d!r} is not one of this controller's ranges {list(ranges)}") from None
+
+
+def window_stats(ranges: tuple[float, ...], window: ReturnWindow) -> dict[float, tuple[float, int]]:
+    means, counts = window.means(), window.counts()
+    return {d: (float(m), int(n)) for d, m, n in zip(ranges, means, counts)}

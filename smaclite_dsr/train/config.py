@@ -1,0 +1,311 @@
+"""A run's configuration: typed, layered once, validated, then frozen.
+
+Layers, each over the one before (STYLE.md, habit 2):
+
+    1. the dataclass defaults below (and the learner's hyperparameter dataclass)
+    2. the trainer file `trainers/<trainer>.yaml`
+    3. that file's `env_overrides.<kind>` for the scenario's kind (combat, lbf, rware)
+    4. the command line: `--set key=value` (dotted keys reach `sight.*` and `env_args.*`), then the
+       dedicated flags (--seed, --t-max, --device, --sight/--dsr/--schedule, --ucb-c, --ucb-window)
+
+Keys are flat, with EPyMARL's names (`batch_size`, `buffer_size`, `target_update_interval`, ...),
+except the `sight` and `env_args` mappings. Unknown keys are errors that name the key and the file.
+The resolved config is written to the run folder as `config.yaml`; `--resume` reads it back as is.
+"""
+from __future__ import annotations
+
+import ast
+import dataclasses
+import inspect
+import textwrap
+import types
+import typing
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Mapping
+
+import yaml
+
+from smaclite_dsr.learners import LEARNERS
+from smaclite_dsr.paths import trainer_dir
+from smaclite_dsr.scenario import load_scenario
+from smaclite_dsr.sight import SightSpec
+from smaclite_dsr.validate import _REQUIRED, ConfigError, Fields, load_yaml
+
+ENV_KINDS = ("combat", "entity", "lbf", "rware")
+"""Keys allowed under a trainer file's `env_overrides`."""
+
+
+@dataclass(frozen=True)
+class TrainConfig:
+    scenario: str
+    """Scenario name (a file of scenarios/) or YAML path."""
+    trainer: str
+    """Trainer name (a file of trainers/)."""
+    learner: str = "q_learning"
+    """Learner family: q_learning (IQL, VDN, QMIX)."""
+    seed: int = 0
+    """Seed of the run: networks, exploration, buffer sampling, env episodes."""
+    t_max: int = 2_050_000
+    """Training env steps (summed over parallel envs)."""
+    device: str = "cpu"
+    """Torch device: cpu or cuda."""
+    torch_threads: int = 1
+    """torch.set_num_threads for the run."""
+    parallel_envs: int = 1
+    """Training envs stepped together (EPyMARL's batch_size_run); one learner update per this many episodes."""
+    test_interval: int = 50_000
+    """Env steps between test points (paper: LBF 50k, RWARE 500k, SMAC 100k)."""
+    test_episodes: int = 100
+    """Episodes per test point (EPyMARL's test_nepisode)."""
+    test_parallel_envs: int = 10
+    """Envs stepped together for test episodes (for speed; episode seeds derive from the run seed)."""
+    log_interval: int = 10_000
+    """Env steps between train/, losses/ and sight/ summaries."""
+    save_interval: int = 50_000
+    """Env steps between checkpoints (a killed run loses at most this much)."""
+    save_buffer: bool = True
+    """Put the replay buffer in the resume checkpoint, so a resumed run continues exactly."""
+    env_args: Mapping[str, Any] = field(default_factory=dict)
+    """Env options and scenario overrides passed to make_vec_env (e.g. state: global, episode_limit: 50)."""
+    sight: SightSpec = field(default_factory=SightSpec)
+    """Sight-range controller: mode, ranges, ucb_c, ucb_window."""
+    algo: Any = None
+    """The learner's hyperparameters (flat keys in YAML), e.g. a QLearningConfig."""
+
+    def to_dict(self) -> dict[str, Any]:
+        """The flat YAML form (what `config.yaml` holds and `parse_config` reads)."""
+        out: dict[str, Any] = {}
+        for f in dataclasses.fields(self):
+            if f.name in ("algo", "sight", "env_args"):
+                continue
+            out[f.name] = getattr(self, f.name)
+        out.update(dataclasses.asdict(self.algo))
+        out["env_args"] = dict(self.env_args)
+        sight = dataclasses.asdict(self.sight)
+        sight["ranges"] = list(sight["ranges"])
+        out["sight"] = sight
+        return out
+
+
+RUN_FIELDS = tuple(f.name for f in dataclasses.fields(TrainConfig) if f.name not in ("algo",))
+
+
+# ----- typed reading of dataclass fields -------------------------------------------------------------
+def _read(fields: Fields, name: str, hint: Any, default: Any) -> Any:
+    origin = typing.get_origin(hint)
+    if hint is bool:
+        return fields.bool(name, default)
+    if hint is int:
+        return fields.int(name, default)
+    if hint is float:
+        return fields.float(name, default)
+    if hint is str:
+        return fields.str(name, default)
+    if origin in (typing.Union, types.UnionType) and type(None) in typing.get_args(hint):
+        value = fields.raw(name, default)
+        if value is not None and not isinstance(value, str):
+            fields.fail(name, "a string or null", value)
+        return value
+    if origin is tuple:
+        value = fields.raw(name, default)
+        ok = isinstance(value, (list, tuple)) and all(
+            isinstance(v, (int, float)) and not isinstance(v, bool) for v in value)
+        if not ok:
+            fields.fail(name, "a list of numbers", value)
+        return tuple(float(v) for v in value)
+    raise TypeError(f"no reader for field {name} of type {hint}")
+
+
+def read_dataclass(cls: type, fields: Fields, skip: tuple[str, ...] = ()) -> Any:
+    """Read every field of `cls` from `fields` by its annotated type (defaults where absent)."""
+    hints = typing.get_type_hints(cls)
+    values = {}
+    for f in dataclasses.fields(cls):
+        if f.name in skip:
+            continue
+        if f.default is not dataclasses.MISSING:
+            default = f.default
+        elif f.default_factory is not dataclasses.MISSING:  # type: ignore[misc]
+            default = f.default_factory()  # type: ignore[misc]
+        else:
+            default = _REQUIRED
+        values[f.name] = _read(fields, f.name, hints[f.name], default)
+    return values
+
+
+def field_docs(cls: type) -> dict[str, str]:
+    """The one-line docstrings under a dataclass's fields (CleanRL style), for `--help`."""
+    tree = ast.parse(textwrap.dedent(inspect.getsource(cls)))
+    body = tree.body[0].body  # type: ignore[attr-defined]
+    docs = {}
+    for node, nxt in zip(body, body[1:]):
+        if isinstance(node, ast.AnnAssign) and isinstance(node.target, ast.Name) and isinstance(nxt, ast.Expr) \
+                and isinstance(getattr(nxt, "value", None), ast.Constant) and isinstance(nxt.value.value, str):
+            docs[node.target.id] = " ".join(nxt.value.value.split())
+    return docs
+
+
+# ----- parsing a flat mapping into a TrainConfig -----------------------------------------------------
+def parse_config(data: Mapping[str, Any], source: str) -> TrainConfig:
+    """A flat mapping (a resolved config, or merged layers) -> a validated, frozen TrainConfig."""
+    f = Fields(dict(data), source)
+    learner = f.str("learner", "q_learning", choices=LEARNERS)
+    _, algo_cls = LEARNERS[learner]
+    run = read_dataclass(TrainConfig, f, skip=("learner", "algo", "sight", "env_args"))
+    algo = algo_cls(**read_dataclass(algo_cls, f))
+    env_args = f.raw("env_args", {})
+    if not isinstance(env_args, dict):
+        f.fail("env_args", "a mapping of env options", env_args)
+    s = f.sub("sight", {})
+    sight_values = read_dataclass(SightSpec, s)
+    s.done()
+    f.done()
+    try:
+        sight = SightSpec(**sight_values)
+    except ValueError as exc:
+        raise ConfigError(f"{source}: field 'sight': {exc}") from None
+    cfg = TrainConfig(learner=learner, env_args=dict(env_args), sight=sight, algo=algo, **run)
+    _check(cfg, source)
+    return cfg
+
+
+def _check(cfg: TrainConfig, source: str) -> None:
+    def fail(name: str, expected: str) -> None:
+        value = getattr(cfg, name) if hasattr(cfg, name) else getattr(cfg.algo, name)
+        raise ConfigError(f"{source}: field '{name}': expected {expected}, got {value!r}")
+
+    for name in ("t_max", "parallel_envs", "test_interval", "test_episodes", "test_parallel_envs", "log_interval",
+                 "save_interval", "torch_threads"):
+        if getattr(cfg, name) < 1:
+            fail(name, "a positive integer")
+    if cfg.seed < 0:
+        fail("seed", "an integer >= 0")
+    if cfg.device not in ("cpu", "cuda") and not cfg.device.startswith("cuda:"):
+        fail("device", "cpu or cuda")
+    for name, expected in cfg.algo.check():
+        fail(name, expected)
+
+
+# ----- the layers ------------------------------------------------------------------------------------
+def known_trainers() -> list[str]:
+    return sorted(p.stem for p in trainer_dir().glob("*.yaml"))
+
+
+def trainer_path(name_or_path: str | Path) -> Path:
+    p = Path(name_or_path)
+    if p.suffix in (".yaml", ".yml"):
+        if not p.is_file():
+            raise ConfigError(f"{p}: no such trainer file")
+        return p
+    path = trainer_dir() / f"{name_or_path}.yaml"
+    if not path.is_file():
+        raise ConfigError(f"unknown trainer {str(name_or_path)!r}; known trainers: {', '.join(known_trainers())} "
+                          "(or give the path of a YAML file)")
+    return path
+
+
+def known_keys() -> dict[str, str]:
+    """Every settable key (for `--set` and `--help`) -> its one-line doc."""
+    docs = {k: v for k, v in field_docs(TrainConfig).items() if k not in ("algo", "sight", "env_args", "scenario",
+                                                                         "trainer")}
+    for _, algo_cls in LEARNERS.values():
+        docs.update(field_docs(algo_cls))
+    docs.update({f"sight.{k}": v for k, v in field_docs(SightSpec).items()})
+    docs["env_args.KEY"] = field_docs(TrainConfig)["env_args"]
+    return docs
+
+
+def _merge(base: dict, over: Mapping) -> dict:
+    out = dict(base)
+    for k, v in over.items():
+        if isinstance(v, Mapping) and isinstance(out.get(k), Mapping):
+            out[k] = _merge(dict(out[k]), v)
+        else:
+            out[k] = v
+    return out
+
+
+def _set_dotted(data: dict, key: str, value: Any) -> None:
+    node = data
+    parts = key.split(".")
+    for part in parts[:-1]:
+        child = node.get(part)
+        if not isinstance(child, dict):
+            child = {}
+            node[part] = child
+        node = child
+    node[parts[-1]] = value
+
+
+def parse_set(items: list[str]) -> dict[str, Any]:
+    """`--set key=value` strings -> {key: YAML-parsed value}, rejecting unknown keys by name."""
+    keys = known_keys()
+    plain = {k for k in keys if "." not in k}
+    sight_keys = {k for k in keys if k.startswith("sight.")}
+    out: dict[str, Any] = {}
+    for item in items:
+        if "=" not in item:
+            raise ConfigError(f"--set {item!r}: expected key=value")
+        key, text = item.split("=", 1)
+        key = key.strip()
+        ok = key in plain or key in sight_keys or (key.startswith("env_args.") and len(key) > len("env_args."))
+        if not ok:
+            raise ConfigError(f"--set {key}: no such setting; settable keys: {', '.join(sorted(keys))}")
+        try:
+            out[key] = yaml.safe_load(text) if text.strip() else None
+        except yaml.YAMLError:
+            out[key] = text
+    return out
+
+
+def resolve_config(scenario: str, trainer: str, set_items: Mapping[str, Any] | None = None,
+                   flags: Mapping[str, Any] | None = None) -> TrainConfig:
+    """Layer defaults < trainer file < its env-kind override < --set < flags, then validate."""
+    path = trainer_path(trainer)
+    data = load_yaml(path)
+    overrides = data.pop("env_overrides", {}) or {}
+    if not isinstance(overrides, dict):
+        raise ConfigError(f"{path}: field 'env_overrides': expected a mapping of env kind -> settings, "
+                          f"got {type(overrides).__name__}")
+    for kind, values in overrides.items():
+        if kind not in ENV_KINDS:
+            raise ConfigError(f"{path}: field 'env_overrides.{kind}': unknown env kind (known kinds: "
+                              f"{', '.join(ENV_KINDS)})")
+        if not isinstance(values, dict):
+            raise ConfigError(f"{path}: field 'env_overrides.{kind}': expected a mapping of settings, got "
+                              f"{type(values).__name__}")
+    for key in ("scenario", "trainer"):
+        if key in data:
+            raise ConfigError(f"{path}: field '{key}': set by the command line, not by a trainer file")
+    kind = load_scenario(scenario).kind
+    data = _merge(data, overrides.get(kind, {}))
+    data["scenario"] = str(scenario)
+    data["trainer"] = path.stem
+    layers = [f"{path}", f"env_overrides.{kind}" if kind in overrides else None]
+    for key, value in (set_items or {}).items():
+        _set_dotted(data, key, value)
+    if set_items:
+        layers.append("--set " + ", ".join(set_items))
+    for key, value in (flags or {}).items():
+        if value is not None:
+            _set_dotted(data, key, value)
+    source = " + ".join(x for x in layers if x)
+    return parse_config(data, source)
+
+
+def load_run_config(run_dir: str | Path) -> TrainConfig:
+    path = Path(run_dir) / "config.yaml"
+    if not path.is_file():
+        raise ConfigError(f"{run_dir}: not a run folder (no config.yaml)")
+    return parse_config(load_yaml(path), str(path))
+
+
+def write_run_config(cfg: TrainConfig, run_dir: str | Path) -> Path:
+    path = Path(run_dir) / "config.yaml"
+    path.write_text(yaml.safe_dump(cfg.to_dict(), sort_keys=False))
+    return path
+
+
+def replace(cfg: TrainConfig, **changes: Any) -> TrainConfig:
+    return dataclasses.replace(cfg, **changes)

@@ -1,0 +1,81 @@
+"""`RunLogger`: TensorBoard event files plus `metrics.jsonl` (one JSON line per test point), in the
+run folder, always against env steps, under fixed namespaces: test/, train/, losses/, sight/.
+
+On resume, `purge_step` drops the events a killed run wrote after its last checkpoint (TensorBoard's
+own purge), and the same lines are cut from metrics.jsonl, so the logs read as one run.
+"""
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+from typing import Any, Mapping
+
+import numpy as np
+
+NAMESPACES = ("test/", "train/", "losses/", "sight/")
+
+
+class RunLogger:
+    def __init__(self, run_dir: str | Path, purge_step: int | None = None, tensorboard: bool = True):
+        self.run_dir = Path(run_dir)
+        self.metrics_path = self.run_dir / "metrics.jsonl"
+        if purge_step is not None:
+            self._truncate_metrics(purge_step)
+        self.writer = None
+        if tensorboard:
+            from torch.utils.tensorboard import SummaryWriter
+
+            self.writer = SummaryWriter(str(self.run_dir), purge_step=purge_step)
+
+    def _truncate_metrics(self, step: int) -> None:
+        if not self.metrics_path.exists():
+            return
+        kept = [line for line in self.metrics_path.read_text().splitlines()
+                if line.strip() and json.loads(line)["step"] <= step]
+        self.metrics_path.write_text("".join(line + "\n" for line in kept))
+
+    @staticmethod
+    def _check(key: str) -> None:
+        if not key.startswith(NAMESPACES):
+            raise ValueError(f"metric {key!r} is outside the namespaces {NAMESPACES}")
+
+    def scalar(self, key: str, value: float, step: int) -> None:
+        self._check(key)
+        if self.writer is not None and value is not None and math.isfinite(value):
+            self.writer.add_scalar(key, value, step)
+
+    def scalars(self, values: Mapping[str, float], step: int) -> None:
+        for key, value in values.items():
+            self.scalar(key, value, step)
+
+    def histogram(self, key: str, values: Any, step: int) -> None:
+        self._check(key)
+        values = np.asarray(values, dtype=np.float64)
+        if self.writer is not None and values.size:
+            self.writer.add_histogram(key, values, step)
+
+    def test_point(self, step: int, record: Mapping[str, Any]) -> None:
+        """A test point: its scalars to TensorBoard, the whole record to metrics.jsonl."""
+        for key, value in record.items():
+            if key.startswith(NAMESPACES) and isinstance(value, (int, float)):
+                self.scalar(key, float(value), step)
+        with self.metrics_path.open("a") as fh:
+            fh.write(json.dumps({"step": step, **record}) + "\n")
+
+    def flush(self) -> None:
+        if self.writer is not None:
+            self.writer.flush()
+
+    def close(self) -> None:
+        if self.writer is not None:
+            self.writer.close()
+            self.writer = None
+
+
+def read_metrics(run_dir: str | Path) -> list[dict]:
+    """The test points of a run, in order."""
+    path = Path(run_dir) / "metrics.jsonl"
+    if not path.exists():
+        return []
+    return [json.loads(line) for line in path.read_text().splitlines() if line.strip()]

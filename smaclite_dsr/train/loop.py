@@ -1,0 +1,316 @@
+"""The training loop: collect episodes on a VecEnv under a sight controller, store, learn, test, log,
+checkpoint. It uses the VecEnv interface only and knows one thing about DSR: it asks the controller
+for each episode's d when the episode starts and tells it the return when it ends.
+
+    every step      observe -> act (one network call for all agents of all envs) -> env.step -> record
+    episode ends    buffer <- episode; controller.update(d, return); learner update per `parallel_envs`
+                    episodes; test / log / checkpoint when due; controller.select() -> new d
+    checkpoint      model + resume files; then every env restarts from a seed derived from the
+                    checkpoint index ("segment"), so a resumed run continues exactly as an
+                    uninterrupted one (episodes still in flight in other envs are dropped)
+
+Randomness (one seeding block, `Run.__init__`): torch from the seed; one numpy generator for
+exploration and buffer sampling; env episodes from (seed, segment); test points from (seed, test index).
+"""
+from __future__ import annotations
+
+import dataclasses
+import math
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import torch
+
+from smaclite_dsr.envs import make_vec_env
+from smaclite_dsr.learners import LEARNERS
+from smaclite_dsr.sight import build_controller, check_servable
+from smaclite_dsr.train import checkpoint
+from smaclite_dsr.train.buffer import EpisodeRecorder, ReplayBuffer
+from smaclite_dsr.train.config import TrainConfig, write_run_config
+from smaclite_dsr.train.evaluation import run_test_episodes
+from smaclite_dsr.train.logger import RunLogger
+from smaclite_dsr.train.progress import Progress
+
+SEGMENT, TEST, EXPLORE = 1, 2, 3
+"""Stream ids of the seeds derived from the run seed."""
+
+
+def derive_seed(seed: int, stream: int, index: int = 0) -> int:
+    return int(np.random.SeedSequence([seed, stream, index]).generate_state(1)[0])
+
+
+def scenario_label(scenario: str) -> str:
+    return Path(scenario).stem if str(scenario).endswith((".yaml", ".yml")) else str(scenario)
+
+
+def resolve_sight(cfg: TrainConfig) -> TrainConfig:
+    """Fill in the scenario's default range for a bare fixed spec (so the config names its d), and
+    reject a range set the env cannot serve (a d above its maximum) before anything else happens."""
+    env = make_vec_env(cfg.scenario, 1, **cfg.env_args)
+    d, max_range = float(env.sight_range[0]), float(env.max_sight_range)
+    env.close()
+    spec = cfg.sight.resolved(d)
+    try:
+        check_servable(spec, max_range, scenario_label(cfg.scenario))
+    except ValueError as exc:
+        raise ValueError(f"cannot use the sight ranges {','.join(f'{r:g}' for r in spec.ranges)}: {exc}") from None
+    return dataclasses.replace(cfg, sight=spec)
+
+
+def run_dir_for(cfg: TrainConfig, out: str | Path = "runs", variant: str | None = None) -> Path:
+    """runs/<scenario>/<trainer>/<variant>/seed<k>."""
+    return Path(out) / scenario_label(cfg.scenario) / cfg.trainer / (variant or cfg.sight.variant()) / f"seed{cfg.seed}"
+
+
+def make_envs(cfg: TrainConfig, n_envs: int, seed: int, autoreset: bool = True):
+    """An env of the run's scenario, built at the largest range of its set (checked first)."""
+    try:
+        return make_vec_env(cfg.scenario, n_envs, sight_range=max(cfg.sight.ranges), seed=seed, autoreset=autoreset,
+                            **cfg.env_args)
+    except ValueError as exc:
+        if "maximum sight range" in str(exc):
+            raise ValueError(f"{scenario_label(cfg.scenario)} cannot serve the sight ranges "
+                             f"{list(cfg.sight.ranges)}: {exc}") from None
+        raise
+
+
+@dataclass
+class Counters:
+    t_env: int = 0
+    episodes: int = 0
+    updates: int = 0
+    segments: int = 0
+    tests: int = 0
+    episodes_since_update: int = 0
+    next_test: int = 0
+    next_log: int = 0
+    next_save: int = 0
+    last_test_step: int = -1
+
+
+@dataclass
+class Summaries:
+    """What happened since the last log line (saved in checkpoints, so resumed logs match)."""
+
+    returns: list = field(default_factory=list)
+    lengths: list = field(default_factory=list)
+    wins: list = field(default_factory=list)
+    sights: list = field(default_factory=list)
+    losses: list = field(default_factory=list)
+
+
+class Run:
+    def __init__(self, cfg: TrainConfig, run_dir: str | Path, resume: bool = False, tensorboard: bool = True):
+        if not cfg.sight.ranges:
+            raise ValueError("resolve the sight spec first (resolve_sight)")
+        self.cfg, self.run_dir = cfg, Path(run_dir)
+        torch.set_num_threads(cfg.torch_threads)
+        if cfg.device.startswith("cuda") and not torch.cuda.is_available():
+            raise ValueError(f"device {cfg.device!r} asked for, but torch sees no CUDA device")
+        self.device = torch.device(cfg.device)
+
+        # ----- seeding: the only place randomness is set up -----
+        torch.manual_seed(cfg.seed)
+        self.rng = np.random.default_rng(derive_seed(cfg.seed, EXPLORE))
+
+        self.env = make_envs(cfg, cfg.parallel_envs, seed=derive_seed(cfg.seed, SEGMENT, 0))
+        self.test_env = make_envs(cfg, min(cfg.test_parallel_envs, cfg.test_episodes), seed=derive_seed(cfg.seed, TEST))
+        check_servable(cfg.sight, self.env.max_sight_range, scenario_label(cfg.scenario))
+        info = self.env.get_env_info()
+        self.n_envs = self.env.n_envs
+        self.controller = build_controller(cfg.sight, return_scale=float(info["return_scale"]), t_max=cfg.t_max)
+        learner_cls, _ = LEARNERS[cfg.learner]
+        self.learner = learner_cls(cfg.algo, info["n_agents"], info["obs_shape"], info["state_shape"],
+                                   info["n_actions"], self.device)
+        obs, state = self.env.reset()
+        self.state_from_obs = state.shape[-1] == obs[0].size and np.array_equal(state, obs.reshape(len(obs), -1))
+        dims = (info["episode_limit"], info["n_agents"], info["obs_shape"], info["state_shape"], info["n_actions"])
+        self.recorder = EpisodeRecorder(self.n_envs, *dims, store_state=not self.state_from_obs)
+        self.buffer = ReplayBuffer(cfg.algo.buffer_size, *dims, store_state=not self.state_from_obs)
+        self.counters = Counters(next_log=cfg.log_interval, next_save=cfg.save_interval)
+        self.summaries = Summaries()
+        self.last_test: dict[str, Any] = {}
+
+        purge = None
+        if resume:
+            state = checkpoint.load_resume(self.run_dir, self.device)
+            self.learner.load_state_dict(state["learner"])
+            self.controller.load_state_dict(state["controller"])
+            self.counters = Counters(**state["counters"])
+            self.summaries = Summaries(**state["summaries"])
+            self.last_test = state["last_test"]
+            if "buffer" in state:
+                self.buffer.load_state_dict(state["buffer"])
+            checkpoint.set_rng_state(self.rng, state["rng"])
+            purge = self.counters.t_env + 1
+        self.run_dir.mkdir(parents=True, exist_ok=True)
+        write_run_config(cfg, self.run_dir)  # on resume: the same, unless t_max was extended
+        self.logger = RunLogger(self.run_dir, purge_step=purge, tensorboard=tensorboard)
+        self.start_segment()
+
+    # ----- episodes --------------------------------------------------------------------------------
+    def start_segment(self) -> None:
+        """Every env starts a new episode from a seed derived from the segment index."""
+        c = self.counters
+        self.env.reset(seed=derive_seed(self.cfg.seed, SEGMENT, c.segments))
+        c.segments += 1
+        ids = np.arange(self.n_envs)
+        self.recorder.restart(ids)
+        self.acting = self.learner.start_acting(self.n_envs)
+        self.sight = np.zeros(self.n_envs)
+        self.choose_sight(ids)
+
+    def choose_sight(self, env_ids: np.ndarray) -> None:
+        for i in env_ids:
+            self.sight[i] = self.controller.select(self.counters.t_env)
+        self.env.set_sight_range(self.sight[env_ids], env_ids)
+
+    def end_episode(self, i: int, info: dict) -> None:
+        ep = info["episode"]
+        self.buffer.add(self.recorder.finish(i, info["final_obs"], info["final_state"], info["final_avail_actions"]))
+        self.controller.update(self.sight[i], ep["return"])
+        c, s = self.counters, self.summaries
+        c.episodes += 1
+        c.episodes_since_update += 1
+        s.returns.append(ep["return"])
+        s.lengths.append(ep["length"])
+        s.sights.append(float(self.sight[i]))
+        if "battle_won" in ep:
+            s.wins.append(bool(ep["battle_won"]))
+        self.logger.scalars({"train/return": ep["return"], "train/ep_length": ep["length"],
+                             "sight/range": float(self.sight[i])}, c.t_env)
+
+    # ----- learning, testing, logging, saving ------------------------------------------------------
+    def learn(self) -> None:
+        c = self.counters
+        due, c.episodes_since_update = divmod(c.episodes_since_update, self.n_envs)
+        if not self.buffer.can_sample(self.cfg.algo.batch_size):
+            return
+        for _ in range(due):
+            batch = self.buffer.sample(self.cfg.algo.batch_size, self.rng, self.device)
+            self.summaries.losses.append(self.learner.train(batch, c.episodes))
+            c.updates += 1
+
+    def test(self) -> dict[str, Any]:
+        c = self.counters
+        d = float(self.controller.best())
+        result = run_test_episodes(self.learner, self.test_env, self.cfg.test_episodes, d,
+                                   derive_seed(self.cfg.seed, TEST, c.tests))
+        c.tests += 1
+        c.last_test_step = c.t_env
+        record = {"test/return_mean": result["return_mean"], "test/return_std": result["return_std"],
+                  "test/ep_length_mean": result["ep_length_mean"]}
+        if "win_rate" in result:
+            record["test/win_rate"] = result["win_rate"]
+        record.update({"sight/eval_range": d, "train/episodes": c.episodes,
+                       "sight/stats": {f"{k:g}": [m if math.isfinite(m) else None, n]
+                                       for k, (m, n) in self.controller.stats().items()}})
+        self.logger.test_point(c.t_env, record)
+        self.last_test = record
+        return record
+
+    def log_summaries(self, elapsed_steps: int, elapsed_s: float) -> None:
+        c, s, log = self.counters, self.summaries, self.logger
+        t = c.t_env
+        if s.returns:
+            log.scalar("train/return_mean", float(np.mean(s.returns)), t)
+            log.scalar("train/ep_length_mean", float(np.mean(s.lengths)), t)
+        if s.wins:
+            log.scalar("train/win_rate", float(np.mean(s.wins)), t)
+        log.scalar("train/epsilon", self.learner.epsilon(t), t)
+        log.scalar("train/episodes", c.episodes, t)
+        if elapsed_s > 0:
+            log.scalar("train/steps_per_sec", elapsed_steps / elapsed_s, t)
+        if s.sights:
+            log.histogram("sight/range_hist", s.sights, t)
+        for d, (mean, count) in self.controller.stats().items():
+            log.scalar(f"sight/mean_d{d:g}", mean, t)
+            log.scalar(f"sight/count_d{d:g}", count, t)
+        if s.losses:
+            for key in s.losses[0]:
+                log.scalar(f"losses/{key}", float(np.mean([x[key] for x in s.losses])), t)
+        self.summaries = Summaries()
+        log.flush()
+
+    def save(self) -> Path:
+        c = self.counters
+        model = {"learner": self.learner.state_dict(), "controller": self.controller.state_dict()}
+        resume = {**model, "counters": dataclasses.asdict(c), "summaries": dataclasses.asdict(self.summaries),
+                  "last_test": self.last_test, "rng": checkpoint.rng_state(self.rng)}
+        buffer = self.buffer.state_dict() if self.cfg.save_buffer else None
+        path = checkpoint.save(self.run_dir, c.t_env, model, resume, buffer)
+        self.logger.flush()
+        return path
+
+    def status(self) -> str:
+        t = self.last_test
+        if "test/win_rate" in t:
+            head = f"test win {t['test/win_rate']:.2f}"
+        elif t:
+            head = f"test return {t['test/return_mean']:.3f}"
+        else:
+            head = "test -"
+        return f"{head} | d={self.sight[0]:g} | eps {self.learner.epsilon(self.counters.t_env):.2f}"
+
+    # ----- the loop --------------------------------------------------------------------------------
+    def train(self, progress: bool = True) -> dict[str, Any]:
+        cfg, c = self.cfg, self.counters
+        env, learner, recorder = self.env, self.learner, self.recorder
+        bar = Progress(cfg.t_max, start=c.t_env, enabled=progress)
+        log_t0, log_steps0 = time.perf_counter(), c.t_env
+        while c.t_env < cfg.t_max:
+            obs, avail = env.get_obs(), env.get_avail_actions()
+            recorder.observe(obs, env.get_state(), avail)
+            actions = learner.act(self.acting, obs, avail, c.t_env, False, self.rng)
+            rewards, terminated, infos = env.step(actions)
+            timeout = np.array([bool(terminated[i] and infos[i].get("episode_limit", False))
+                                for i in range(self.n_envs)])
+            recorder.act(actions, rewards, terminated & ~timeout)  # a timeout is not a terminal: bootstrap
+            c.t_env += self.n_envs
+            done = np.flatnonzero(terminated)
+            if done.size:
+                for i in done:
+                    self.end_episode(int(i), infos[i])
+                learner.reset_acting(self.acting, done)
+                recorder.restart(done)
+                self.learn()
+                if c.t_env >= c.next_test:
+                    self.test()
+                    c.next_test = (c.t_env // cfg.test_interval + 1) * cfg.test_interval
+                if c.t_env >= c.next_log:
+                    now = time.perf_counter()
+                    self.log_summaries(c.t_env - log_steps0, now - log_t0)
+                    log_t0, log_steps0 = now, c.t_env
+                    c.next_log = (c.t_env // cfg.log_interval + 1) * cfg.log_interval
+                if c.t_env >= c.next_save:
+                    c.next_save = (c.t_env // cfg.save_interval + 1) * cfg.save_interval
+                    self.save()
+                    self.start_segment()
+                else:
+                    self.choose_sight(done)
+            bar.update(c.t_env, self.status())
+        if c.last_test_step != c.t_env:
+            self.test()
+        self.log_summaries(c.t_env - log_steps0, time.perf_counter() - log_t0)
+        self.save()
+        bar.update(c.t_env, self.status(), force=True)
+        bar.close()
+        return dict(self.last_test)
+
+    def close(self) -> None:
+        self.logger.close()
+        self.env.close()
+        self.test_env.close()
+
+
+def train(cfg: TrainConfig, run_dir: str | Path, resume: bool = False, progress: bool = True,
+          tensorboard: bool = True) -> dict[str, Any]:
+    """Train (or continue) the run in `run_dir`; returns the last test point."""
+    run = Run(cfg, run_dir, resume=resume, tensorboard=tensorboard)
+    try:
+        return run.train(progress=progress)
+    finally:
+        run.close()

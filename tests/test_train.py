@@ -1,0 +1,178 @@
+"""Configs, buffer, the loop on real small tasks (LBF), checkpoint/resume, the CLI and its errors."""
+import dataclasses
+import json
+
+import numpy as np
+import pytest
+import torch
+
+from smaclite_dsr.cli import main
+from smaclite_dsr.train import checkpoint, load_run_config, parse_set, resolve_config, resolve_sight
+from smaclite_dsr.train.buffer import EpisodeRecorder, ReplayBuffer
+from smaclite_dsr.train.logger import read_metrics
+from smaclite_dsr.train.loop import Run
+from smaclite_dsr.validate import ConfigError
+
+LBF = "lbf-8x8-2p-2f-coop"
+
+TINY = ["--set", "batch_size=4", "--set", "buffer_size=50", "--set", "hidden_dim=16", "--set", "hypernet_embed=16",
+        "--set", "mixing_embed_dim=8", "--set", "test_episodes=4", "--set", "test_parallel_envs=2",
+        "--set", "test_interval=200", "--set", "log_interval=100", "--set", "save_interval=300",
+        "--set", "target_update_interval=5", "--set", "epsilon_anneal_time=500", "--no-progress"]
+
+
+# ----- configuration layers ------------------------------------------------------------------------
+def test_layers_defaults_trainer_env_kind_and_set():
+    lbf = resolve_config(LBF, "qmix")
+    smac = resolve_config("5m_vs_6m", "qmix")
+    assert lbf.algo.lr == 0.0003 and lbf.algo.epsilon_anneal_time == 200_000 and lbf.test_interval == 50_000
+    assert smac.algo.lr == 0.0005 and smac.algo.epsilon_anneal_time == 50_000 and smac.test_interval == 100_000
+    assert lbf.algo.mixer == "qmix" and lbf.algo.hidden_dim == 128 and lbf.algo.evaluation_epsilon == 0.05
+    assert resolve_config(LBF, "vdn").algo.mixer == "vdn"
+    assert resolve_config(LBF, "iql").algo.mixer is None
+    cfg = resolve_config(LBF, "qmix", parse_set(["lr=0.01", "sight.ucb_c=1.5", "env_args.episode_limit=20"]),
+                         {"seed": 3, "t_max": 1000})
+    assert cfg.algo.lr == 0.01 and cfg.sight.ucb_c == 1.5 and cfg.env_args == {"episode_limit": 20}
+    assert cfg.seed == 3 and cfg.t_max == 1000
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        cfg.seed = 4  # type: ignore[misc]
+
+
+def test_config_errors_name_the_key_and_the_file(tmp_path):
+    with pytest.raises(ConfigError, match="--set no_such_key: no such setting"):
+        parse_set(["no_such_key=1"])
+    with pytest.raises(ConfigError, match="unknown trainer .nope.; known trainers: .*iql.*qmix.*vdn"):
+        resolve_config(LBF, "nope")
+    with pytest.raises(ConfigError, match="unknown scenario 'nowhere'; known scenarios: .*5m_vs_6m"):
+        resolve_config("nowhere", "qmix")
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("mixer: qmix\nlr: fast\n")
+    with pytest.raises(ConfigError, match=r"bad.yaml: field 'lr': expected a number, got 'fast'"):
+        resolve_config(LBF, str(bad))
+    bad.write_text("mixer: qmix\nbatchsize: 32\n")
+    with pytest.raises(ConfigError, match=r"bad.yaml: field 'batchsize': unknown field"):
+        resolve_config(LBF, str(bad))
+    bad.write_text("env_overrides:\n  starcraft: {lr: 1}\n")
+    with pytest.raises(ConfigError, match="env_overrides.starcraft': unknown env kind"):
+        resolve_config(LBF, str(bad))
+    with pytest.raises(ConfigError, match="field 'buffer_size': expected at least batch_size"):
+        resolve_config(LBF, "qmix", parse_set(["buffer_size=8"]))
+
+
+# ----- episode storage -----------------------------------------------------------------------------
+def test_recorder_and_buffer_pad_and_mask():
+    rec = EpisodeRecorder(n_envs=2, episode_limit=4, n_agents=2, obs_dim=3, state_dim=6, n_actions=2,
+                          store_state=False)
+    buf = ReplayBuffer(capacity=3, episode_limit=4, n_agents=2, obs_dim=3, state_dim=6, n_actions=2,
+                       store_state=False)
+    avail = np.ones((2, 2, 2), np.int8)
+    for t in range(3):
+        obs = np.full((2, 2, 3), t, np.float32)
+        rec.observe(obs, obs.reshape(2, 6), avail)
+        rec.act(np.zeros((2, 2), np.int64), np.array([1.0, 2.0]), np.array([t == 1, False]))
+        if t == 1:  # env 0 ends after 2 steps at a true terminal
+            buf.add(rec.finish(0, np.full((2, 3), 9, np.float32), None, avail[0]))
+            rec.restart([0])
+    buf.add(rec.finish(1, np.full((2, 3), 7, np.float32), None, avail[1]))  # env 1: 3 steps, a timeout
+    batch = buf.sample(2, np.random.default_rng(0))
+    assert batch.obs.shape == (2, 4, 2, 3) and batch.state.shape == (2, 4, 6)
+    assert batch.filled.tolist() == [[1, 1, 0], [1, 1, 1]]
+    assert batch.terminated.tolist() == [[0, 1, 0], [0, 0, 0]]
+    assert batch.obs[0, 2, 0, 0] == 9 and batch.obs[0, 3].abs().sum() == 0  # final obs, then padding
+    assert torch.equal(batch.state, batch.obs.reshape(2, 4, 6))  # state rebuilt from the observations
+    restored = ReplayBuffer(capacity=3, episode_limit=4, n_agents=2, obs_dim=3, state_dim=6, n_actions=2,
+                            store_state=False)
+    restored.load_state_dict(buf.state_dict())
+    again = restored.sample(2, np.random.default_rng(0))
+    assert torch.equal(again.obs, batch.obs) and torch.equal(again.filled, batch.filled)
+
+
+def test_loop_stores_timeouts_as_non_terminal(tmp_path):
+    cfg = resolve_config(LBF, "qmix", parse_set(["batch_size=2", "buffer_size=10", "hidden_dim=8",
+                                                 "test_episodes=1", "test_parallel_envs=1"]),
+                         {"t_max": 150})
+    run = Run(resolve_sight(cfg), tmp_path / "run", tensorboard=False)
+    try:
+        run.train(progress=False)
+        n = run.buffer.size
+        assert n == 3
+        lengths = run.buffer.length[:n]
+        for i in range(n):
+            term = run.buffer.terminated[i, :lengths[i]]
+            assert term[:-1].sum() == 0
+            # an LBF episode that ran to its limit (50 steps) is a timeout: stored as non-terminal
+            assert term[-1] == (0.0 if lengths[i] == 50 else 1.0)
+    finally:
+        run.close()
+
+
+# ----- the CLI, checkpoints and resume -------------------------------------------------------------
+def _cli(tmp_path, *extra):
+    return main([LBF, "qmix", "--out", str(tmp_path), *TINY, *extra])
+
+
+def test_range_the_env_cannot_serve_fails_before_training(tmp_path, capsys):
+    assert _cli(tmp_path, "--dsr", "2,4,10", "--t-max", "100") == 2
+    err = capsys.readouterr().err
+    assert "cannot use the sight ranges 2,4,10" in err and "above the maximum sight range 8" in err
+    assert "run " not in err  # refused before the run was set up
+    assert not any(tmp_path.rglob("config.yaml"))
+    assert main([LBF, "qmix", "--set", "lr_typo=1"]) == 2
+    assert "no such setting" in capsys.readouterr().err
+
+
+def test_resume_continues_exactly_like_an_uninterrupted_run(tmp_path, capsys, monkeypatch):
+    full, part = tmp_path / "full", tmp_path / "part"
+    assert _cli(full, "--dsr", "2,4,8", "--t-max", "600") == 0
+    run_full = full / LBF / "qmix" / "dsr2-4-8" / "seed0"
+    run_part = part / LBF / "qmix" / "dsr2-4-8" / "seed0"
+    # kill the second run after its checkpoint at 300, once it has logged a test point at 400
+    original = Run.log_summaries
+
+    def killed(self, *args):
+        if self.counters.t_env >= 450:
+            raise KeyboardInterrupt
+        return original(self, *args)
+
+    monkeypatch.setattr(Run, "log_summaries", killed)
+    assert _cli(part, "--dsr", "2,4,8", "--t-max", "600") == 130
+    monkeypatch.setattr(Run, "log_summaries", original)
+    assert [r["step"] for r in read_metrics(run_part)][-1] == 400
+    assert checkpoint.load_resume(run_part)["t_env"] == 300
+    # the same command again refuses to overwrite the run
+    assert _cli(part, "--dsr", "2,4,8", "--t-max", "600") == 2
+    assert "--resume" in capsys.readouterr().err
+    assert main(["--resume", str(run_part), "--no-progress"]) == 0
+    assert read_metrics(run_part) == read_metrics(run_full)
+    assert [r["step"] for r in read_metrics(run_full)] == [50, 200, 400, 600]
+    a = checkpoint.load_model(checkpoint.latest_model(run_full))
+    b = checkpoint.load_model(checkpoint.latest_model(run_part))
+    assert a["t_env"] == b["t_env"] == 600
+    for key, value in a["learner"]["agent"].items():
+        assert torch.equal(value, b["learner"]["agent"][key]), key
+    assert a["controller"] == b["controller"]
+    # eval on the finished run
+    capsys.readouterr()
+    assert main(["eval", str(run_full), "--episodes", "4", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
+    assert out["t_env"] == 600 and out["episodes"] == 4 and out["sight_range"] in (2.0, 4.0, 8.0)
+
+
+def test_same_seed_same_metrics_and_event_files(tmp_path):
+    for name in ("a", "b"):
+        assert _cli(tmp_path / name, "--t-max", "250", "--schedule", "2,4,8") == 0
+    rows = [read_metrics(tmp_path / n / LBF / "qmix" / "schedule2-4-8" / "seed0") for n in ("a", "b")]
+    assert rows[0] == rows[1] and len(rows[0]) >= 2
+    run = tmp_path / "a" / LBF / "qmix" / "schedule2-4-8" / "seed0"
+    assert list(run.glob("events.out.tfevents.*"))
+    cfg = load_run_config(run)
+    assert cfg.sight.mode == "schedule" and cfg.algo.batch_size == 4
+
+
+@pytest.mark.parametrize("trainer", ["vdn", "iql"])
+def test_smoke_run_per_trainer(tmp_path, trainer):
+    assert main([LBF, trainer, "--out", str(tmp_path), *TINY, "--t-max", "250", "--sight", "4"]) == 0
+    run = tmp_path / LBF / trainer / "sight4" / "seed0"
+    cfg = load_run_config(run)
+    assert cfg.algo.mixer == ("vdn" if trainer == "vdn" else None) and cfg.sight.ranges == (4.0,)
+    assert [r["sight/eval_range"] for r in read_metrics(run)] == [4.0, 4.0, 4.0]
