@@ -169,7 +169,7 @@ def test_act_batches_envs_and_resets_hidden_states():
     obs = np.random.default_rng(1).normal(size=(2, 3, 5)).astype(np.float32)
     avail = np.ones((2, 3, 4), dtype=np.int8)
     avail[:, :, 0] = 0
-    actions = learner.act(acting, obs, avail, t_env=0, test_mode=False, rng=rng)
+    actions = learner.act(acting, {"obs": obs}, avail, t_env=0, test_mode=False, rng=rng)
     assert actions.shape == (2, 3) and (actions != 0).all()
     assert acting.hidden.abs().sum() > 0
     learner.reset_acting(acting, [1])

@@ -61,27 +61,26 @@ def test_config_errors_name_the_key_and_the_file(tmp_path):
 
 # ----- episode storage -----------------------------------------------------------------------------
 def test_recorder_and_buffer_pad_and_mask():
-    rec = EpisodeRecorder(n_envs=2, episode_limit=4, n_agents=2, obs_dim=3, state_dim=6, n_actions=2,
-                          store_state=False)
-    buf = ReplayBuffer(capacity=3, episode_limit=4, n_agents=2, obs_dim=3, state_dim=6, n_actions=2,
-                       store_state=False)
+    fields = {"obs": ((2, 3), np.float32)}
+    rec = EpisodeRecorder(n_envs=2, episode_limit=4, fields=fields, n_agents=2, n_actions=2)
+    buf = ReplayBuffer(capacity=3, episode_limit=4, fields=fields, n_agents=2, n_actions=2, derived_state=True)
     avail = np.ones((2, 2, 2), np.int8)
     for t in range(3):
         obs = np.full((2, 2, 3), t, np.float32)
-        rec.observe(obs, obs.reshape(2, 6), avail)
+        rec.observe({"obs": obs}, avail)
         rec.act(np.zeros((2, 2), np.int64), np.array([1.0, 2.0]), np.array([t == 1, False]))
         if t == 1:  # env 0 ends after 2 steps at a true terminal
-            buf.add(rec.finish(0, np.full((2, 3), 9, np.float32), None, avail[0]))
+            buf.add(rec.finish(0, {"obs": np.full((2, 3), 9, np.float32)}, avail[0]))
             rec.restart([0])
-    buf.add(rec.finish(1, np.full((2, 3), 7, np.float32), None, avail[1]))  # env 1: 3 steps, a timeout
+    buf.add(rec.finish(1, {"obs": np.full((2, 3), 7, np.float32)}, avail[1]))  # env 1: 3 steps, a timeout
     batch = buf.sample(2, np.random.default_rng(0))
     assert batch.obs.shape == (2, 4, 2, 3) and batch.state.shape == (2, 4, 6)
     assert batch.filled.tolist() == [[1, 1, 0], [1, 1, 1]]
     assert batch.terminated.tolist() == [[0, 1, 0], [0, 0, 0]]
     assert batch.obs[0, 2, 0, 0] == 9 and batch.obs[0, 3].abs().sum() == 0  # final obs, then padding
     assert torch.equal(batch.state, batch.obs.reshape(2, 4, 6))  # state rebuilt from the observations
-    restored = ReplayBuffer(capacity=3, episode_limit=4, n_agents=2, obs_dim=3, state_dim=6, n_actions=2,
-                            store_state=False)
+    restored = ReplayBuffer(capacity=3, episode_limit=4, fields=fields, n_agents=2, n_actions=2,
+                            derived_state=True)
     restored.load_state_dict(buf.state_dict())
     again = restored.sample(2, np.random.default_rng(0))
     assert torch.equal(again.obs, batch.obs) and torch.equal(again.filled, batch.filled)
@@ -98,7 +97,7 @@ def test_loop_stores_timeouts_as_non_terminal(tmp_path):
         assert n == 3
         lengths = run.buffer.length[:n]
         for i in range(n):
-            term = run.buffer.terminated[i, :lengths[i]]
+            term = run.buffer.arrays["terminated"][i, :lengths[i]]
             assert term[:-1].sum() == 0
             # an LBF episode that ran to its limit (50 steps) is a timeout: stored as non-terminal
             assert term[-1] == (0.0 if lengths[i] == 50 else 1.0)

@@ -1,7 +1,8 @@
 """Run test episodes from a run's latest checkpoint and print the result.
 
-The policy plays with its evaluation epsilon at the controller's evaluation range (DSR: the range with
-the best window mean; fixed: its range; schedule: the current phase's), unless --sight says otherwise.
+The policy plays with its evaluation epsilon (PPO: sampling from itself) at the controller's evaluation
+range (DSR: the range with the best window mean; fixed: its range; schedule: the current phase's), unless
+--sight says otherwise.
 
 Examples:
   smaclite-train eval runs/5m_vs_6m/qmix/dsr3-6-9/seed0
@@ -52,6 +53,8 @@ def run(args: argparse.Namespace) -> int:
     except (ConfigError, FileNotFoundError) as exc:
         return error(str(exc))
     if args.epsilon is not None:
+        if "evaluation_epsilon" not in {f.name for f in dataclasses.fields(cfg.algo)}:
+            return error(f"--epsilon: trainer {cfg.trainer} ({cfg.learner}) has no epsilon: it samples from its policy")
         if not 0 <= args.epsilon <= 1:
             return error(f"--epsilon must be in [0, 1], got {args.epsilon}")
         cfg = dataclasses.replace(cfg, algo=dataclasses.replace(cfg.algo, evaluation_epsilon=args.epsilon))
@@ -69,7 +72,7 @@ def run(args: argparse.Namespace) -> int:
     info = env.get_env_info()
     state = checkpoint.load_model(path, device)
     learner_cls, _ = LEARNERS[cfg.learner]
-    learner = learner_cls(cfg.algo, info["n_agents"], info["obs_shape"], info["state_shape"], info["n_actions"], device)
+    learner = learner_cls.from_env_info(cfg.algo, info, device)
     learner.load_state_dict(state["learner"], agent_only=True)
     controller = build_controller(cfg.sight, float(info["return_scale"]), cfg.t_max)
     controller.load_state_dict(state["controller"])

@@ -8,11 +8,13 @@ Examples:
   smaclite-train lbf-10x10-4p-2f-coop qmix --dsr 2,4,6,8,10
   smaclite-train 8m_vs_9m qmix --sight 21 --dsr 3,6,9,12,15,18,21 --seed 1
   smaclite-train 5m_vs_6m vdn --schedule 3,6,9 --t-max 500000 --set lr=0.001 --set env_args.state=global
+  smaclite-train lbf-10x10-4p-2f-coop mappo --dsr 2,4,6,8,10
   smaclite-train --resume runs/8m_vs_9m/qmix/dsr3-6-9-12-15-18-21/seed1
 """
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import shutil
 import sys
 from pathlib import Path
@@ -25,7 +27,8 @@ from smaclite_dsr.validate import ConfigError
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("scenario", nargs="?", help="scenario name (see `smaclite-train scenarios`) or YAML path")
-    parser.add_argument("trainer", nargs="?", help="trainer name (a file of trainers/: qmix, vdn, iql) or YAML path")
+    parser.add_argument("trainer", nargs="?", help="trainer name (a file of trainers/: qmix, vdn, iql, ippo, mappo) "
+                                                   "or YAML path")
     sight = parser.add_argument_group("sight range (default: the scenario's fixed range)")
     sight.add_argument("--sight", metavar="D", help="fixed sight range D; with --dsr/--schedule, names the setting "
                                                     "and must be the set's largest range")
@@ -39,14 +42,20 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--variant", metavar="NAME", help="run folder name instead of the sight setting's")
     parser.add_argument("--device", choices=["cpu", "cuda"], help="torch device (default cpu)")
     parser.add_argument("--threads", type=int, metavar="N", help="torch threads (default: the config's, 1)")
-    parser.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
-                        help="override a setting (repeatable; values are YAML); keys are listed below")
+    parser.add_argument("--set", action="extend", nargs="+", default=[], metavar="KEY=VALUE",
+                        help="override settings (one or more, repeatable; values are YAML); keys are listed below")
     parser.add_argument("--resume", metavar="RUN_DIR", help="continue the run in RUN_DIR from its last checkpoint")
     parser.add_argument("--overwrite", action="store_true", help="replace an existing run folder")
     parser.add_argument("--no-progress", action="store_true", help="no progress line on stderr")
     keys = config_mod.known_keys()
     width = max(map(len, keys))
     parser.epilog = "settings for --set KEY=VALUE:\n" + "\n".join(f"  {k:<{width}}  {doc}" for k, doc in keys.items())
+
+
+def _algo_label(algo) -> str:
+    """What tells the trainers of one learner family apart: the mixer (Q-learning) or the critic (PPO)."""
+    names = {f.name for f in dataclasses.fields(algo)}
+    return ", ".join(f"{key} {getattr(algo, key)}" for key in ("mixer", "critic_type") if key in names)
 
 
 def _error(message: str) -> int:
@@ -75,7 +84,7 @@ def run(args: argparse.Namespace) -> int:
                 return _error(f"{run_dir} already holds a run: continue it with --resume {run_dir}, "
                               "or pass --overwrite (or another --variant/--seed)")
             shutil.rmtree(run_dir)
-    print(f"run {run_dir}\n  {scenario_label(cfg.scenario)} | {cfg.trainer} ({cfg.learner}, mixer {cfg.algo.mixer}) | "
+    print(f"run {run_dir}\n  {scenario_label(cfg.scenario)} | {cfg.trainer} ({cfg.learner}, {_algo_label(cfg.algo)}) | "
           f"sight {cfg.sight.mode} {','.join(f'{d:g}' for d in cfg.sight.ranges)} | t_max {cfg.t_max:,} | "
           f"seed {cfg.seed} | {cfg.device}", file=sys.stderr)
     try:

@@ -43,6 +43,8 @@ class VecEnv(ABC):
     max_sight_range: float
     return_scale: float
     name: str
+    FINAL_FIELDS: tuple[str, ...] = ("obs", "state", "avail_actions")
+    """Values (`get_<name>()`) an ended episode's info carries as `final_<name>`."""
 
     def __init__(self, n_envs: int, sight_range: Any, autoreset: bool):
         if isinstance(n_envs, bool) or not isinstance(n_envs, (int, np.integer)) or n_envs < 1:
@@ -129,7 +131,7 @@ class VecEnv(ABC):
         self._ep_length += 1
         done = np.flatnonzero(terminated)
         if done.size:
-            obs, state, avail = self.get_obs(), self.get_state(), self.get_avail_actions()
+            finals = {name: getattr(self, f"get_{name}")() for name in self.FINAL_FIELDS}
             for i in done:
                 info = infos[i]
                 info["episode"] = {
@@ -138,9 +140,8 @@ class VecEnv(ABC):
                     "sight_range": float(self._ep_sight[i]),
                     **{k: info[k] for k in ("battle_won", "episode_limit") if k in info},
                 }
-                info["final_obs"] = obs[i].copy()
-                info["final_state"] = state[i].copy()
-                info["final_avail_actions"] = avail[i].copy()
+                for name, values in finals.items():
+                    info[f"final_{name}"] = values[i].copy()
             if self.autoreset:
                 self._reset_envs(done)
                 self._begin_episodes(done)

@@ -46,6 +46,7 @@ class CombatVecEnv(VecEnv):
     """
 
     OPTIONS = ("state", "attack_requires_sight", "split")
+    FINAL_FIELDS = VecEnv.FINAL_FIELDS + ("entities", "obs_mask", "entity_mask")
 
     def __init__(self, scenario: CombatScenario | DynamicTeamScenario, n_envs: int = 1, sight_range: Any = 9.0,
                  seed: int | None = None, autoreset: bool = True, state: str = "concat_obs",

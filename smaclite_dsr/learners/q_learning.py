@@ -123,6 +123,15 @@ class Acting:
 
 
 class QLearner:
+    STEP_FIELDS = ("obs", "state")
+    """What the loop records at every step (besides available actions); `act` gets these by name."""
+    training_iters = 1
+    """Gradient steps per collection of `parallel_envs` episodes (EPyMARL: one per episode, 1 env)."""
+
+    @classmethod
+    def from_env_info(cls, cfg: QLearningConfig, info: dict, device: str | torch.device = "cpu") -> "QLearner":
+        return cls(cfg, info["n_agents"], info["obs_shape"], info["state_shape"], info["n_actions"], device)
+
     def __init__(self, cfg: QLearningConfig, n_agents: int, obs_dim: int, state_dim: int, n_actions: int,
                  device: str | torch.device = "cpu"):
         self.cfg = cfg
@@ -175,9 +184,10 @@ class QLearner:
         acting.last_actions[ids] = -1
 
     @torch.no_grad()
-    def act(self, acting: Acting, obs: np.ndarray, avail: np.ndarray, t_env: int, test_mode: bool,
+    def act(self, acting: Acting, inputs: dict[str, np.ndarray], avail: np.ndarray, t_env: int, test_mode: bool,
             rng: np.random.Generator) -> np.ndarray:
-        """obs [n_envs, n_agents, obs_dim], avail [n_envs, n_agents, n_actions] -> actions [n_envs, n_agents]."""
+        """inputs["obs"] [n_envs, n_agents, obs_dim], avail [n_envs, n_agents, n_actions] -> actions [n_envs, n_agents]."""
+        obs = inputs["obs"]
         n_envs = obs.shape[0]
         obs_t = torch.as_tensor(obs, device=self.device)
         last = torch.as_tensor(acting.last_actions, device=self.device) if self.cfg.obs_last_action else None

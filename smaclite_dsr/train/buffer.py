@@ -1,10 +1,11 @@
 """Episode storage: `EpisodeRecorder` (the episodes in progress in each env of a VecEnv) and
 `ReplayBuffer` (EPyMARL's buffer of whole episodes, sampled uniformly without replacement).
 
-Arrays are preallocated per slot at `episode_limit + 1` steps (numpy allocates pages lazily, so an
-unfilled buffer costs little). When the env's state is the concatenation of its agents' observations
-(the paper's default), `store_state=False` keeps only the observations and rebuilds the state at
-sampling time: half the memory on combat maps.
+What is stored at every step is a set of named fields (`StepFields`): a learner's `STEP_FIELDS`, e.g.
+observations and states, or entities and masks, plus the available actions; then actions, rewards
+and terminals per transition. Arrays are preallocated per slot at `episode_limit + 1` steps. When the
+env's state is the concatenation of its agents' observations (the paper's default), the state is not
+stored (`derived_state`) but rebuilt from the observations at sampling time: half the memory.
 """
 from __future__ import annotations
 
@@ -15,16 +16,23 @@ import torch
 
 from smaclite_dsr.learners import EpisodeBatch
 
+StepFields = dict[str, tuple[tuple[int, ...], Any]]
+"""name -> (shape of one env's value at one step, numpy dtype)."""
+
+
+def fields_of(values: dict[str, np.ndarray]) -> StepFields:
+    """The field spec of one step's values of a VecEnv (leading env axis dropped)."""
+    return {name: (tuple(v.shape[1:]), v.dtype) for name, v in values.items()}
+
 
 class EpisodeRecorder:
-    """Per env, the current episode: obs/state/avail at each step t, then action, reward, terminal."""
+    """Per env, the current episode: the step fields and available actions at each step t, then
+    action, reward and true terminal."""
 
-    def __init__(self, n_envs: int, episode_limit: int, n_agents: int, obs_dim: int, state_dim: int, n_actions: int,
-                 store_state: bool = True):
+    def __init__(self, n_envs: int, episode_limit: int, fields: StepFields, n_agents: int, n_actions: int):
         t1 = episode_limit + 1
         self.episode_limit = episode_limit
-        self.obs = np.zeros((n_envs, t1, n_agents, obs_dim), np.float32)
-        self.state = np.zeros((n_envs, t1, state_dim), np.float32) if store_state else None
+        self.fields = {name: np.zeros((n_envs, t1) + shape, dtype) for name, (shape, dtype) in fields.items()}
         self.avail = np.zeros((n_envs, t1, n_agents, n_actions), bool)
         self.actions = np.zeros((n_envs, episode_limit, n_agents), np.int64)
         self.reward = np.zeros((n_envs, episode_limit), np.float32)
@@ -32,13 +40,12 @@ class EpisodeRecorder:
         self.t = np.zeros(n_envs, np.int64)
         self._envs = np.arange(n_envs)
 
-    def observe(self, obs: np.ndarray, state: np.ndarray, avail: np.ndarray) -> None:
+    def observe(self, values: dict[str, np.ndarray], avail: np.ndarray) -> None:
         """What every env shows before its next action."""
         if np.any(self.t >= self.episode_limit):
             raise RuntimeError(f"an episode ran past its episode_limit ({self.episode_limit}) without ending")
-        self.obs[self._envs, self.t] = obs
-        if self.state is not None:
-            self.state[self._envs, self.t] = state
+        for name, arr in self.fields.items():
+            arr[self._envs, self.t] = values[name]
         self.avail[self._envs, self.t] = avail > 0
 
     def act(self, actions: np.ndarray, rewards: np.ndarray, terminal: np.ndarray) -> None:
@@ -48,35 +55,33 @@ class EpisodeRecorder:
         self.terminated[self._envs, self.t] = terminal
         self.t += 1
 
-    def finish(self, env: int, final_obs: np.ndarray, final_state: np.ndarray, final_avail: np.ndarray) -> dict:
-        """Close env's episode with its final observation; returns views of its arrays (copy before reuse)."""
+    def finish(self, env: int, final: dict[str, np.ndarray], final_avail: np.ndarray) -> dict:
+        """Close env's episode with its final values; returns views of its arrays (copy before reuse)."""
         n = int(self.t[env])
-        self.obs[env, n] = final_obs
-        if self.state is not None:
-            self.state[env, n] = final_state
+        for name, arr in self.fields.items():
+            arr[env, n] = final[name]
         self.avail[env, n] = final_avail > 0
-        return {
-            "obs": self.obs[env, :n + 1], "state": None if self.state is None else self.state[env, :n + 1],
-            "avail": self.avail[env, :n + 1], "actions": self.actions[env, :n], "reward": self.reward[env, :n],
-            "terminated": self.terminated[env, :n], "length": n,
-        }
+        return {**{name: arr[env, :n + 1] for name, arr in self.fields.items()},
+                "avail": self.avail[env, :n + 1], "actions": self.actions[env, :n], "reward": self.reward[env, :n],
+                "terminated": self.terminated[env, :n], "length": n}
 
     def restart(self, env_ids: np.ndarray | list[int]) -> None:
         self.t[np.asarray(env_ids, dtype=np.int64)] = 0
 
 
 class ReplayBuffer:
-    def __init__(self, capacity: int, episode_limit: int, n_agents: int, obs_dim: int, state_dim: int,
-                 n_actions: int, store_state: bool = True):
+    _TRANSITIONS = ("actions", "reward", "terminated")
+
+    def __init__(self, capacity: int, episode_limit: int, fields: StepFields, n_agents: int, n_actions: int,
+                 derived_state: bool = False):
         t1 = episode_limit + 1
         self.capacity = capacity
-        self.n_agents, self.state_dim = n_agents, state_dim
-        self.obs = np.zeros((capacity, t1, n_agents, obs_dim), np.float32)
-        self.state = np.zeros((capacity, t1, state_dim), np.float32) if store_state else None
-        self.avail = np.zeros((capacity, t1, n_agents, n_actions), bool)
-        self.actions = np.zeros((capacity, episode_limit, n_agents), np.int64)
-        self.reward = np.zeros((capacity, episode_limit), np.float32)
-        self.terminated = np.zeros((capacity, episode_limit), np.float32)
+        self.derived_state = derived_state
+        self.arrays = {name: np.zeros((capacity, t1) + shape, dtype) for name, (shape, dtype) in fields.items()}
+        self.arrays["avail"] = np.zeros((capacity, t1, n_agents, n_actions), bool)
+        self.arrays["actions"] = np.zeros((capacity, episode_limit, n_agents), np.int64)
+        self.arrays["reward"] = np.zeros((capacity, episode_limit), np.float32)
+        self.arrays["terminated"] = np.zeros((capacity, episode_limit), np.float32)
         self.length = np.zeros(capacity, np.int64)
         self.next = 0
         self.size = 0
@@ -89,17 +94,10 @@ class ReplayBuffer:
 
     def add(self, episode: dict) -> None:
         i, n = self.next, int(episode["length"])
-        self.obs[i, :n + 1] = episode["obs"]
-        self.obs[i, n + 1:] = 0
-        if self.state is not None:
-            self.state[i, :n + 1] = episode["state"]
-            self.state[i, n + 1:] = 0
-        self.avail[i, :n + 1] = episode["avail"]
-        self.avail[i, n + 1:] = False
-        for name in ("actions", "reward", "terminated"):
-            arr = getattr(self, name)
-            arr[i, :n] = episode[name]
-            arr[i, n:] = 0
+        for name, arr in self.arrays.items():
+            m = n if name in self._TRANSITIONS else n + 1
+            arr[i, :m] = episode[name]
+            arr[i, m:] = 0
         self.length[i] = n
         self.next = (i + 1) % self.capacity
         self.size = min(self.size + 1, self.capacity)
@@ -108,27 +106,24 @@ class ReplayBuffer:
         """`batch_size` distinct episodes, cut to the longest of them."""
         idx = np.sort(rng.choice(self.size, batch_size, replace=False))
         t = int(self.length[idx].max())
-        obs = self.obs[idx, :t + 1]
-        if self.state is not None:
-            state = self.state[idx, :t + 1]
-        else:
-            state = obs.reshape(batch_size, t + 1, -1)
 
         def to(x: np.ndarray) -> torch.Tensor:
             return torch.from_numpy(np.ascontiguousarray(x)).to(device)
 
+        cut = {name: arr[idx, :t] if name in self._TRANSITIONS else arr[idx, :t + 1]
+               for name, arr in self.arrays.items()}
+        if self.derived_state:
+            cut["state"] = cut["obs"].reshape(batch_size, t + 1, -1)
+        if "entity_mask" in cut:  # constant over an episode
+            cut["entity_mask"] = cut["entity_mask"][:, 0]
         filled = (np.arange(t)[None, :] < self.length[idx][:, None]).astype(np.float32)
-        return EpisodeBatch(obs=to(obs), state=to(state), avail=to(self.avail[idx, :t + 1]),
-                            actions=to(self.actions[idx, :t]), reward=to(self.reward[idx, :t]),
-                            terminated=to(self.terminated[idx, :t]), filled=to(filled))
+        return EpisodeBatch(**{name: to(x) for name, x in cut.items()}, filled=to(filled))
 
     # ----- checkpoints: only the filled slots ------------------------------------------------------
     def state_dict(self) -> dict[str, Any]:
         n = self.size
-        arrays = {name: getattr(self, name)[:n].copy() for name in ("obs", "avail", "actions", "reward", "terminated",
-                                                                  "length")}
-        if self.state is not None:
-            arrays["state"] = self.state[:n].copy()
+        arrays = {name: arr[:n].copy() for name, arr in self.arrays.items()}
+        arrays["length"] = self.length[:n].copy()
         return {"next": self.next, "size": n, "arrays": arrays}
 
     def load_state_dict(self, state: dict[str, Any]) -> None:
@@ -136,9 +131,10 @@ class ReplayBuffer:
         if n > self.capacity:
             raise ValueError(f"saved buffer holds {n} episodes, more than this buffer's capacity {self.capacity}")
         for name, arr in state["arrays"].items():
-            target = getattr(self, name)
-            if target is None or target.shape[1:] != arr.shape[1:]:
-                raise ValueError(f"saved buffer array {name} has shape {arr.shape}, expected (*, {target.shape[1:]})"
-                                 if target is not None else f"saved buffer has {name}, this buffer does not store it")
+            target = self.length if name == "length" else self.arrays.get(name)
+            if target is None:
+                raise ValueError(f"saved buffer has {name}, this buffer does not store it")
+            if target.shape[1:] != arr.shape[1:]:
+                raise ValueError(f"saved buffer array {name} has shape {arr.shape}, expected (*, {target.shape[1:]})")
             target[:n] = arr
         self.next, self.size = int(state["next"]), n

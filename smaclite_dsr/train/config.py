@@ -32,8 +32,10 @@ from smaclite_dsr.scenario import load_scenario
 from smaclite_dsr.sight import SightSpec
 from smaclite_dsr.validate import _REQUIRED, ConfigError, Fields, load_yaml
 
-ENV_KINDS = ("combat", "entity", "lbf", "rware")
+ENV_KINDS = ("combat", "dynamic_team", "lbf", "rware")
 """Keys allowed under a trainer file's `env_overrides`."""
+RUNNERS = ("episode", "parallel")
+"""How the training envs' episodes are scheduled (`runner`)."""
 
 
 @dataclass(frozen=True)
@@ -43,7 +45,7 @@ class TrainConfig:
     trainer: str
     """Trainer name (a file of trainers/)."""
     learner: str = "q_learning"
-    """Learner family: q_learning (IQL, VDN, QMIX)."""
+    """Learner family: q_learning (IQL, VDN, QMIX) or ppo (IPPO, MAPPO)."""
     seed: int = 0
     """Seed of the run: networks, exploration, buffer sampling, env episodes."""
     t_max: int = 2_050_000
@@ -54,6 +56,9 @@ class TrainConfig:
     """torch.set_num_threads for the run."""
     parallel_envs: int = 1
     """Training envs stepped together (EPyMARL's batch_size_run); one learner update per this many episodes."""
+    runner: str = "episode"
+    """episode: an env restarts as soon as its episode ends; parallel: EPyMARL's parallel runner, the
+    parallel_envs episodes start together and run in lock-step until all have ended (on-policy PPO)."""
     test_interval: int = 50_000
     """Env steps between test points (paper: LBF 50k, RWARE 500k, SMAC 100k)."""
     test_episodes: int = 100
@@ -183,6 +188,8 @@ def _check(cfg: TrainConfig, source: str) -> None:
         fail("seed", "an integer >= 0")
     if cfg.device not in ("cpu", "cuda") and not cfg.device.startswith("cuda:"):
         fail("device", "cpu or cuda")
+    if cfg.runner not in RUNNERS:
+        fail("runner", " or ".join(RUNNERS))
     for name, expected in cfg.algo.check():
         fail(name, expected)
 

@@ -11,6 +11,11 @@ from typing import Any
 import numpy as np
 
 
+def step_values(env: Any, names: tuple[str, ...]) -> dict[str, np.ndarray]:
+    """The env's current values of the named step fields (`env.get_<name>()`)."""
+    return {name: getattr(env, f"get_{name}")() for name in names}
+
+
 def run_test_episodes(learner: Any, env: Any, n_episodes: int, sight_range: float, seed: int) -> dict[str, Any]:
     """Play `n_episodes`; returns return mean/std, episode length mean, win rate (combat) and the returns."""
     n_envs = env.n_envs
@@ -21,7 +26,7 @@ def run_test_episodes(learner: Any, env: Any, n_episodes: int, sight_range: floa
     acting = learner.start_acting(n_envs)
     results: list[list[dict]] = [[] for _ in range(n_envs)]
     while any(len(r) < q for r, q in zip(results, quota)):
-        actions = learner.act(acting, env.get_obs(), env.get_avail_actions(), 0, True, rng)
+        actions = learner.act(acting, step_values(env, learner.STEP_FIELDS), env.get_avail_actions(), 0, True, rng)
         _, terminated, infos = env.step(actions)
         done = np.flatnonzero(terminated)
         for i in done:
@@ -49,7 +54,7 @@ def record_episode(learner: Any, env: Any, sight_range: float, seed: int) -> tup
     frames = []
     while True:
         frames.append(env.render(0))
-        actions = learner.act(acting, env.get_obs(), env.get_avail_actions(), 0, True, rng)
+        actions = learner.act(acting, step_values(env, learner.STEP_FIELDS), env.get_avail_actions(), 0, True, rng)
         _, terminated, infos = env.step(actions)
         if terminated[0]:
             if not env.autoreset:  # the env still shows the final state

@@ -5,6 +5,12 @@ for each episode's d when the episode starts and tells it the return when it end
     every step      observe -> act (one network call for all agents of all envs) -> env.step -> record
     episode ends    buffer <- episode; controller.update(d, return); learner update per `parallel_envs`
                     episodes; test / log / checkpoint when due; controller.select() -> new d
+
+`runner: parallel` (EPyMARL's parallel runner, for the on-policy PPO learners) plays rounds instead:
+every env starts an episode, each with its own d from the controller; the envs step in lock-step
+until every episode has ended; then the learner updates on that batch, test / log / checkpoint when
+due, and the next round. An env whose episode has ended keeps stepping with the others (a VecEnv
+steps all its envs), but those steps are neither recorded nor counted.
     checkpoint      model + resume files; then every env restarts from a seed derived from the
                     checkpoint index ("segment"), so a resumed run continues exactly as an
                     uninterrupted one (episodes still in flight in other envs are dropped)
@@ -28,9 +34,9 @@ from smaclite_dsr.envs import make_vec_env
 from smaclite_dsr.learners import LEARNERS
 from smaclite_dsr.sight import build_controller, check_servable
 from smaclite_dsr.train import checkpoint
-from smaclite_dsr.train.buffer import EpisodeRecorder, ReplayBuffer
+from smaclite_dsr.train.buffer import EpisodeRecorder, ReplayBuffer, fields_of
 from smaclite_dsr.train.config import TrainConfig, write_run_config
-from smaclite_dsr.train.evaluation import run_test_episodes
+from smaclite_dsr.train.evaluation import run_test_episodes, step_values
 from smaclite_dsr.train.logger import RunLogger
 from smaclite_dsr.train.progress import Progress
 
@@ -123,13 +129,16 @@ class Run:
         self.n_envs = self.env.n_envs
         self.controller = build_controller(cfg.sight, return_scale=float(info["return_scale"]), t_max=cfg.t_max)
         learner_cls, _ = LEARNERS[cfg.learner]
-        self.learner = learner_cls(cfg.algo, info["n_agents"], info["obs_shape"], info["state_shape"],
-                                   info["n_actions"], self.device)
+        self.learner = learner_cls.from_env_info(cfg.algo, info, self.device)
         obs, state = self.env.reset()
+        # the paper's default state is the concatenated observations: store them once
         self.state_from_obs = state.shape[-1] == obs[0].size and np.array_equal(state, obs.reshape(len(obs), -1))
-        dims = (info["episode_limit"], info["n_agents"], info["obs_shape"], info["state_shape"], info["n_actions"])
-        self.recorder = EpisodeRecorder(self.n_envs, *dims, store_state=not self.state_from_obs)
-        self.buffer = ReplayBuffer(cfg.algo.buffer_size, *dims, store_state=not self.state_from_obs)
+        self.fields = tuple(n for n in self.learner.STEP_FIELDS if not (n == "state" and self.state_from_obs))
+        spec = fields_of(step_values(self.env, self.fields))
+        dims = (info["episode_limit"], spec, info["n_agents"], info["n_actions"])
+        self.recorder = EpisodeRecorder(self.n_envs, *dims)
+        self.buffer = ReplayBuffer(cfg.algo.buffer_size, *dims,
+                                   derived_state=self.state_from_obs and "state" in self.learner.STEP_FIELDS)
         self.counters = Counters(next_log=cfg.log_interval, next_save=cfg.save_interval)
         self.summaries = Summaries()
         self.last_test: dict[str, Any] = {}
@@ -168,9 +177,18 @@ class Run:
             self.sight[i] = self.controller.select(self.counters.t_env)
         self.env.set_sight_range(self.sight[env_ids], env_ids)
 
+    def start_round(self) -> None:
+        """Parallel runner: every env starts a new episode (from its own generator: no reseeding)."""
+        self.env.reset()
+        ids = np.arange(self.n_envs)
+        self.recorder.restart(ids)
+        self.learner.reset_acting(self.acting, ids)
+        self.choose_sight(ids)
+
     def end_episode(self, i: int, info: dict) -> None:
         ep = info["episode"]
-        self.buffer.add(self.recorder.finish(i, info["final_obs"], info["final_state"], info["final_avail_actions"]))
+        final = {name: info[f"final_{name}"] for name in self.fields}
+        self.buffer.add(self.recorder.finish(i, final, info["final_avail_actions"]))
         self.controller.update(self.sight[i], ep["return"])
         c, s = self.counters, self.summaries
         c.episodes += 1
@@ -189,7 +207,7 @@ class Run:
         due, c.episodes_since_update = divmod(c.episodes_since_update, self.n_envs)
         if not self.buffer.can_sample(self.cfg.algo.batch_size):
             return
-        for _ in range(due):
+        for _ in range(due * self.learner.training_iters):
             batch = self.buffer.sample(self.cfg.algo.batch_size, self.rng, self.device)
             self.summaries.losses.append(self.learner.train(batch, c.episodes))
             c.updates += 1
@@ -256,45 +274,66 @@ class Run:
         return f"{head} | d={self.sight[0]:g} | eps {self.learner.epsilon(self.counters.t_env):.2f}"
 
     # ----- the loop --------------------------------------------------------------------------------
+    def step(self, recording: np.ndarray | None = None) -> np.ndarray:
+        """One step of every env; returns the envs whose episode ended. With `recording` (parallel
+        runner), only those envs' steps are counted and only their episodes are ended."""
+        env, learner, recorder, c = self.env, self.learner, self.recorder, self.counters
+        values, avail = step_values(env, self.fields), env.get_avail_actions()
+        recorder.observe(values, avail)
+        actions = learner.act(self.acting, values, avail, c.t_env, False, self.rng)
+        rewards, terminated, infos = env.step(actions)
+        timeout = np.array([bool(terminated[i] and infos[i].get("episode_limit", False))
+                            for i in range(self.n_envs)])
+        recorder.act(actions, rewards, terminated & ~timeout)  # a timeout is not a terminal: bootstrap
+        c.t_env += self.n_envs if recording is None else int(recording.sum())
+        done = np.flatnonzero(terminated)
+        for i in done:
+            if recording is None or recording[i]:
+                self.end_episode(int(i), infos[i])
+        learner.reset_acting(self.acting, done)
+        recorder.restart(done)
+        return done
+
+    def after_episodes(self, done: np.ndarray) -> None:
+        """Episodes ended in envs `done`: learn, test, log and save when due, then start what comes next."""
+        cfg, c = self.cfg, self.counters
+        self.learn()
+        if c.t_env >= c.next_test:
+            self.test()
+            c.next_test = (c.t_env // cfg.test_interval + 1) * cfg.test_interval
+        if c.t_env >= c.next_log:
+            now = time.perf_counter()
+            self.log_summaries(c.t_env - self.log_steps0, now - self.log_t0)
+            self.log_t0, self.log_steps0 = now, c.t_env
+            c.next_log = (c.t_env // cfg.log_interval + 1) * cfg.log_interval
+        if c.t_env >= c.next_save:
+            c.next_save = (c.t_env // cfg.save_interval + 1) * cfg.save_interval
+            self.save()
+            self.start_segment()
+        elif cfg.runner == "parallel":
+            self.start_round()
+        else:
+            self.choose_sight(done)
+
     def train(self, progress: bool = True) -> dict[str, Any]:
         cfg, c = self.cfg, self.counters
-        env, learner, recorder = self.env, self.learner, self.recorder
         bar = Progress(cfg.t_max, start=c.t_env, enabled=progress)
-        log_t0, log_steps0 = time.perf_counter(), c.t_env
+        self.log_t0, self.log_steps0 = time.perf_counter(), c.t_env
         while c.t_env < cfg.t_max:
-            obs, avail = env.get_obs(), env.get_avail_actions()
-            recorder.observe(obs, env.get_state(), avail)
-            actions = learner.act(self.acting, obs, avail, c.t_env, False, self.rng)
-            rewards, terminated, infos = env.step(actions)
-            timeout = np.array([bool(terminated[i] and infos[i].get("episode_limit", False))
-                                for i in range(self.n_envs)])
-            recorder.act(actions, rewards, terminated & ~timeout)  # a timeout is not a terminal: bootstrap
-            c.t_env += self.n_envs
-            done = np.flatnonzero(terminated)
-            if done.size:
-                for i in done:
-                    self.end_episode(int(i), infos[i])
-                learner.reset_acting(self.acting, done)
-                recorder.restart(done)
-                self.learn()
-                if c.t_env >= c.next_test:
-                    self.test()
-                    c.next_test = (c.t_env // cfg.test_interval + 1) * cfg.test_interval
-                if c.t_env >= c.next_log:
-                    now = time.perf_counter()
-                    self.log_summaries(c.t_env - log_steps0, now - log_t0)
-                    log_t0, log_steps0 = now, c.t_env
-                    c.next_log = (c.t_env // cfg.log_interval + 1) * cfg.log_interval
-                if c.t_env >= c.next_save:
-                    c.next_save = (c.t_env // cfg.save_interval + 1) * cfg.save_interval
-                    self.save()
-                    self.start_segment()
-                else:
-                    self.choose_sight(done)
-            bar.update(c.t_env, self.status())
+            if cfg.runner == "parallel":  # a round: every env's episode, in lock-step until all have ended
+                recording = np.ones(self.n_envs, dtype=bool)
+                while recording.any():
+                    recording[self.step(recording)] = False
+                    bar.update(c.t_env, self.status())
+                self.after_episodes(np.arange(self.n_envs))
+            else:
+                done = self.step()
+                if done.size:
+                    self.after_episodes(done)
+                bar.update(c.t_env, self.status())
         if c.last_test_step != c.t_env:
             self.test()
-        self.log_summaries(c.t_env - log_steps0, time.perf_counter() - log_t0)
+        self.log_summaries(c.t_env - self.log_steps0, time.perf_counter() - self.log_t0)
         self.save()
         bar.update(c.t_env, self.status(), force=True)
         bar.close()

@@ -1,0 +1,294 @@
+"""IM-Qatten: entity-attention agents, an attention mixer and an inverse-model auxiliary loss (the
+learner of CAMA's `cama_qmix_atten` config, as the DSR paper ran it on SMAC-DT; section 4.6, table C.2).
+
+Read top to bottom: hyperparameters, acting, then one training step on a batch of whole episodes:
+
+    Q_i(t), f_i(t)  the entity-attention GRU agent over the episode (entities, observability mask,
+                    previous action); with `cama_ranking`, each head of each agent keeps only its top
+                    k = ceil(rank_alpha x entities present) entities at every step (CAMA's ranking)
+    Q_tot(t)        mixer(Q_i(t, a_i(t)), entities(t)): attention QMIX (default) or Qatten
+    y(t)            r(t) + gamma (1 - terminated(t)) Q'_tot(t+1), double Q as in the Q-learning family
+    L_TD            masked mean of (Q_tot - y)^2
+    L_IM            cross-entropy of the inverse model g([f_i(t); f_i(t+1)]) against a_i(t), over real
+                    transitions of present agents
+    loss            L_TD + inverse_model_weight x L_IM
+
+The learner knows nothing of sight ranges: the observability mask in the batch already encodes the
+range each episode ran under.
+"""
+from __future__ import annotations
+
+import copy
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+import torch
+from torch import nn
+from torch.nn import functional as F
+
+from smaclite_dsr.learners.action_selection import LinearSchedule, epsilon_greedy
+from smaclite_dsr.learners.batch import EpisodeBatch
+from smaclite_dsr.learners.running_stats import RunningMeanStd
+from smaclite_dsr.nets.attention_mixers import AttentionQMixer, QattenMixer
+from smaclite_dsr.nets.entity_agent import EntityAttentionAgent, InverseModel
+from smaclite_dsr.nets.entity_attention import cama_top_k
+
+UNAVAILABLE = -9999999.0
+
+
+@dataclass(frozen=True)
+class ImQattenConfig:
+    mixer: str = "attention_qmix"
+    """attention_qmix (REFIL/CAMA's QMIX-Atten, softmax weights) or qatten (Yang et al.'s Qatten)."""
+    attn_embed_dim: int = 128
+    """Entity encoder and attention width."""
+    attn_n_heads: int = 4
+    """Attention heads (agent and mixer)."""
+    hidden_dim: int = 64
+    """GRU width of the agent (CAMA's rnn_hidden_dim)."""
+    mixing_embed_dim: int = 32
+    """Mixing network width."""
+    hypernet_embed: int = 128
+    """Width of the mixer's attention hypernetworks (Qatten: its query and head-weight MLPs)."""
+    softmax_mixing_weights: bool = True
+    """Attention QMIX: softmax (else abs) keeps mixing weights positive."""
+    inverse_model_weight: float = 0.005
+    """Weight of the inverse-model loss (CAMA's ce_weight)."""
+    inverse_model_hidden: int = 64
+    """Hidden width of the inverse model."""
+    cama_ranking: bool = False
+    """CAMA's attention-weight ranking (hard top-k per head, agent and step) in acting and training."""
+    rank_alpha: float = 0.8
+    """CAMA's rank_percent: k = ceil(rank_alpha x entities present)."""
+    lr: float = 0.0005
+    """Learning rate."""
+    optimizer: str = "rmsprop"
+    """rmsprop (CAMA) or adam."""
+    optim_alpha: float = 0.99
+    """RMSprop smoothing constant."""
+    optim_eps: float = 1e-5
+    """RMSprop epsilon."""
+    gamma: float = 0.99
+    """Discount factor."""
+    batch_size: int = 32
+    """Episodes per training batch."""
+    buffer_size: int = 5000
+    """Replay buffer capacity, in episodes."""
+    training_iters: int = 8
+    """Gradient steps per collection of `parallel_envs` episodes (CAMA: 8 per 8 episodes)."""
+    grad_norm_clip: float = 10.0
+    """Clip the gradient's global norm to this."""
+    double_q: bool = True
+    """Double Q-learning."""
+    target_update_interval: int = 200
+    """Episodes between hard copies of the networks into the targets."""
+    standardise_rewards: bool = False
+    """Standardise rewards with running statistics (off in CAMA)."""
+    epsilon_start: float = 1.0
+    """Exploration epsilon at step 0."""
+    epsilon_finish: float = 0.05
+    """Exploration epsilon after annealing."""
+    epsilon_anneal_time: int = 200000
+    """Env steps of linear annealing (DSR's table C.2; CAMA's own config: 500,000)."""
+    evaluation_epsilon: float = 0.0
+    """Epsilon of test episodes (greedy)."""
+
+    def check(self) -> list[tuple[str, str]]:
+        bad = []
+        if self.mixer not in ("attention_qmix", "qatten"):
+            bad.append(("mixer", "attention_qmix or qatten"))
+        if self.optimizer not in ("adam", "rmsprop"):
+            bad.append(("optimizer", "adam or rmsprop"))
+        for name in ("attn_embed_dim", "attn_n_heads", "hidden_dim", "mixing_embed_dim", "hypernet_embed",
+                     "inverse_model_hidden", "batch_size", "buffer_size", "training_iters", "target_update_interval"):
+            if getattr(self, name) < 1:
+                bad.append((name, "a positive integer"))
+        if self.attn_embed_dim % max(self.attn_n_heads, 1):
+            bad.append(("attn_embed_dim", f"a multiple of attn_n_heads ({self.attn_n_heads})"))
+        if not 0 < self.rank_alpha <= 1:
+            bad.append(("rank_alpha", "a number in (0, 1]"))
+        if self.inverse_model_weight < 0:
+            bad.append(("inverse_model_weight", "a number >= 0"))
+        if self.buffer_size < self.batch_size:
+            bad.append(("buffer_size", f"at least batch_size ({self.batch_size})"))
+        for name in ("epsilon_start", "epsilon_finish", "evaluation_epsilon"):
+            if not 0 <= getattr(self, name) <= 1:
+                bad.append((name, "a probability in [0, 1]"))
+        if not 0 <= self.gamma <= 1:
+            bad.append(("gamma", "a number in [0, 1]"))
+        if self.lr <= 0:
+            bad.append(("lr", "a positive number"))
+        return bad
+
+
+@dataclass
+class EntityActing:
+    hidden: torch.Tensor
+    """[n_envs, n_agents, hidden]."""
+    last_actions: np.ndarray
+    """[n_envs, n_agents] int, -1 at an episode start."""
+
+
+class ImQattenLearner:
+    STEP_FIELDS = ("entities", "obs_mask", "entity_mask")
+    """What the loop records at every step (besides available actions) and passes to `act`."""
+
+    @property
+    def training_iters(self) -> int:
+        return self.cfg.training_iters
+
+    @classmethod
+    def from_env_info(cls, cfg: ImQattenConfig, info: dict, device: str | torch.device = "cpu") -> "ImQattenLearner":
+        if "entity_shape" not in info:
+            raise ValueError("IM-Qatten needs the entity view of a combat map (combat or dynamic-team scenarios)")
+        return cls(cfg, info["n_agents"], info["n_entities"], info["entity_shape"], info["n_actions"], device)
+
+    def __init__(self, cfg: ImQattenConfig, n_agents: int, n_entities: int, entity_dim: int, n_actions: int,
+                 device: str | torch.device = "cpu"):
+        self.cfg = cfg
+        self.n_agents, self.n_entities, self.entity_dim, self.n_actions = n_agents, n_entities, entity_dim, n_actions
+        self.device = torch.device(device)
+        self.agent = EntityAttentionAgent(entity_dim, n_agents, n_actions, cfg.attn_embed_dim, cfg.attn_n_heads,
+                                          cfg.hidden_dim).to(self.device)
+        if cfg.mixer == "attention_qmix":
+            self.mixer: nn.Module = AttentionQMixer(n_agents, entity_dim, cfg.mixing_embed_dim, cfg.hypernet_embed,
+                                                    cfg.attn_n_heads, cfg.softmax_mixing_weights)
+        else:
+            self.mixer = QattenMixer(n_agents, n_entities, entity_dim, cfg.mixing_embed_dim, cfg.attn_n_heads,
+                                     cfg.hypernet_embed)
+        self.mixer.to(self.device)
+        self.inverse_model = InverseModel(cfg.attn_embed_dim, n_actions, cfg.inverse_model_hidden).to(self.device)
+        self.target_agent = copy.deepcopy(self.agent)
+        self.target_mixer = copy.deepcopy(self.mixer)
+        self.params = (list(self.agent.parameters()) + list(self.mixer.parameters())
+                       + list(self.inverse_model.parameters()))
+        if cfg.optimizer == "rmsprop":
+            self.optimiser: torch.optim.Optimizer = torch.optim.RMSprop(self.params, lr=cfg.lr, alpha=cfg.optim_alpha,
+                                                                        eps=cfg.optim_eps)
+        else:
+            self.optimiser = torch.optim.Adam(self.params, lr=cfg.lr)
+        self.epsilon = LinearSchedule(cfg.epsilon_start, cfg.epsilon_finish, cfg.epsilon_anneal_time)
+        self.reward_stats = RunningMeanStd(device=self.device)
+        self.last_target_update_episode = 0
+
+    def _top_k(self, entity_mask: torch.Tensor) -> torch.Tensor | None:
+        return cama_top_k(entity_mask, self.cfg.rank_alpha) if self.cfg.cama_ranking else None
+
+    def _one_hot_last(self, last: torch.Tensor) -> torch.Tensor:
+        return F.one_hot(last.clamp_min(0), self.n_actions).float() * (last >= 0).unsqueeze(-1).float()
+
+    # ----- acting ----------------------------------------------------------------------------------
+    def start_acting(self, n_envs: int) -> EntityActing:
+        return EntityActing(self.agent.initial_hidden(n_envs, self.device),
+                            np.full((n_envs, self.n_agents), -1, dtype=np.int64))
+
+    def reset_acting(self, acting: EntityActing, env_ids) -> None:
+        ids = np.asarray(env_ids, dtype=np.int64)
+        if ids.size:
+            acting.hidden[torch.as_tensor(ids, device=self.device)] = 0.0
+            acting.last_actions[ids] = -1
+
+    @torch.no_grad()
+    def act(self, acting: EntityActing, inputs: dict[str, np.ndarray], avail: np.ndarray, t_env: int,
+            test_mode: bool, rng: np.random.Generator) -> np.ndarray:
+        """inputs: entities [E, n_ent, d], obs_mask [E, A, n_ent], entity_mask [E, n_ent] -> actions [E, A]."""
+        ent = torch.as_tensor(inputs["entities"], device=self.device)
+        obs_mask = torch.as_tensor(inputs["obs_mask"], device=self.device)
+        emask = torch.as_tensor(inputs["entity_mask"], device=self.device)
+        last = self._one_hot_last(torch.as_tensor(acting.last_actions, device=self.device))
+        q, acting.hidden, _ = self.agent.step(ent, last, obs_mask, acting.hidden, emask[:, :self.n_agents],
+                                              self._top_k(emask))
+        epsilon = self.cfg.evaluation_epsilon if test_mode else self.epsilon(t_env)
+        actions = epsilon_greedy(q.cpu().numpy(), avail, epsilon, rng)
+        acting.last_actions = actions
+        return actions
+
+    # ----- training --------------------------------------------------------------------------------
+    def _unroll(self, agent: EntityAttentionAgent, batch: EpisodeBatch) -> tuple[torch.Tensor, torch.Tensor]:
+        """Q [B, T+1, A, n_actions] and attention features f [B, T+1, A, embed] over whole episodes."""
+        b, t1 = batch.entities.shape[:2]
+        emask = batch.entity_mask
+        agent_mask = emask[:, :self.n_agents]
+        top_k = self._top_k(emask)
+        last = torch.full((b, t1, self.n_agents), -1, dtype=torch.long, device=self.device)
+        last[:, 1:] = batch.actions
+        last = self._one_hot_last(last)
+        h = agent.initial_hidden(b, self.device)
+        qs, fs = [], []
+        for t in range(t1):
+            q, h, f = agent.step(batch.entities[:, t], last[:, t], batch.obs_mask[:, t], h, agent_mask, top_k)
+            qs.append(q)
+            fs.append(f)
+        return torch.stack(qs, dim=1), torch.stack(fs, dim=1)
+
+    def _mix(self, mixer: nn.Module, qs: torch.Tensor, entities: torch.Tensor, emask: torch.Tensor) -> torch.Tensor:
+        """qs [B, T, A], entities [B, T, n_ent, d], emask [B, n_ent] -> Q_tot [B, T]."""
+        b, t = qs.shape[:2]
+        em = emask.unsqueeze(1).expand(b, t, -1).reshape(b * t, -1)
+        return mixer(qs.reshape(b * t, -1), entities.reshape(b * t, *entities.shape[2:]), em).view(b, t)
+
+    def train(self, batch: EpisodeBatch, episode: int) -> dict[str, float]:
+        rewards = batch.reward
+        if self.cfg.standardise_rewards:
+            self.reward_stats.update(rewards)
+            rewards = self.reward_stats.normalise(rewards)
+        q, f = self._unroll(self.agent, batch)
+        chosen = q[:, :-1].gather(-1, batch.actions.unsqueeze(-1)).squeeze(-1)  # [B, T, A]
+        q_tot = self._mix(self.mixer, chosen, batch.entities[:, :-1], batch.entity_mask)
+        with torch.no_grad():
+            target_q, _ = self._unroll(self.target_agent, batch)
+            avail_next = batch.avail[:, 1:]
+            if self.cfg.double_q:
+                best = q.detach()[:, 1:].masked_fill(~avail_next, UNAVAILABLE).argmax(-1, keepdim=True)
+                target_max = target_q[:, 1:].gather(-1, best).squeeze(-1)
+            else:
+                target_max = target_q[:, 1:].masked_fill(~avail_next, UNAVAILABLE).max(-1).values
+            target_tot = self._mix(self.target_mixer, target_max, batch.entities[:, 1:], batch.entity_mask)
+            targets = rewards + self.cfg.gamma * (1.0 - batch.terminated) * target_tot
+        mask = batch.filled
+        td_error = (q_tot - targets) * mask
+        td_loss = td_error.square().sum() / mask.sum()
+
+        logits = self.inverse_model(f[:, :-1], f[:, 1:])  # [B, T, A, n_actions]
+        present = (batch.entity_mask[:, :self.n_agents] < 0.5).float()
+        im_mask = mask.unsqueeze(-1) * present.unsqueeze(1)
+        ce = F.cross_entropy(logits.reshape(-1, self.n_actions), batch.actions.reshape(-1), reduction="none")
+        im_loss = (ce * im_mask.reshape(-1)).sum() / im_mask.sum().clamp_min(1.0)
+        loss = td_loss + self.cfg.inverse_model_weight * im_loss
+
+        self.optimiser.zero_grad(set_to_none=True)
+        loss.backward()
+        grad_norm = torch.nn.utils.clip_grad_norm_(self.params, self.cfg.grad_norm_clip)
+        self.optimiser.step()
+        if episode - self.last_target_update_episode >= self.cfg.target_update_interval:
+            self.update_targets()
+            self.last_target_update_episode = episode
+        n = mask.sum()
+        return {"loss": loss.item(), "td_loss": td_loss.item(), "im_loss": im_loss.item(),
+                "td_error_abs": (td_error.abs().sum() / n).item(), "grad_norm": float(grad_norm),
+                "q_taken_mean": ((q_tot * mask).sum() / n).item()}
+
+    def update_targets(self) -> None:
+        self.target_agent.load_state_dict(self.agent.state_dict())
+        self.target_mixer.load_state_dict(self.mixer.state_dict())
+
+    # ----- checkpoints -----------------------------------------------------------------------------
+    def state_dict(self) -> dict[str, Any]:
+        return {"agent": self.agent.state_dict(), "mixer": self.mixer.state_dict(),
+                "inverse_model": self.inverse_model.state_dict(), "target_agent": self.target_agent.state_dict(),
+                "target_mixer": self.target_mixer.state_dict(), "optimiser": self.optimiser.state_dict(),
+                "reward_stats": self.reward_stats.state_dict(),
+                "last_target_update_episode": self.last_target_update_episode}
+
+    def load_state_dict(self, state: dict[str, Any], agent_only: bool = False) -> None:
+        self.agent.load_state_dict(state["agent"])
+        if agent_only:
+            return
+        self.mixer.load_state_dict(state["mixer"])
+        self.inverse_model.load_state_dict(state["inverse_model"])
+        self.target_agent.load_state_dict(state["target_agent"])
+        self.target_mixer.load_state_dict(state["target_mixer"])
+        self.optimiser.load_state_dict(state["optimiser"])
+        self.reward_stats.load_state_dict(state["reward_stats"])
+        self.last_target_update_episode = int(state["last_target_update_episode"])
