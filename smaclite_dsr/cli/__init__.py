@@ -12,6 +12,7 @@ SUBCOMMANDS = {
     "scenarios": ("smaclite_dsr.cli.scenarios", "list the scenarios with their sizes"),
     "replay": ("smaclite_dsr.cli.replay", "write an animated GIF of an episode"),
     "eval": ("smaclite_dsr.cli.evaluate", "run test episodes from a run's latest checkpoint"),
+    "compare": ("smaclite_dsr.cli.compare", "compare methods over seeds on one scenario, with a report"),
 }
 """name -> (module, one-line help); `train` is the default when the first argument is a scenario."""
 

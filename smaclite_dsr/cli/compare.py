@@ -1,0 +1,71 @@
+"""Compare methods head to head on one scenario, over seeds, and write a report.
+
+  smaclite-train compare dt-sz --methods im_qatten,im_qatten+cama,im_qatten+dsr --seeds 3 --t-max 200000
+  smaclite-train compare 8m_vs_9m --methods qmix,qmix+dsr --seeds 5 --t-max 1000000 --set env_args.state=global
+
+A method is a trainer plus modifiers: +dsr (DSR over the paper's set for the scenario's range),
++dsr=3,6,9, +sight=21, +schedule=2,4,6,8,10, +cama (CAMA's ranking), +qatten (Qatten mixer).
+Runs go to OUT/<scenario>/<method>/seed<k>/ on a local process pool; finished runs are not rerun and
+killed ones continue from their last checkpoint, so the same command resumes a comparison. The report
+(OUT/<scenario>/report/: learning curves, the ranges DSR chose, results.md and results.csv) is
+written at the end, from whatever runs exist.
+"""
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("scenario", help="scenario name or YAML path")
+    parser.add_argument("--methods", required=True, metavar="M1,M2,..",
+                        help="comma-separated methods, e.g. im_qatten,im_qatten+cama,im_qatten+dsr")
+    parser.add_argument("--seeds", type=int, default=3, metavar="N", help="seeds 0..N-1 per method (default 3)")
+    parser.add_argument("--t-max", type=int, required=True, metavar="T", help="training env steps per run")
+    parser.add_argument("--out", default="runs/compare", metavar="DIR", help="folder of runs (default runs/compare)")
+    parser.add_argument("--workers", type=int, metavar="N", help="runs at a time (default: the CPU count)")
+    parser.add_argument("--set", action="extend", nargs="+", default=[], metavar="KEY=VALUE",
+                        help="override settings of every run (as smaclite-train --set)")
+    parser.add_argument("--report-only", action="store_true", help="write the report from existing runs")
+
+
+def run(args: argparse.Namespace) -> int:
+    from smaclite_dsr.experiments.methods import parse_method
+    from smaclite_dsr.experiments.report import discover, group, write_report
+    from smaclite_dsr.experiments.runner import RunSpec, build_config, run_all, scenario_name, summary_line
+    from smaclite_dsr.train.config import parse_set
+
+    methods = [m.strip() for m in args.methods.split(",") if m.strip()]
+    if not methods:
+        raise SystemExit("--methods: give at least one method")
+    if args.seeds < 1 or args.t_max < 1:
+        raise SystemExit("--seeds and --t-max must be positive")
+    sets = tuple(parse_set(args.set).items())
+    specs = [RunSpec(args.scenario, m, seed, args.t_max, sets) for m in methods for seed in range(args.seeds)]
+    for m in methods:  # every method is checked (trainer, modifiers, ranges) before anything runs
+        try:
+            parse_method(m)
+            build_config(RunSpec(args.scenario, m, 0, args.t_max, sets))
+        except ValueError as exc:
+            print(f"smaclite-train compare: error: {exc}", file=sys.stderr)
+            return 2
+    out = Path(args.out)
+    records = []
+    if not args.report_only:
+        print(f"{len(specs)} runs: {len(methods)} methods x {args.seeds} seeds on {scenario_name(args.scenario)}, "
+              f"t_max {args.t_max:,}, into {out}", file=sys.stderr)
+        records = run_all(specs, out, workers=args.workers)
+        print(f"runs: {summary_line(records)}", file=sys.stderr)
+        for r in records:
+            if r["state"] == "failed":
+                print(f"  failed {r['run']}: {r['error']}", file=sys.stderr)
+    scen = scenario_name(args.scenario)
+    runs = [r for r in discover(out) if r.scenario == scen and r.method in methods]
+    settings = sorted(group(r for r in runs), key=lambda s: methods.index(s.method))
+    report = write_report(settings, out / scen / "report", f"{scen}: {', '.join(methods)}", expected_seeds=args.seeds,
+                          notes=[f"{args.seeds} seeds per method, t_max {args.t_max:,} env steps each.",
+                                 "Command: `smaclite-train compare " + " ".join(sys.argv[2:]) + "`"])
+    print(f"report: {report}")
+    print((report.parent / "results.md").read_text())
+    return 1 if any(r["state"] == "failed" for r in records) else 0

@@ -1,0 +1,182 @@
+"""Running many training runs, resumably: each run is addressed by (scenario, method, seed, t_max)
+and lives in OUT/<scenario>/<method>/seed<k>/.
+
+- a finished run (its `done.json` records a t_max at least the one asked for) is skipped;
+- a run killed mid-way (a `checkpoints/resume.pt`) continues from its last checkpoint;
+- a run that raises is reported with its error, and the others go on.
+The default backend is a local process pool (`spawn`ed workers, one torch thread each); `ray` runs
+one training run per Ray task against a shared output folder (`pip install smaclite-dsr[ray]`).
+"""
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import sys
+import time
+import traceback
+from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+from dataclasses import asdict, dataclass
+from multiprocessing import get_context
+from pathlib import Path
+from typing import Any, Iterable
+
+from smaclite_dsr.experiments.methods import parse_method
+
+DONE_FILE = "done.json"
+
+
+@dataclass(frozen=True)
+class RunSpec:
+    scenario: str
+    method: str
+    seed: int
+    t_max: int
+    sets: tuple[tuple[str, Any], ...] = ()
+    """Extra `--set` overrides, as (key, value) pairs."""
+
+    @property
+    def name(self) -> str:
+        return f"{scenario_name(self.scenario)}/{self.method}/seed{self.seed}"
+
+    def run_dir(self, out: str | Path) -> Path:
+        return Path(out) / scenario_name(self.scenario) / self.method / f"seed{self.seed}"
+
+
+def scenario_name(scenario: str) -> str:
+    return Path(scenario).stem if str(scenario).endswith((".yaml", ".yml")) else str(scenario)
+
+
+def build_config(spec: RunSpec):
+    """The run's resolved config: the method's trainer and modifiers, the spec's overrides and budget."""
+    from smaclite_dsr.scenario import load_scenario
+    from smaclite_dsr.train import config as config_mod
+    from smaclite_dsr.train.loop import resolve_sight
+
+    method = parse_method(spec.method)
+    cfg = config_mod.resolve_config(spec.scenario, method.trainer, {**method.sets, **dict(spec.sets)},
+                                    {"seed": spec.seed, "t_max": spec.t_max})
+    scen = load_scenario(spec.scenario)
+    cfg = config_mod.replace(cfg, sight=method.sight_spec(scen.kind, scen.sight_range))
+    return resolve_sight(cfg)
+
+
+def run_state(spec: RunSpec, out: str | Path) -> str:
+    """'done', 'partial' (a checkpoint to continue from) or 'new'."""
+    run_dir = spec.run_dir(out)
+    done = run_dir / DONE_FILE
+    if done.is_file() and json.loads(done.read_text()).get("t_max", -1) >= spec.t_max:
+        return "done"
+    if (run_dir / "checkpoints" / "resume.pt").is_file() and (run_dir / "config.yaml").is_file():
+        return "partial"
+    return "new"
+
+
+def execute(spec: RunSpec, out: str | Path) -> dict[str, Any]:
+    """Run (or continue, or skip) one training run; never raises: failures come back as a record."""
+    from smaclite_dsr.train import config as config_mod
+    from smaclite_dsr.train.loop import train
+
+    t0 = time.time()
+    run_dir = spec.run_dir(out)
+    record: dict[str, Any] = {"run": spec.name, "run_dir": str(run_dir)}
+    try:
+        state = run_state(spec, out)
+        if state == "done":
+            return {**record, "state": "skipped", "seconds": 0.0}
+        if state == "partial":
+            cfg = config_mod.replace(config_mod.load_run_config(run_dir), t_max=spec.t_max)
+        else:
+            cfg = build_config(spec)
+            if run_dir.exists():
+                shutil.rmtree(run_dir)  # a run that died before its first checkpoint starts over
+        result = train(cfg, run_dir, resume=state == "partial", progress=False)
+        (run_dir / DONE_FILE).write_text(json.dumps({"t_max": spec.t_max, "result": result}, indent=1))
+        return {**record, "state": "resumed" if state == "partial" else "done", "result": result,
+                "seconds": time.time() - t0}
+    except BaseException as exc:  # noqa: BLE001 - a failed run is reported, not fatal to the others
+        if isinstance(exc, KeyboardInterrupt):
+            raise
+        return {**record, "state": "failed", "error": f"{type(exc).__name__}: {exc}",
+                "traceback": traceback.format_exc(), "seconds": time.time() - t0}
+
+
+def _execute_dict(spec: dict, out: str) -> dict[str, Any]:
+    return execute(RunSpec(**{**spec, "sets": tuple(tuple(p) for p in spec["sets"])}), out)
+
+
+class Progress:
+    """One line per run as it starts and ends, with the state, the run's time and an ETA."""
+
+    def __init__(self, specs: list[RunSpec], out: str | Path, stream=sys.stderr):
+        self.total = len(specs)
+        self.steps_left = sum(s.t_max for s in specs)
+        self.stream, self.t0, self.done_steps, self.finished = stream, time.time(), 0, 0
+        self.out = out
+
+    def start(self, spec: RunSpec) -> None:
+        print(f"[{self.finished}/{self.total}] start {spec.name} ({run_state(spec, self.out)}, t_max {spec.t_max:,})",
+              file=self.stream, flush=True)
+
+    def end(self, spec: RunSpec, rec: dict[str, Any]) -> None:
+        self.finished += 1
+        self.steps_left -= spec.t_max
+        if rec["state"] != "skipped":
+            self.done_steps += spec.t_max
+        rate = self.done_steps / max(time.time() - self.t0, 1e-9)
+        eta = self.steps_left / rate if rate > 0 else float("nan")
+        detail = rec.get("error", "")
+        if "result" in rec:
+            r = rec["result"]
+            detail = (f"win rate {r['test/win_rate']:.3f}" if "test/win_rate" in r
+                      else f"return {r.get('test/return_mean', float('nan')):.3f}")
+        eta_text = f"{eta / 60:.1f} min" if eta == eta else "-"
+        print(f"[{self.finished}/{self.total}] {rec['state']:<8} {spec.name} in {rec['seconds']:.0f}s {detail} "
+              f"| eta {eta_text}", file=self.stream, flush=True)
+
+
+def run_all(specs: Iterable[RunSpec], out: str | Path, workers: int | None = None, backend: str = "local",
+            address: str | None = None, stream=sys.stderr) -> list[dict[str, Any]]:
+    """Run every spec (skipping finished ones, continuing partial ones); returns one record per spec,
+    in the specs' order."""
+    specs = list(specs)
+    progress = Progress(specs, out, stream)
+    if backend == "ray":
+        from smaclite_dsr.experiments.ray_backend import run_on_ray
+
+        return run_on_ray(specs, out, address, progress)
+    if backend != "local":
+        raise ValueError(f"backend must be 'local' or 'ray', got {backend!r}")
+    workers = max(1, workers or os.cpu_count() or 1)
+    records: dict[int, dict[str, Any]] = {}
+    pending = list(enumerate(specs))
+    with ProcessPoolExecutor(max_workers=workers, mp_context=get_context("spawn")) as pool:
+        running: dict[Any, int] = {}
+
+        def submit() -> None:
+            while pending and len(running) < workers:
+                i, spec = pending.pop(0)
+                progress.start(spec)
+                running[pool.submit(_execute_dict, asdict(spec), str(out))] = i
+
+        submit()
+        while running:
+            finished, _ = wait(running, return_when=FIRST_COMPLETED)
+            for fut in finished:
+                i = running.pop(fut)
+                try:
+                    rec = fut.result()
+                except BaseException as exc:  # noqa: BLE001 - a worker that died (killed, out of memory)
+                    rec = {"run": specs[i].name, "state": "failed", "error": f"worker died: {exc!r}", "seconds": 0.0}
+                records[i] = rec
+                progress.end(specs[i], rec)
+            submit()
+    return [records[i] for i in range(len(specs))]
+
+
+def summary_line(records: list[dict[str, Any]]) -> str:
+    counts: dict[str, int] = {}
+    for r in records:
+        counts[r["state"]] = counts.get(r["state"], 0) + 1
+    return ", ".join(f"{n} {state}" for state, n in sorted(counts.items()))
+

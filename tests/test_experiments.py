@@ -1,0 +1,99 @@
+"""Methods, the resumable runner, reports, and `smaclite-train compare` on tiny budgets."""
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+import yaml
+
+from smaclite_dsr.experiments.methods import paper_set, parse_method
+from smaclite_dsr.experiments.report import discover, group, table_rows, write_report
+from smaclite_dsr.experiments.runner import RunSpec, execute, run_all, run_state
+
+TINY = (("hidden_dim", 8), ("batch_size", 2), ("buffer_size", 8), ("test_episodes", 4), ("test_interval", 200),
+        ("save_interval", 200), ("log_interval", 200), ("test_parallel_envs", 2))
+
+
+def test_parse_methods():
+    m = parse_method("im_qatten+cama")
+    assert m.trainer == "im_qatten" and m.sets == {"cama_ranking": True} and m.mode == "fixed"
+    assert parse_method("im_qatten+dsr").sight_spec("dynamic_team", 9).ranges == (3, 6, 9)
+    assert parse_method("qmix+sight=21+dsr").sight_spec("combat", 9).ranges == (3, 6, 9, 12, 15, 18, 21)
+    assert parse_method("qmix+dsr").sight_spec("lbf", 10).ranges == (2, 4, 6, 8, 10)
+    assert parse_method("qmix+dsr").sight_spec("rware", 3).ranges == (1, 2, 3)
+    assert parse_method("qmix+dsr=2,6,10").sight_spec("lbf", 10).ranges == (2, 6, 10)
+    assert parse_method("qmix+schedule=2,4,6").sight_spec("lbf", 10).mode == "schedule"
+    assert parse_method("qmix").sight_spec("combat", 9).ranges == (9,)
+    assert paper_set("combat", 10) == (3, 6, 9, 10)
+    with pytest.raises(ValueError, match="unknown modifier 'dsr2'"):
+        parse_method("qmix+dsr2")
+    with pytest.raises(ValueError, match="largest range"):
+        parse_method("qmix+sight=9+dsr=3,6,12")
+
+
+def test_runner_skips_finished_continues_partial_and_reports_failures(tmp_path):
+    ok = RunSpec("lbf-8x8-2p-2f-coop", "qmix+dsr", 0, 400, TINY)
+    assert run_state(ok, tmp_path) == "new"
+    first = execute(ok, tmp_path)
+    assert first["state"] == "done" and run_state(ok, tmp_path) == "done"
+    assert execute(ok, tmp_path)["state"] == "skipped"
+    longer = RunSpec(ok.scenario, ok.method, 0, 800, TINY)
+    assert run_state(longer, tmp_path) == "partial"  # a checkpoint at 400 to continue from
+    again = execute(longer, tmp_path)
+    assert again["state"] == "resumed"
+    steps = [json.loads(line)["step"] for line in (ok.run_dir(tmp_path) / "metrics.jsonl").read_text().splitlines()]
+    assert steps[0] < 400 < steps[-1] and steps[-1] >= 800 and steps == sorted(steps)
+    bad = RunSpec("lbf-8x8-2p-2f-coop", "qmix", 1, 400, TINY + (("env_args.no_such_option", 1),))
+    records = run_all([bad, RunSpec(ok.scenario, "qmix", 2, 200, TINY)], tmp_path, workers=1)
+    assert records[0]["state"] == "failed" and "no_such_option" in records[0]["error"]
+    assert records[1]["state"] == "done"  # the failure did not stop the other run
+
+
+def fake_run(root, scenario, method, seed, finals, t_max=100, done=True):
+    d = root / scenario / method / f"seed{seed}"
+    d.mkdir(parents=True)
+    (d / "config.yaml").write_text(yaml.safe_dump({"t_max": t_max}))
+    lines = [{"step": 50, "test/return_mean": 0.0, "test/win_rate": 0.0},
+             {"step": 100, "test/return_mean": finals * 20, "test/win_rate": finals}]
+    (d / "metrics.jsonl").write_text("".join(json.dumps(x) + "\n" for x in lines))
+    if done:
+        (d / "done.json").write_text(json.dumps({"t_max": t_max}))
+
+
+def test_report_on_known_numbers(tmp_path):
+    for seed, v in enumerate([0.2, 0.4, 0.9]):
+        fake_run(tmp_path, "8m_vs_9m", "qmix", seed, v)
+    fake_run(tmp_path, "8m_vs_9m", "qmix+dsr", 0, 0.5)
+    fake_run(tmp_path, "8m_vs_9m", "qmix+dsr", 1, 0.7, done=False, t_max=200)  # still running
+    settings = group(discover(tmp_path, with_sight=False))
+    rows = {r["method"]: r for r in table_rows(settings, "test/win_rate", expected_seeds=3)}
+    assert rows["qmix"]["mean"] == pytest.approx(np.mean([0.2, 0.4, 0.9]))
+    assert rows["qmix"]["std"] == pytest.approx(np.std([0.2, 0.4, 0.9]))
+    assert rows["qmix"]["seeds"] == 3 and rows["qmix"]["status"] == "complete"
+    assert rows["qmix+dsr"]["seeds"] == 2 and rows["qmix+dsr"]["status"] == "partial: 1 of 3 seeds finished"
+    report = write_report(settings, tmp_path / "report", "test", expected_seeds=3)
+    text = report.read_text()
+    assert "| 8m_vs_9m | qmix | 0.500 ± 0.294 | 3 | complete |" in text
+    assert (tmp_path / "report" / "8m_vs_9m_curves.png").stat().st_size > 1000
+    assert (tmp_path / "report" / "results.csv").read_text().count("\n") == 3
+
+
+def test_compare_command_writes_plots_and_table(tmp_path):
+    sets = [f"{k}={v}" for k, v in TINY]
+    out = subprocess.run([sys.executable, "-m", "smaclite_dsr.cli", "compare", "dt-sz",
+                          "--methods", "im_qatten,im_qatten+cama,im_qatten+dsr", "--seeds", "1", "--t-max", "300",
+                          "--out", str(tmp_path), "--workers", "2", "--set", *sets, "attn_embed_dim=16",
+                          "hidden_dim=8", "hypernet_embed=16", "training_iters=1", "parallel_envs=2"],
+                         capture_output=True, text=True, timeout=600)
+    assert out.returncode == 0, out.stderr[-3000:]
+    folder = tmp_path / "dt-sz" / "report"
+    table = (folder / "results.md").read_text()
+    for m in ("im_qatten", "im_qatten+cama", "im_qatten+dsr"):
+        assert f"| dt-sz | {m} |" in table
+    assert "win_rate" in table
+    assert (folder / "dt-sz_curves.png").is_file() and (folder / "dt-sz_sight_ranges.png").is_file()
+    cfg = yaml.safe_load((tmp_path / "dt-sz" / "im_qatten+cama" / "seed0" / "config.yaml").read_text())
+    assert cfg["cama_ranking"] is True
+    dsr = yaml.safe_load((tmp_path / "dt-sz" / "im_qatten+dsr" / "seed0" / "config.yaml").read_text())
+    assert dsr["sight"]["mode"] == "dsr" and dsr["sight"]["ranges"] == [3.0, 6.0, 9.0]
