@@ -78,3 +78,51 @@ def test_entity_mixers_monotonic_and_ignore_absent_agents(make):
     grad, = torch.autograd.grad(q_tot.sum(), qs)
     assert (grad >= 0).all()
     assert (grad[:8, 2] == 0).all()  # an absent agent's Q does not count
+
+
+def test_sequence_forward_matches_stepwise_acting():
+    torch.manual_seed(0)
+    agent = EntityAttentionAgent(entity_dim=10, n_agents=3, n_actions=7, attn_embed_dim=16, hidden_dim=8)
+    b, t = 2, 5
+    ents = torch.randn(b, t, 6, 10)
+    last = torch.nn.functional.one_hot(torch.randint(0, 7, (b, t, 3)), 7).float()
+    mask = (torch.rand(b, t, 3, 6) > 0.5).to(torch.int8)
+    agent_mask = torch.tensor([[0, 0, 1], [0, 0, 0]])
+    q_seq, f_seq = agent(ents, last, mask, agent_mask, torch.ones(b, t), top_k=torch.tensor([4, 6]))
+    h = agent.initial_hidden(b)
+    for s in range(t):
+        q, h, f = agent.step(ents[:, s], last[:, s], mask[:, s], h, agent_mask, top_k=torch.tensor([4, 6]))
+        assert torch.allclose(q, q_seq[:, s], atol=1e-5) and torch.allclose(f, f_seq[:, s], atol=1e-5)
+
+
+def test_inverse_model_loss_falls_on_real_episodes():
+    import numpy as np
+
+    import smaclite_dsr
+    from smaclite_dsr.learners.im_qatten import ImQattenConfig, ImQattenLearner
+    from smaclite_dsr.train.buffer import EpisodeRecorder, ReplayBuffer, fields_of
+    from smaclite_dsr.train.evaluation import step_values
+
+    torch.manual_seed(0)
+    env = smaclite_dsr.make_vec_env("dt-sz", 4, seed=0, episode_limit=20)
+    env.reset()
+    names = ImQattenLearner.STEP_FIELDS
+    spec = fields_of(step_values(env, names))
+    info = env.get_env_info()
+    rec = EpisodeRecorder(4, 20, spec, info["n_agents"], info["n_actions"])
+    buf = ReplayBuffer(16, 20, spec, info["n_agents"], info["n_actions"])
+    rng = np.random.default_rng(0)
+    while buf.size < 8:
+        rec.observe(step_values(env, names), env.get_avail_actions())
+        av = env.get_avail_actions()
+        acts = (rng.random(av.shape) * av).argmax(-1)
+        rewards, term, infos = env.step(acts)
+        rec.act(acts, rewards, term & ~np.array([i.get("episode_limit", False) for i in infos]))
+        for i in np.flatnonzero(term):
+            buf.add(rec.finish(i, {n: infos[i][f"final_{n}"] for n in names}, infos[i]["final_avail_actions"]))
+            rec.restart([i])
+    batch = buf.sample(8, rng)
+    learner = ImQattenLearner.from_env_info(
+        ImQattenConfig(attn_embed_dim=32, hypernet_embed=32, inverse_model_weight=1.0, lr=0.003), info)
+    losses = [learner.train(batch, 0)["im_loss"] for _ in range(40)]
+    assert losses[-1] < 0.8 * losses[0]

@@ -208,25 +208,21 @@ class ImQattenLearner:
     def _unroll(self, agent: EntityAttentionAgent, batch: EpisodeBatch) -> tuple[torch.Tensor, torch.Tensor]:
         """Q [B, T+1, A, n_actions] and attention features f [B, T+1, A, embed] over whole episodes."""
         b, t1 = batch.entities.shape[:2]
-        emask = batch.entity_mask
-        agent_mask = emask[:, :self.n_agents]
-        top_k = self._top_k(emask)
         last = torch.full((b, t1, self.n_agents), -1, dtype=torch.long, device=self.device)
         last[:, 1:] = batch.actions
-        last = self._one_hot_last(last)
-        h = agent.initial_hidden(b, self.device)
-        qs, fs = [], []
-        for t in range(t1):
-            q, h, f = agent.step(batch.entities[:, t], last[:, t], batch.obs_mask[:, t], h, agent_mask, top_k)
-            qs.append(q)
-            fs.append(f)
-        return torch.stack(qs, dim=1), torch.stack(fs, dim=1)
+        valid = torch.cat([torch.ones_like(batch.filled[:, :1]), batch.filled], dim=1)  # steps 0..length
+        return agent(batch.entities, self._one_hot_last(last), batch.obs_mask, batch.entity_mask[:, :self.n_agents],
+                     valid, self._top_k(batch.entity_mask))
 
-    def _mix(self, mixer: nn.Module, qs: torch.Tensor, entities: torch.Tensor, emask: torch.Tensor) -> torch.Tensor:
-        """qs [B, T, A], entities [B, T, n_ent, d], emask [B, n_ent] -> Q_tot [B, T]."""
+    def _mix(self, mixer: nn.Module, qs: torch.Tensor, entities: torch.Tensor, emask: torch.Tensor,
+             filled: torch.Tensor) -> torch.Tensor:
+        """qs [B, T, A], entities [B, T, n_ent, d], emask [B, n_ent] -> Q_tot [B, T], on real transitions only."""
         b, t = qs.shape[:2]
-        em = emask.unsqueeze(1).expand(b, t, -1).reshape(b * t, -1)
-        return mixer(qs.reshape(b * t, -1), entities.reshape(b * t, *entities.shape[2:]), em).view(b, t)
+        rows = filled.reshape(-1).bool()
+        em = emask.unsqueeze(1).expand(b, t, -1).reshape(b * t, -1)[rows]
+        out = qs.new_zeros(b * t)
+        out[rows] = mixer(qs.reshape(b * t, -1)[rows], entities.reshape(b * t, *entities.shape[2:])[rows], em)
+        return out.view(b, t)
 
     def train(self, batch: EpisodeBatch, episode: int) -> dict[str, float]:
         rewards = batch.reward
@@ -235,7 +231,7 @@ class ImQattenLearner:
             rewards = self.reward_stats.normalise(rewards)
         q, f = self._unroll(self.agent, batch)
         chosen = q[:, :-1].gather(-1, batch.actions.unsqueeze(-1)).squeeze(-1)  # [B, T, A]
-        q_tot = self._mix(self.mixer, chosen, batch.entities[:, :-1], batch.entity_mask)
+        q_tot = self._mix(self.mixer, chosen, batch.entities[:, :-1], batch.entity_mask, batch.filled)
         with torch.no_grad():
             target_q, _ = self._unroll(self.target_agent, batch)
             avail_next = batch.avail[:, 1:]
@@ -244,7 +240,8 @@ class ImQattenLearner:
                 target_max = target_q[:, 1:].gather(-1, best).squeeze(-1)
             else:
                 target_max = target_q[:, 1:].masked_fill(~avail_next, UNAVAILABLE).max(-1).values
-            target_tot = self._mix(self.target_mixer, target_max, batch.entities[:, 1:], batch.entity_mask)
+            target_tot = self._mix(self.target_mixer, target_max, batch.entities[:, 1:], batch.entity_mask,
+                                   batch.filled)
             targets = rewards + self.cfg.gamma * (1.0 - batch.terminated) * target_tot
         mask = batch.filled
         td_error = (q_tot - targets) * mask

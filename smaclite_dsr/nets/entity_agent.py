@@ -27,7 +27,7 @@ class EntityAttentionAgent(nn.Module):
         self.fc1 = nn.Linear(entity_dim + n_actions, attn_embed_dim)
         self.attention = EntityAttention(attn_embed_dim, attn_embed_dim, attn_n_heads)
         self.fc2 = nn.Linear(attn_embed_dim, hidden_dim)
-        self.rnn = nn.GRUCell(hidden_dim, hidden_dim)
+        self.rnn = nn.GRU(hidden_dim, hidden_dim, batch_first=True)
         self.fc3 = nn.Linear(hidden_dim, n_actions)
 
     def initial_hidden(self, batch: int, device: torch.device | str = "cpu") -> torch.Tensor:
@@ -35,21 +35,43 @@ class EntityAttentionAgent(nn.Module):
 
     def features(self, entities: torch.Tensor, last_actions: torch.Tensor, obs_mask: torch.Tensor,
                  top_k: torch.Tensor | None = None) -> torch.Tensor:
-        """entities [B, n_ent, d], last_actions [B, n_agents, n_actions] one-hot, obs_mask [B, n_agents,
-        n_ent] -> attention features f [B, n_agents, attn_embed_dim]."""
+        """entities [N, n_ent, d], last_actions [N, n_agents, n_actions] one-hot, obs_mask [N, n_agents,
+        n_ent], top_k [N] or None -> attention features f [N, n_agents, attn_embed_dim]."""
         pad = entities.new_zeros(entities.shape[0], entities.shape[1] - self.n_agents, self.n_actions)
         x = torch.cat([entities, torch.cat([last_actions, pad], dim=1)], dim=-1)
         return self.attention(F.relu(self.fc1(x)), obs_mask, self.n_agents, top_k)
 
     def step(self, entities, last_actions, obs_mask, hidden, agent_mask, top_k=None):
-        """One timestep for a batch: -> (Q [B, n_agents, n_actions], new hidden, features f).
+        """One timestep for a batch (acting): -> (Q [B, n_agents, n_actions], new hidden, features f).
         `agent_mask` [B, n_agents] (1 = absent) zeroes the Q-values of padded agent slots."""
         f = self.features(entities, last_actions, obs_mask, top_k)
         b = f.shape[0]
-        h = self.rnn(F.relu(self.fc2(f)).reshape(b * self.n_agents, -1), hidden.reshape(b * self.n_agents, -1))
+        rnn = self.rnn
+        h = torch.gru_cell(F.relu(self.fc2(f)).reshape(b * self.n_agents, -1), hidden.reshape(b * self.n_agents, -1),
+                           rnn.weight_ih_l0, rnn.weight_hh_l0, rnn.bias_ih_l0, rnn.bias_hh_l0)
         h = h.view(b, self.n_agents, -1)
         q = self.fc3(h).masked_fill(agent_mask.bool().unsqueeze(-1), 0.0)
         return q, h, f
+
+    def forward(self, entities, last_actions, obs_mask, agent_mask, valid, top_k=None):
+        """Whole episodes (training): entities [B, T, n_ent, d], last_actions [B, T, n_agents, n_actions],
+        obs_mask [B, T, n_agents, n_ent], agent_mask [B, n_agents], valid [B, T] (steps inside the
+        episode; features of the others are not computed), top_k [B] -> (Q [B, T, n_agents, n_actions],
+        f [B, T, n_agents, embed]). The attention runs on all valid steps at once; only the GRU is
+        sequential."""
+        b, t = entities.shape[:2]
+        rows = valid.reshape(-1).bool()
+        k = None if top_k is None else top_k.unsqueeze(1).expand(b, t).reshape(-1)[rows]
+        f_rows = self.features(entities.reshape(b * t, *entities.shape[2:])[rows],
+                               last_actions.reshape(b * t, *last_actions.shape[2:])[rows],
+                               obs_mask.reshape(b * t, *obs_mask.shape[2:])[rows], k)
+        f = f_rows.new_zeros(b * t, self.n_agents, f_rows.shape[-1])
+        f[rows] = f_rows
+        f = f.view(b, t, self.n_agents, -1)
+        x = F.relu(self.fc2(f)).permute(0, 2, 1, 3).reshape(b * self.n_agents, t, self.hidden_dim)
+        h, _ = self.rnn(x)
+        q = self.fc3(h).view(b, self.n_agents, t, self.n_actions).permute(0, 2, 1, 3)
+        return q.masked_fill(agent_mask.bool()[:, None, :, None], 0.0), f
 
 
 class InverseModel(nn.Module):

@@ -35,14 +35,16 @@ class EntityAttention(nn.Module):
             raise ValueError(f"embed_dim {embed_dim} must be divisible by n_heads {n_heads}")
         self.embed_dim, self.n_heads = embed_dim, n_heads
         self.head_dim = embed_dim // n_heads
-        self.qkv = nn.Linear(in_dim, 3 * embed_dim, bias=False)
+        self.query = nn.Linear(in_dim, embed_dim, bias=False)
+        self.key_value = nn.Linear(in_dim, 2 * embed_dim, bias=False)
         self.out = nn.Linear(embed_dim, embed_dim)
 
     def logits(self, x: torch.Tensor, n_queries: int) -> tuple[torch.Tensor, torch.Tensor]:
         """x [B, n_ent, in] -> (logits [B, heads, n_queries, n_ent], values [B, heads, n_ent, head_dim])."""
         b, n, _ = x.shape
-        q, k, v = self.qkv(x).chunk(3, dim=-1)
-        q = q[:, :n_queries].reshape(b, n_queries, self.n_heads, self.head_dim).transpose(1, 2)
+        q = self.query(x[:, :n_queries])  # queries only for the agents
+        k, v = self.key_value(x).chunk(2, dim=-1)
+        q = q.reshape(b, n_queries, self.n_heads, self.head_dim).transpose(1, 2)
         k = k.reshape(b, n, self.n_heads, self.head_dim).transpose(1, 2)
         v = v.reshape(b, n, self.n_heads, self.head_dim).transpose(1, 2)
         return q @ k.transpose(-1, -2) / math.sqrt(self.head_dim), v
