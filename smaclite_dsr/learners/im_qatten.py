@@ -29,12 +29,13 @@ from torch.nn import functional as F
 
 from smaclite_dsr.learners.action_selection import LinearSchedule, epsilon_greedy
 from smaclite_dsr.learners.batch import EpisodeBatch
+from smaclite_dsr.learners.double_q import bootstrap_values
+from smaclite_dsr.learners.optim import gradient_step, make_optimiser
 from smaclite_dsr.learners.running_stats import RunningMeanStd
 from smaclite_dsr.nets.attention_mixers import AttentionQMixer, QattenMixer
 from smaclite_dsr.nets.entity_agent import EntityAttentionAgent, InverseModel
 from smaclite_dsr.nets.entity_attention import cama_top_k
 
-UNAVAILABLE = -9999999.0
 
 
 @dataclass(frozen=True)
@@ -163,11 +164,7 @@ class ImQattenLearner:
         self.target_mixer = copy.deepcopy(self.mixer)
         self.params = (list(self.agent.parameters()) + list(self.mixer.parameters())
                        + list(self.inverse_model.parameters()))
-        if cfg.optimizer == "rmsprop":
-            self.optimiser: torch.optim.Optimizer = torch.optim.RMSprop(self.params, lr=cfg.lr, alpha=cfg.optim_alpha,
-                                                                        eps=cfg.optim_eps)
-        else:
-            self.optimiser = torch.optim.Adam(self.params, lr=cfg.lr)
+        self.optimiser = make_optimiser(self.params, cfg.optimizer, cfg.lr, cfg.optim_alpha, cfg.optim_eps)
         self.epsilon = LinearSchedule(cfg.epsilon_start, cfg.epsilon_finish, cfg.epsilon_anneal_time)
         self.reward_stats = RunningMeanStd(device=self.device)
         self.last_target_update_episode = 0
@@ -234,12 +231,7 @@ class ImQattenLearner:
         q_tot = self._mix(self.mixer, chosen, batch.entities[:, :-1], batch.entity_mask, batch.filled)
         with torch.no_grad():
             target_q, _ = self._unroll(self.target_agent, batch)
-            avail_next = batch.avail[:, 1:]
-            if self.cfg.double_q:
-                best = q.detach()[:, 1:].masked_fill(~avail_next, UNAVAILABLE).argmax(-1, keepdim=True)
-                target_max = target_q[:, 1:].gather(-1, best).squeeze(-1)
-            else:
-                target_max = target_q[:, 1:].masked_fill(~avail_next, UNAVAILABLE).max(-1).values
+            target_max = bootstrap_values(q[:, 1:], target_q[:, 1:], batch.avail[:, 1:], self.cfg.double_q)
             target_tot = self._mix(self.target_mixer, target_max, batch.entities[:, 1:], batch.entity_mask,
                                    batch.filled)
             targets = rewards + self.cfg.gamma * (1.0 - batch.terminated) * target_tot
@@ -254,10 +246,7 @@ class ImQattenLearner:
         im_loss = (ce * im_mask.reshape(-1)).sum() / im_mask.sum().clamp_min(1.0)
         loss = td_loss + self.cfg.inverse_model_weight * im_loss
 
-        self.optimiser.zero_grad(set_to_none=True)
-        loss.backward()
-        grad_norm = torch.nn.utils.clip_grad_norm_(self.params, self.cfg.grad_norm_clip)
-        self.optimiser.step()
+        grad_norm = gradient_step(self.optimiser, loss, self.params, self.cfg.grad_norm_clip)
         if episode - self.last_target_update_episode >= self.cfg.target_update_interval:
             self.update_targets()
             self.last_target_update_episode = episode

@@ -27,11 +27,11 @@ from torch.nn import functional as F
 
 from smaclite_dsr.learners.action_selection import LinearSchedule, epsilon_greedy
 from smaclite_dsr.learners.batch import EpisodeBatch
+from smaclite_dsr.learners.double_q import bootstrap_values
+from smaclite_dsr.learners.optim import gradient_step, make_optimiser
 from smaclite_dsr.learners.running_stats import RunningMeanStd
 from smaclite_dsr.nets import AGENTS, QMixer, VDNMixer
 
-UNAVAILABLE = -9999999.0
-"""Q-value given to unavailable actions before an argmax (EPyMARL's constant)."""
 
 
 @dataclass(frozen=True)
@@ -149,10 +149,7 @@ class QLearner:
         self.target_agent = copy.deepcopy(self.agent)
         self.target_mixer = copy.deepcopy(self.mixer)
         self.params = list(self.agent.parameters()) + (list(self.mixer.parameters()) if self.mixer else [])
-        if cfg.optimizer == "adam":
-            self.optimiser: torch.optim.Optimizer = torch.optim.Adam(self.params, lr=cfg.lr)
-        else:
-            self.optimiser = torch.optim.RMSprop(self.params, lr=cfg.lr, alpha=cfg.optim_alpha, eps=cfg.optim_eps)
+        self.optimiser = make_optimiser(self.params, cfg.optimizer, cfg.lr, cfg.optim_alpha, cfg.optim_eps)
         self.epsilon = LinearSchedule(cfg.epsilon_start, cfg.epsilon_finish, cfg.epsilon_anneal_time)
         self.reward_stats = RunningMeanStd(device=self.device)
         self.last_target_update_episode = 0
@@ -216,12 +213,7 @@ class QLearner:
         """y(t) for t = 0..T-1: [B, T, 1] with a mixer, [B, T, n_agents] for IQL. `q` is the live net's."""
         with torch.no_grad():
             target_q = self._episode_q(self.target_agent, batch)[:, 1:]  # [B, T, n, A]
-            avail_next = batch.avail[:, 1:]
-            if self.cfg.double_q:
-                best = q.detach()[:, 1:].masked_fill(~avail_next, UNAVAILABLE).argmax(-1, keepdim=True)
-                target_max = target_q.gather(-1, best).squeeze(-1)
-            else:
-                target_max = target_q.masked_fill(~avail_next, UNAVAILABLE).max(-1).values
+            target_max = bootstrap_values(q[:, 1:], target_q, batch.avail[:, 1:], self.cfg.double_q)
             if self.target_mixer is not None:
                 target_max = self.target_mixer(target_max, batch.state[:, 1:])  # [B, T, 1]
             # [B, T, 1] rewards and terminals; for IQL they broadcast over the agents
@@ -247,10 +239,7 @@ class QLearner:
         td_error = (chosen - targets) * mask
         loss = td_error.square().sum() / mask.sum()
 
-        self.optimiser.zero_grad(set_to_none=True)
-        loss.backward()
-        grad_norm = torch.nn.utils.clip_grad_norm_(self.params, self.cfg.grad_norm_clip)
-        self.optimiser.step()
+        grad_norm = gradient_step(self.optimiser, loss, self.params, self.cfg.grad_norm_clip)
 
         if episode - self.last_target_update_episode >= self.cfg.target_update_interval:
             self.update_targets()
