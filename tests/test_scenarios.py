@@ -9,6 +9,7 @@ from smaclite_dsr.scenario import known_scenarios, load_scenario
 from smaclite_dsr.validate import ConfigError
 
 SMAC = {  # map: (n_agents, n_enemies, n_actions, obs, global state, episode limit)
+    "3m": (3, 3, 9, 30, 48, 60),
     "5m_vs_6m": (5, 6, 12, 55, 98, 70),
     "8m_vs_9m": (8, 9, 15, 85, 179, 120),
     "10m_vs_11m": (10, 11, 17, 105, 243, 150),
