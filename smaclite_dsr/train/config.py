@@ -45,7 +45,7 @@ class TrainConfig:
     trainer: str
     """Trainer name (a file of trainers/)."""
     learner: str = "q_learning"
-    """Learner family: q_learning (IQL, VDN, QMIX) or ppo (IPPO, MAPPO)."""
+    """Learner family: q_learning (IQL, VDN, QMIX), im_qatten (IM-Qatten) or ppo (IPPO, MAPPO)."""
     seed: int = 0
     """Seed of the run: networks, exploration, buffer sampling, env episodes."""
     t_max: int = 2_050_000
