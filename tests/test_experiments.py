@@ -30,6 +30,12 @@ def test_parse_methods():
         parse_method("qmix+dsr2")
     with pytest.raises(ValueError, match="largest range"):
         parse_method("qmix+sight=9+dsr=3,6,12")
+    c = parse_method("qmix+sight=10+dsr+ucb_c=0.5+ucb_window=1000")
+    assert c.sets == {"sight.ucb_c": 0.5, "sight.ucb_window": 1000} and c.mode == "dsr" and c.sight == 10
+    with pytest.raises(ValueError, match="need \\+dsr"):
+        parse_method("qmix+ucb_c=1")
+    with pytest.raises(ValueError, match="ucb_window=0: out of range"):
+        parse_method("qmix+dsr+ucb_window=0")
 
 
 def test_runner_skips_finished_continues_partial_and_reports_failures(tmp_path):

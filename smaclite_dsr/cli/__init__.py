@@ -13,6 +13,8 @@ SUBCOMMANDS = {
     "replay": ("smaclite_dsr.cli.replay", "write an animated GIF of an episode"),
     "eval": ("smaclite_dsr.cli.evaluate", "run test episodes from a run's latest checkpoint"),
     "compare": ("smaclite_dsr.cli.compare", "compare methods over seeds on one scenario, with a report"),
+    "sweep": ("smaclite_dsr.cli.sweep", "run an experiment file's grid (local pool or Ray), resumably"),
+    "report": ("smaclite_dsr.cli.report", "tables (Table 1 form) and figures of the runs under a folder"),
 }
 """name -> (module, one-line help); `train` is the default when the first argument is a scenario."""
 

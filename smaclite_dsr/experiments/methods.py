@@ -8,6 +8,8 @@
     qmix+schedule=2,4,6  the fixed progressive schedule
     im_qatten+cama       CAMA's attention-weight ranking on IM-Qatten (`cama_ranking: true`)
     im_qatten+qatten     Yang et al.'s Qatten mixer (`mixer: qatten`)
+    qmix+dsr+ucb_c=1     DSR with SW-UCB's exploration constant c = 1 (default 2)
+    qmix+dsr+ucb_window=1000   DSR with a sliding window of 1000 episodes (default 5000)
 """
 from __future__ import annotations
 
@@ -23,6 +25,8 @@ SWITCHES: dict[str, dict[str, Any]] = {
     "qatten": {"mixer": "qatten"},
 }
 """Modifiers that are plain trainer settings."""
+UCB_KEYS = {"ucb_c": float, "ucb_window": int}
+"""Modifiers that set the SW-UCB controller's constants (DSR only), as `sight.<key>` settings."""
 DSR_STEP = {"combat": 3.0, "dynamic_team": 3.0, "lbf": 2.0, "rware": 1.0}
 """The spacing of the paper's DSR sets, per scenario kind (section 4.1)."""
 
@@ -74,9 +78,19 @@ def parse_method(text: str) -> Method:
                 raise ValueError(f"method {text!r}: schedule needs its ranges, e.g. schedule=2,4,6,8,10")
         elif key == "sight" and value:
             sight = parse_ranges(value, f"{text}: sight")[0]
+        elif key in UCB_KEYS and value:
+            try:
+                number = UCB_KEYS[key](value)
+            except ValueError:
+                raise ValueError(f"method {text!r}: {key}={value}: expected a {UCB_KEYS[key].__name__}") from None
+            if number <= 0 if key == "ucb_window" else number < 0:
+                raise ValueError(f"method {text!r}: {key}={value}: out of range")
+            sets[f"sight.{key}"] = number
         else:
-            known = sorted(SWITCHES) + ["dsr[=D1,D2,..]", "schedule=D1,D2,..", "sight=D"]
+            known = sorted(SWITCHES) + ["dsr[=D1,D2,..]", "schedule=D1,D2,..", "sight=D", "ucb_c=C", "ucb_window=W"]
             raise ValueError(f"method {text!r}: unknown modifier {part!r}; modifiers: {', '.join(known)}")
+    if mode != "dsr" and any(k.startswith("sight.") for k in sets):
+        raise ValueError(f"method {text!r}: ucb_c and ucb_window need +dsr")
     if ranges is not None and sight is not None and sight != max(ranges):
         raise ValueError(f"method {text!r}: sight={sight:g} must be the largest range of the set")
     return Method(label=text, trainer=trainer, sets=sets, sight=sight, mode=mode, ranges=ranges)

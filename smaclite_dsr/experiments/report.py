@@ -12,7 +12,7 @@ import csv
 import json
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Iterable, Sequence
+from typing import Iterable, Mapping, Sequence
 
 import numpy as np
 
@@ -33,6 +33,10 @@ class RunData:
     finished: bool
     sight_steps: np.ndarray = field(default_factory=lambda: np.zeros(0))
     sight_ranges: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    sight_set: tuple[float, ...] = ()
+    """The run's configured ranges (config.yaml `sight.ranges`): its d is the largest."""
+    scenario_ref: str = ""
+    """The scenario as the run's config names it (a name or a YAML path)."""
 
     @property
     def last_step(self) -> int:
@@ -48,13 +52,19 @@ def load_run(run_dir: str | Path, scenario: str, method: str, seed: int, with_si
     steps = np.array([r["step"] for r in lines], dtype=np.int64)
     keys = sorted({k for r in lines for k, v in r.items() if k.startswith("test/") and isinstance(v, (int, float))})
     metrics = {k: np.array([r.get(k, np.nan) for r in lines], dtype=np.float64) for k in keys}
-    t_max = 0
+    t_max, sight_set, scenario_ref = 0, (), ""
     if (run_dir / "config.yaml").is_file():
-        t_max = int(load_yaml(run_dir / "config.yaml").get("t_max", 0))
+        cfg = load_yaml(run_dir / "config.yaml")
+        t_max = int(cfg.get("t_max", 0))
+        sight = cfg.get("sight")
+        if isinstance(sight, dict) and isinstance(sight.get("ranges"), list):
+            sight_set = tuple(float(v) for v in sight["ranges"])
+        scenario_ref = str(cfg.get("scenario", ""))
     done = run_dir / DONE_FILE
     finished = (done.is_file() and json.loads(done.read_text()).get("t_max", -1) >= t_max) or (
         steps.size > 0 and steps[-1] >= t_max > 0)
-    data = RunData(scenario, method, seed, run_dir, t_max, steps, metrics, bool(finished))
+    data = RunData(scenario, method, seed, run_dir, t_max, steps, metrics, bool(finished), sight_set=sight_set,
+                   scenario_ref=scenario_ref)
     if with_sight:
         data.sight_steps, data.sight_ranges = read_sight_choices(run_dir)
     return data
@@ -90,8 +100,10 @@ def discover(root: str | Path, with_sight: bool = True) -> list[RunData]:
 
 
 def main_metric(runs: Sequence[RunData]) -> str:
-    """Win rate where the runs have it (combat maps), else the test return."""
-    return "test/win_rate" if runs and all("test/win_rate" in r.metrics for r in runs) else "test/return_mean"
+    """Win rate where the runs have it (combat maps), else the test return (runs without a test point
+    yet have no say)."""
+    tested = [r for r in runs if r.metrics]
+    return "test/win_rate" if tested and all("test/win_rate" in r.metrics for r in tested) else "test/return_mean"
 
 
 @dataclass
@@ -101,18 +113,25 @@ class Setting:
     scenario: str
     method: str
     runs: list[RunData]
+    failed: int = 0
+    """Seeds whose last sweep attempt failed (from the sweep's plan file)."""
 
     def curve(self, metric: str) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-        """Steps, mean, std and seed count at every test step any seed reached."""
-        steps = np.unique(np.concatenate([r.steps for r in self.runs])) if self.runs else np.zeros(0, np.int64)
-        table = np.full((len(self.runs), len(steps)), np.nan)
-        for i, r in enumerate(self.runs):
-            if metric in r.metrics:
-                table[i, np.searchsorted(steps, r.steps)] = r.metrics[metric]
+        """Steps, mean, std and seed count at every test step any seed reached. Seeds test at slightly
+        different steps (a test runs when an episode ends past the interval), so each seed's curve is
+        interpolated linearly onto those steps, within its own first and last test point."""
+        runs = [r for r in self.runs if metric in r.metrics and np.any(~np.isnan(r.metrics[metric]))]
+        steps = np.unique(np.concatenate([r.steps for r in runs])) if runs else np.zeros(0, np.int64)
+        table = np.full((len(runs), len(steps)), np.nan)
+        for i, r in enumerate(runs):
+            ok = ~np.isnan(r.metrics[metric])
+            at, values = r.steps[ok], r.metrics[metric][ok]
+            inside = (steps >= at[0]) & (steps <= at[-1])
+            table[i, inside] = np.interp(steps[inside], at, values)
         count = np.sum(~np.isnan(table), axis=0)
         with np.errstate(all="ignore"):
-            mean = np.nanmean(table, axis=0) if len(self.runs) else np.zeros(0)
-            std = np.nanstd(table, axis=0) if len(self.runs) else np.zeros(0)
+            mean = np.nanmean(table, axis=0) if runs else np.zeros(0)
+            std = np.nanstd(table, axis=0) if runs else np.zeros(0)
         return steps, mean, std, count
 
     def finals(self, metric: str) -> np.ndarray:
@@ -139,18 +158,37 @@ def format_mean_std(values: np.ndarray, digits: int = 3) -> str:
     return f"{values.mean():.{digits}f} ± {values.std():.{digits}f}"
 
 
-def table_rows(settings: Sequence[Setting], metric: str, expected_seeds: int | None = None) -> list[dict]:
+Expected = "int | Mapping[tuple[str, str], int] | None"
+"""Seeds expected per setting: one count for all, a count per (scenario, method), or None (as found)."""
+
+
+def expected_count(expected, s: "Setting") -> int:
+    if isinstance(expected, Mapping):
+        return int(expected.get((s.scenario, s.method), len(s.runs)))
+    return int(expected or len(s.runs))
+
+
+def setting_status(s: "Setting", expected=None) -> str:
+    """complete, partial: k of n seeds finished, or missing (no run at all)."""
+    seeds = expected_count(expected, s)
+    failed = f"; {s.failed} failed (errors in sweep_*.json)" if s.failed else ""
+    if not s.runs:
+        return f"failed: {s.failed} of {seeds} seeds (errors in sweep_*.json)" if s.failed else (
+            f"missing: 0 of {seeds} seeds run")
+    if s.n_finished == seeds and len(s.runs) == seeds:
+        return "complete"
+    return f"partial: {s.n_finished} of {seeds} seeds finished{failed}"
+
+
+def table_rows(settings: Sequence[Setting], metric: str, expected_seeds=None) -> list[dict]:
     rows = []
     for s in settings:
         finals = s.finals(metric)
-        seeds = expected_seeds or len(s.runs)
-        status = "complete" if s.n_finished == seeds and len(s.runs) == seeds else (
-            f"partial: {s.n_finished} of {seeds} seeds finished")
         rows.append({"scenario": s.scenario, "method": s.method, "metric": metric.split("/")[-1],
                      "mean": float(finals.mean()) if finals.size else float("nan"),
                      "std": float(finals.std()) if finals.size else float("nan"),
                      "seeds": int(finals.size), "last_step": min((r.last_step for r in s.runs), default=0),
-                     "status": status})
+                     "status": setting_status(s, expected_seeds)})
     return rows
 
 
@@ -188,7 +226,10 @@ def plot_curves(settings: Sequence[Setting], metric: str, path: Path, title: str
     ax.set_ylabel(metric.split("/")[-1].replace("_", " "))
     ax.set_title(title or (settings[0].scenario if settings else ""))
     ax.grid(alpha=0.3)
-    ax.legend(fontsize=8)
+    if ax.lines:
+        ax.legend(fontsize=8)
+    else:  # every setting of the figure is missing: say so rather than draw an empty plot silently
+        ax.text(0.5, 0.5, "no test points yet", ha="center", va="center", transform=ax.transAxes)
     fig.tight_layout()
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path)
@@ -233,11 +274,15 @@ def plot_sight_choices(settings: Sequence[Setting], path: Path, bins: int = 20) 
 
 
 def write_report(settings: Sequence[Setting], folder: str | Path, title: str,
-                 expected_seeds: int | None = None, notes: Sequence[str] = ()) -> Path:
-    """A report folder: learning curves and range choices per scenario, the results table, report.md."""
+                 expected_seeds=None, notes: Sequence[str] = (), paper_table: bool = False) -> Path:
+    """A report folder: learning curves and range choices per scenario, the results table, report.md;
+    with `paper_table`, first the table in the form of the paper's Table 1 (see `paper_rows`), with a
+    learning-curve figure per setting."""
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
     lines = [f"# {title}", ""] + [f"{n}" for n in notes] + ([""] if notes else [])
+    if paper_table:
+        lines += paper_section(settings, folder, expected_seeds)
     all_rows = []
     for scenario in dict.fromkeys(s.scenario for s in settings):
         group_ = [s for s in settings if s.scenario == scenario]
@@ -254,3 +299,200 @@ def write_report(settings: Sequence[Setting], folder: str | Path, title: str,
     report = folder / "report.md"
     report.write_text("\n".join(lines))
     return report
+
+
+# ----- the paper's Table 1: per setting, w/o and w/ DSR side by side ----------------------------------
+PAPER_COLUMNS = ("w/o DSR", "w/ DSR")
+ENV_LABELS = {"lbf": "LBF", "rware": "RWARE", "combat": "SMAC", "dynamic_team": "SMAC-DT"}
+
+
+@dataclass
+class PaperRow:
+    """One setting of Table 1: a scenario at sight range d, a trainer (and its switches), and the
+    fixed-range run (w/o DSR) and the DSR run over the paper's set ending at d (w/ DSR)."""
+
+    env: str
+    scenario: str
+    trainer: str
+    d: float | None
+    metric: str
+    cells: dict[str, Setting]
+
+    @property
+    def setting(self) -> str:
+        return f"{self.scenario}-{self.d:g}s" if self.d is not None else self.scenario
+
+
+def _scenario_info(scenario: str, ref: str = "") -> tuple[str, float | None]:
+    """(kind, default sight range) of a scenario, or ('', None) for one this install does not know."""
+    from smaclite_dsr.scenario import load_scenario
+
+    for name in (ref, scenario):
+        if name:
+            try:
+                scen = load_scenario(name)
+                return scen.kind, float(scen.sight_range)
+            except Exception:  # noqa: BLE001 - an unknown scenario: no env label, d from the runs only
+                continue
+    return "", None
+
+
+def paper_column(s: Setting) -> tuple[str, float | None, str] | None:
+    """(trainer label, d, column) when the setting is one of Table 1's: a fixed range (w/o DSR) or DSR
+    over the paper's set with the paper's c and w (w/ DSR); None for anything else (schedules, other
+    sets, other constants)."""
+    from smaclite_dsr.experiments.methods import parse_method
+
+    try:
+        m = parse_method(s.method)
+    except ValueError:
+        return None
+    if m.mode == "schedule" or (m.mode == "dsr" and (m.ranges is not None or any(k.startswith("sight.")
+                                                                                for k in m.sets))):
+        return None
+    d = m.sight
+    if d is None:
+        d = next((max(r.sight_set) for r in s.runs if r.sight_set), None)
+    if d is None:  # no run yet to say: the scenario's own range (what a bare method runs at)
+        d = _scenario_info(s.scenario)[1]
+    switches = [p for p in s.method.split("+")[1:] if p.partition("=")[0] not in ("sight", "dsr")]
+    trainer = "+".join([m.trainer] + switches)
+    return trainer, d, PAPER_COLUMNS[m.mode == "dsr"]
+
+
+def paper_rows(settings: Sequence[Setting]) -> list[PaperRow]:
+    """Table 1's rows, in the order their settings first appear."""
+    rows: dict[tuple, PaperRow] = {}
+    kinds: dict[str, str] = {}
+    for s in settings:
+        col = paper_column(s)
+        if col is None:
+            continue
+        trainer, d, column = col
+        if s.scenario not in kinds:
+            ref = next((r.scenario_ref for r in s.runs if r.scenario_ref), "")
+            kinds[s.scenario] = _scenario_info(s.scenario, ref)[0]
+        key = (s.scenario, trainer, d)
+        if key not in rows:
+            rows[key] = PaperRow(ENV_LABELS.get(kinds[s.scenario], kinds[s.scenario]), s.scenario, trainer, d, "", {})
+        rows[key].cells[column] = s
+    for row in rows.values():
+        runs = [r for s in settings if s.scenario == row.scenario for r in s.runs]
+        untested_combat = not any(r.metrics for r in runs) and kinds[row.scenario] in ("combat", "dynamic_team")
+        row.metric = "test/win_rate" if untested_combat else main_metric(runs)
+    return list(rows.values())
+
+
+def paper_table(rows: Sequence[PaperRow], expected=None) -> list[dict]:
+    """Table 1 as records: per row, each column's mean, std, seeds and status, and the best column(s)
+    (the highest mean; ties are all best)."""
+    out = []
+    for row in rows:
+        rec: dict = {"env": row.env, "setting": row.setting, "scenario": row.scenario, "trainer": row.trainer,
+                     "d": row.d, "metric": row.metric.split("/")[-1]}
+        means = {}
+        for col, key in zip(PAPER_COLUMNS, ("without_dsr", "with_dsr")):
+            s = row.cells.get(col)
+            if s is None:
+                rec.update({f"{key}_mean": float("nan"), f"{key}_std": float("nan"), f"{key}_seeds": 0,
+                            f"{key}_status": "not run"})
+                continue
+            finals = s.finals(row.metric)
+            rec.update({f"{key}_mean": float(finals.mean()) if finals.size else float("nan"),
+                        f"{key}_std": float(finals.std()) if finals.size else float("nan"),
+                        f"{key}_seeds": int(finals.size), f"{key}_status": setting_status(s, expected)})
+            if finals.size:
+                means[col] = round(float(finals.mean()), 3)
+        top = max(means.values(), default=None)
+        rec["best"] = ", ".join(c for c in PAPER_COLUMNS if c in means and means[c] == top)
+        out.append(rec)
+    return out
+
+
+def _cell(rec: dict, key: str, col: str) -> str:
+    if rec[f"{key}_seeds"] == 0:  # "-": neither run nor asked for; else missing or partial (no test point yet)
+        return "-" if rec[f"{key}_status"] == "not run" else rec[f"{key}_status"].split(":")[0]
+    text = f"{rec[f'{key}_mean']:.3f} ± {rec[f'{key}_std']:.3f}"
+    if col in rec["best"].split(", "):
+        text = f"**{text}**"
+    status = rec[f"{key}_status"]
+    return text if status == "complete" else f"{text} ({status})"
+
+
+def write_paper_table(records: list[dict], folder: Path, stem: str = "table1") -> tuple[Path, Path]:
+    """Table 1 as Markdown (best in bold, partial and missing cells marked) and CSV."""
+    folder.mkdir(parents=True, exist_ok=True)
+    csv_path = folder / f"{stem}.csv"
+    with csv_path.open("w", newline="") as fh:
+        w = csv.DictWriter(fh, fieldnames=list(records[0]) if records else ["setting"])
+        w.writeheader()
+        w.writerows(records)
+    md = ["| env | setting | trainer | metric | w/o DSR | w/ DSR (ours) |", "|---|---|---|---|--:|--:|"]
+    for r in records:
+        md.append(f"| {r['env']} | {r['setting']} | {r['trainer']} | {r['metric']} | "
+                  f"{_cell(r, 'without_dsr', PAPER_COLUMNS[0])} | {_cell(r, 'with_dsr', PAPER_COLUMNS[1])} |")
+    md_path = folder / f"{stem}.md"
+    md_path.write_text("\n".join(md) + "\n")
+    return md_path, csv_path
+
+
+def paper_section(settings: Sequence[Setting], folder: Path, expected=None) -> list[str]:
+    """Report lines: Table 1 (mean ± std over seeds of each seed's final test point; best in bold) and
+    a learning-curve figure per setting, both columns with their std bands."""
+    rows = paper_rows(settings)
+    if not rows:
+        return []
+    md_path, csv_path = write_paper_table(paper_table(rows, expected), folder)
+    lines = ["## Table 1: without and with DSR", "",
+             "Final test value (the last test point of each seed: return on LBF and RWARE, win rate on SMAC), "
+             "mean ± std over seeds; the higher mean in bold. w/ DSR is SW-UCB over the paper's set ending at d.",
+             "", md_path.read_text(), f"(also as [{csv_path.name}]({csv_path.name}))", "", "Learning curves per setting:",
+             ""]
+    for row in rows:
+        cells = [row.cells[c] for c in PAPER_COLUMNS if c in row.cells]
+        name = f"setting_{row.setting}_{row.trainer}.png".replace("/", "_")
+        plot_curves(cells, row.metric, folder / "settings" / name, title=f"{row.setting} ({row.trainer})")
+        lines.append(f"- [{row.setting} ({row.trainer})](settings/{name})")
+    return lines + [""]
+
+
+def write_sweep_report(root: str | Path, folder: str | Path | None = None, title: str | None = None,
+                       notes: Sequence[str] = (), expected_seeds: int | None = None) -> Path:
+    """The report of every run under `root`: settings a sweep asked for (its OUT/sweep_*.json) but that
+    have no run are listed as missing; without a plan, `expected_seeds` (or the seeds found) is the
+    count each setting should have."""
+    from smaclite_dsr.experiments.sweep import read_plans
+
+    root = Path(root)
+    folder = Path(folder) if folder is not None else root / "report"
+    runs = [r for r in discover(root) if folder not in r.run_dir.parents]
+    settings = {(s.scenario, s.method): s for s in group(runs)}
+    order: list[tuple[str, str]] = []
+    expected: dict[tuple[str, str], int] = {}
+    failed: dict[tuple[str, str], int] = {}
+    for p in read_plans(root):
+        key = (p["scenario"], p["method"])
+        if key not in expected:
+            order.append(key)
+            expected[key] = 0
+        expected[key] += 1
+        failed[key] = failed.get(key, 0) + (p.get("state") == "failed")
+    for key in order:  # asked for, never started: a setting with no runs, marked missing
+        settings.setdefault(key, Setting(key[0], key[1], []))
+        settings[key].failed = failed.get(key, 0)
+    keys = order + sorted(k for k in settings if k not in expected)
+    if expected_seeds is not None:
+        expected = {k: expected.get(k, expected_seeds) for k in keys}
+    elif not expected:
+        most = max((len(s.runs) for s in settings.values()), default=0)
+        expected = {k: most for k in keys}
+    else:
+        expected = {k: expected.get(k, len(settings[k].runs)) for k in keys}
+    ordered = [settings[k] for k in keys]
+    n_runs = sum(len(s.runs) for s in ordered)
+    n_done = sum(s.n_finished for s in ordered)
+    n_expected = sum(expected.values())
+    head = [f"{n_runs} runs found under `{root}` ({n_done} finished) in {len(ordered)} settings; "
+            f"{n_expected} runs expected."]
+    return write_report(ordered, folder, title or f"Runs under {root}", expected_seeds=expected,
+                        notes=list(notes) + head, paper_table=True)

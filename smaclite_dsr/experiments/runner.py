@@ -9,6 +9,7 @@ one training run per Ray task against a shared output folder (`pip install smacl
 """
 from __future__ import annotations
 
+import dataclasses
 import json
 import os
 import shutil
@@ -57,7 +58,10 @@ def build_config(spec: RunSpec):
     cfg = config_mod.resolve_config(spec.scenario, method.trainer, {**method.sets, **dict(spec.sets)},
                                     {"seed": spec.seed, "t_max": spec.t_max})
     scen = load_scenario(spec.scenario)
-    cfg = config_mod.replace(cfg, sight=method.sight_spec(scen.kind, scen.sight_range))
+    # the method owns mode and ranges; SW-UCB's constants come from the settings (+ucb_c=, --set sight.ucb_c=)
+    spec = dataclasses.replace(method.sight_spec(scen.kind, scen.sight_range), ucb_c=cfg.sight.ucb_c,
+                               ucb_window=cfg.sight.ucb_window)
+    cfg = config_mod.replace(cfg, sight=spec)
     return resolve_sight(cfg)
 
 
@@ -108,14 +112,20 @@ def _execute_dict(spec: dict, out: str) -> dict[str, Any]:
 class Progress:
     """One line per run as it starts and ends, with the state, the run's time and an ETA."""
 
-    def __init__(self, specs: list[RunSpec], out: str | Path, stream=sys.stderr):
+    def __init__(self, specs: list[RunSpec], out: str | Path, stream=sys.stderr, labels: dict[str, str] | None = None):
+        self.labels = dict(labels or {})
+        """run name -> a label printed before it (a sweep's '#12': the run's index in its grid)"""
         self.total = len(specs)
         self.steps_left = sum(s.t_max for s in specs)
         self.stream, self.t0, self.done_steps, self.finished = stream, time.time(), 0, 0
         self.out = out
 
-    def start(self, spec: RunSpec) -> None:
-        print(f"[{self.finished}/{self.total}] start {spec.name} ({run_state(spec, self.out)}, t_max {spec.t_max:,})",
+    def label(self, spec: RunSpec) -> str:
+        return f"{self.labels[spec.name]} " if spec.name in self.labels else ""
+
+    def start(self, spec: RunSpec, verb: str = "start") -> None:
+        print(f"[{self.finished}/{self.total}] {verb} {self.label(spec)}{spec.name} ({run_state(spec, self.out)}, "
+              f"t_max {spec.t_max:,})",
               file=self.stream, flush=True)
 
     def end(self, spec: RunSpec, rec: dict[str, Any]) -> None:
@@ -131,33 +141,62 @@ class Progress:
             detail = (f"win rate {r['test/win_rate']:.3f}" if "test/win_rate" in r
                       else f"return {r.get('test/return_mean', float('nan')):.3f}")
         eta_text = f"{eta / 60:.1f} min" if eta == eta else "-"
-        print(f"[{self.finished}/{self.total}] {rec['state']:<8} {spec.name} in {rec['seconds']:.0f}s {detail} "
+        print(f"[{self.finished}/{self.total}] {rec['state']:<8} {self.label(spec)}{spec.name} in {rec['seconds']:.0f}s {detail} "
               f"| eta {eta_text}", file=self.stream, flush=True)
 
 
 def run_all(specs: Iterable[RunSpec], out: str | Path, workers: int | None = None, backend: str = "local",
-            address: str | None = None, stream=sys.stderr) -> list[dict[str, Any]]:
+            address: str | None = None, stream=sys.stderr, labels: dict[str, str] | None = None) -> list[dict[str, Any]]:
     """Run every spec (skipping finished ones, continuing partial ones); returns one record per spec,
-    in the specs' order."""
+    in the specs' order. `labels`: run name -> a label for its progress lines (a sweep's index)."""
     specs = list(specs)
-    progress = Progress(specs, out, stream)
-    if backend == "ray":
+    if backend not in ("local", "ray"):
+        raise ValueError(f"backend must be 'local' or 'ray', got {backend!r}")
+    progress = Progress(specs, out, stream, labels)
+    records: dict[int, dict[str, Any]] = {}
+    for i, spec in enumerate(specs):  # finished runs are skipped here, without starting a worker
+        if run_state(spec, out) == "done":
+            records[i] = {"run": spec.name, "run_dir": str(spec.run_dir(out)), "state": "skipped", "seconds": 0.0}
+            progress.end(spec, records[i])
+    pending = [(i, spec) for i, spec in enumerate(specs) if i not in records]
+    if backend == "ray" and pending:
         from smaclite_dsr.experiments.ray_backend import run_on_ray
 
-        return run_on_ray(specs, out, address, progress)
-    if backend != "local":
-        raise ValueError(f"backend must be 'local' or 'ray', got {backend!r}")
+        for (i, _), rec in zip(pending, run_on_ray([spec for _, spec in pending], out, address, progress)):
+            records[i] = rec
     workers = max(1, workers or os.cpu_count() or 1)
-    records: dict[int, dict[str, Any]] = {}
-    pending = list(enumerate(specs))
+    while pending and backend == "local":
+        # a worker killed from outside (out of memory, kill -9) breaks the pool: the runs it held are
+        # reported as failed (their checkpoints stay: the next sweep continues them) and a new pool
+        # takes the rest
+        before = len(records)
+        _run_pool(specs, pending, records, out, workers, progress)
+        if len(records) == before and pending:  # a pool that cannot start a single run
+            i, spec = pending.pop(0)
+            records[i] = {"run": spec.name, "run_dir": str(spec.run_dir(out)), "state": "failed",
+                          "error": "the process pool could not start the run", "seconds": 0.0}
+            progress.end(spec, records[i])
+    return [records[i] for i in range(len(specs))]
+
+
+def _run_pool(specs: list[RunSpec], pending: list[tuple[int, RunSpec]], records: dict[int, dict[str, Any]],
+              out: str | Path, workers: int, progress: Progress) -> None:
+    from concurrent.futures.process import BrokenProcessPool
+
     with ProcessPoolExecutor(max_workers=workers, mp_context=get_context("spawn")) as pool:
         running: dict[Any, int] = {}
+        broken = False
 
         def submit() -> None:
-            while pending and len(running) < workers:
-                i, spec = pending.pop(0)
+            while pending and len(running) < workers and not broken:
+                i, spec = pending[0]
+                try:
+                    fut = pool.submit(_execute_dict, asdict(spec), str(out))
+                except BrokenProcessPool:
+                    return
+                pending.pop(0)
                 progress.start(spec)
-                running[pool.submit(_execute_dict, asdict(spec), str(out))] = i
+                running[fut] = i
 
         submit()
         while running:
@@ -167,11 +206,12 @@ def run_all(specs: Iterable[RunSpec], out: str | Path, workers: int | None = Non
                 try:
                     rec = fut.result()
                 except BaseException as exc:  # noqa: BLE001 - a worker that died (killed, out of memory)
-                    rec = {"run": specs[i].name, "state": "failed", "error": f"worker died: {exc!r}", "seconds": 0.0}
+                    broken = broken or isinstance(exc, BrokenProcessPool)
+                    rec = {"run": specs[i].name, "run_dir": str(specs[i].run_dir(out)), "state": "failed",
+                           "error": f"worker died: {exc!r}", "seconds": 0.0}
                 records[i] = rec
                 progress.end(specs[i], rec)
             submit()
-    return [records[i] for i in range(len(specs))]
 
 
 def summary_line(records: list[dict[str, Any]]) -> str:

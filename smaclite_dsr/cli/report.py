@@ -1,0 +1,44 @@
+"""Write the report of the runs under a folder, in the paper's forms.
+
+  smaclite-train report runs/paper-table1
+  smaclite-train report runs/sight-dilemma --out reports/sight-dilemma --title "Sight range dilemma"
+
+Runs are found as RUNS_DIR/<scenario>/<method>/seed<k>/ (what `sweep` and `compare` write). The report
+folder (default RUNS_DIR/report) holds report.md, linking:
+- table1.md / table1.csv: the paper's Table 1 form, one row per setting (scenario at sight range d, a
+  trainer): the final test return (LBF, RWARE) or win rate (SMAC), mean ± std over seeds, without DSR
+  (the fixed range d) and with DSR (the paper's set ending at d), the higher in bold;
+- results.md / results.csv: every method of every scenario (schedules, ablations, other sets too);
+- per scenario, learning curves (mean and std band over seeds) and the share of training episodes at
+  each sight range for the methods that vary it; per Table-1 setting, its learning curves.
+A run that has not reached its t_max is partial; a setting a sweep asked for (RUNS_DIR/sweep_*.json)
+with no run, or with fewer seeds than asked, is marked as such. Nothing is dropped silently.
+"""
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("runs_dir", metavar="RUNS_DIR", help="folder of runs (<scenario>/<method>/seed<k>/)")
+    parser.add_argument("--out", metavar="DIR", help="report folder (default: RUNS_DIR/report)")
+    parser.add_argument("--title", help="the report's title (default: the folder's name)")
+    parser.add_argument("--seeds", type=int, metavar="N",
+                        help="seeds each setting should have, where no sweep plan says (default: the most found)")
+
+
+def run(args: argparse.Namespace) -> int:
+    from smaclite_dsr.experiments.report import write_sweep_report
+
+    root = Path(args.runs_dir)
+    if not root.is_dir():
+        print(f"smaclite-train report: error: {root}: no such folder", file=sys.stderr)
+        return 2
+    report = write_sweep_report(root, args.out, title=args.title or f"Runs under {root}",
+                                expected_seeds=args.seeds)
+    print(f"report: {report}")
+    table = report.parent / "table1.md"
+    print((table if table.is_file() else report.parent / "results.md").read_text())
+    return 0

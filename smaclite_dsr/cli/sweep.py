@@ -1,0 +1,91 @@
+"""Run an experiment file: expand its grid (scenarios x trainers x variants x seeds), print it, run it.
+
+  smaclite-train sweep experiments/paper-table1.yaml --out runs/paper-table1
+  smaclite-train sweep experiments/paper-table1.yaml --only 'lbf-*' --only 8m_vs_9m --seeds 3 --scale 0.01
+  smaclite-train sweep experiments/paper-ablation.yaml --list
+  smaclite-train sweep experiments/paper-algorithms.yaml --backend ray --address auto --out /shared/runs
+
+Every run has an index (its place in the grid) and a name, <scenario>/<method>/seed<k>, which is also
+its folder under OUT. The same command resumes a sweep: a finished run is skipped, a killed one
+continues from its last checkpoint, a failed one is reported with its error and the others go on
+(the exit status is 1 when any failed). --only takes indices ('0-9,12'), globs on the name
+('8m_vs_9m/*', '*+dsr/*', '*/seed0') or a plain substring ('lbf-10x10-4p-2f-coop/'); it is repeatable.
+--scale multiplies each budget and the settings counted in env steps or episodes (test and log
+intervals, epsilon_anneal_time, the SW-UCB window), so a shortened sweep keeps the shape of the full
+one; settings given with --set are taken as they are. Test points keep their number, so on a short
+sweep --set test_episodes=20 keeps testing cheap. Backends: a local process pool (default) or Ray
+(`pip install smaclite-dsr[ray]`; one training run per Ray task, every node writing to OUT, which
+must be a folder they share). At the end the report is written (`smaclite-train report OUT`).
+"""
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("file", help="experiment file (YAML), e.g. experiments/paper-table1.yaml")
+    parser.add_argument("--out", metavar="DIR", help="folder of runs (default: runs/<experiment name>)")
+    parser.add_argument("--only", action="append", default=[], metavar="PATTERN",
+                        help="run only the matching part of the grid: indices (0-9,12), a glob on "
+                             "<scenario>/<method>/seed<k>, or a substring; repeatable (union)")
+    parser.add_argument("--seeds", type=int, metavar="N", help="seeds 0..N-1 instead of the file's")
+    parser.add_argument("--scale", type=float, default=1.0, metavar="F",
+                        help="multiply budgets (and step-counted settings) by F, e.g. 0.01 (default 1)")
+    parser.add_argument("--set", action="extend", nargs="+", default=[], metavar="KEY=VALUE",
+                        help="override settings of every run, unscaled (as smaclite-train --set)")
+    parser.add_argument("--workers", type=int, metavar="N",
+                        help="local runs at a time (default: the CPU count; with Ray, the cluster's CPUs decide)")
+    parser.add_argument("--backend", choices=["local", "ray"], default="local",
+                        help="local process pool (default) or a Ray cluster")
+    parser.add_argument("--address", metavar="ADDR",
+                        help="Ray cluster address (e.g. auto, ray://host:10001); default: a local Ray instance")
+    parser.add_argument("--list", action="store_true", help="print the grid (index, state, name, t_max) and stop")
+    parser.add_argument("--no-report", action="store_true", help="do not write the report at the end")
+
+
+def run(args: argparse.Namespace) -> int:
+    import dataclasses
+
+    from smaclite_dsr.experiments import sweep
+    from smaclite_dsr.experiments.runner import run_all, run_state, summary_line
+    from smaclite_dsr.train.config import parse_set
+
+    exp = sweep.load_experiment(args.file)
+    if args.seeds is not None:
+        if args.seeds < 1:
+            raise SystemExit("--seeds must be positive")
+        exp = dataclasses.replace(exp, groups=tuple(dataclasses.replace(g, seeds=tuple(range(args.seeds)))
+                                                    for g in exp.groups))
+    sets = parse_set(args.set)
+    grid = sweep.expand(exp, scale=args.scale, sets=sets)
+    chosen = sweep.select(grid, args.only)
+    out = Path(args.out or Path("runs") / exp.name)
+    scale = f", budgets x{args.scale:g}" if args.scale != 1.0 else ""
+    print(f"{exp.name}: {len(grid)} runs in the grid, {len(chosen)} chosen{scale}, into {out}", file=sys.stderr)
+    width = len(str(max(len(grid) - 1, 0)))
+    for r in chosen:
+        state = run_state(r.spec, out)
+        print(f"  #{r.index:<{width}} {state:<7} {r.name}  t_max {r.spec.t_max:,}", file=sys.stderr)
+        if state != "new":
+            for diff in sweep.config_drift(r.spec, out):
+                print(f"  {'':<{width + 1}} warning: the existing run differs ({diff}); it is kept as it is",
+                      file=sys.stderr)
+    if args.list or not chosen:
+        return 0
+    sweep.write_plan(exp, chosen, out, args.scale)
+    records = run_all([r.spec for r in chosen], out, workers=args.workers, backend=args.backend,
+                      address=args.address, labels={r.name: f"#{r.index}" for r in chosen})
+    sweep.record_results(exp, out, records)
+    print(f"{exp.name}: {summary_line(records)}", file=sys.stderr)
+    for rec in records:
+        if rec["state"] == "failed":
+            print(f"  failed {rec['run']}: {rec['error']}", file=sys.stderr)
+    if not args.no_report:
+        from smaclite_dsr.experiments.report import write_sweep_report
+
+        report = write_sweep_report(out, title=f"{exp.name}: {exp.description}" if exp.description else exp.name,
+                                    notes=["Command: `smaclite-train sweep " + " ".join(sys.argv[2:]) + "`"])
+        print(f"report: {report}")
+    return 1 if any(r["state"] == "failed" for r in records) else 0

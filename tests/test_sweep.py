@@ -1,0 +1,292 @@
+"""Experiment sweeps: grid expansion, selection and scaling; resuming a killed run and skipping finished
+ones on the local pool; failures that do not stop a sweep; the Ray backend; the Table-1 report on
+runs with known numbers. (tests/test_experiments.py covers methods, `execute` and `compare`.)"""
+import json
+import os
+import re
+import signal
+import subprocess
+import sys
+import textwrap
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+
+from smaclite_dsr.cli import main as cli_main
+from smaclite_dsr.experiments import sweep
+from smaclite_dsr.experiments.report import discover, group, paper_rows, paper_table, write_sweep_report
+from smaclite_dsr.experiments.runner import RunSpec, run_all, run_state
+from smaclite_dsr.validate import ConfigError
+
+TINY = {"hidden_dim": 8, "batch_size": 2, "buffer_size": 8, "test_episodes": 4, "test_interval": 200,
+        "save_interval": 200, "log_interval": 200, "test_parallel_envs": 2}
+LBF = "lbf-8x8-2p-2f-coop"
+REPO = Path(__file__).resolve().parent.parent
+
+
+def write_file(tmp_path, text, name="exp.yaml"):
+    path = tmp_path / name
+    path.write_text(textwrap.dedent(text))
+    return path
+
+
+GRID = """
+    name: grid
+    seeds: 2
+    overrides: {test_episodes: 4}
+    groups:
+      - name: lbf
+        scenarios: [lbf-8x8-2p-2f-coop, lbf-10x10-4p-2f]
+        trainers: [qmix, vdn]
+        variants: [sight=6, sight=6+dsr]
+        t_max: 100000
+        overrides: {test_interval: 20000}
+      - name: smac
+        scenarios: [5m_vs_6m]
+        trainers: [qmix]
+        variants: [default, "schedule=3,6,9"]
+        seeds: [7]
+"""
+
+
+def test_grid_expands_in_order_with_indices_scaling_and_selection(tmp_path):
+    exp = sweep.load_experiment(write_file(tmp_path, GRID))
+    runs = sweep.expand(exp)
+    assert len(runs) == 2 * 2 * 2 * 2 + 2 and [r.index for r in runs] == list(range(18))
+    names = [r.name for r in runs]
+    assert names[:5] == ["lbf-8x8-2p-2f-coop/qmix+sight=6/seed0", "lbf-8x8-2p-2f-coop/qmix+sight=6/seed1",
+                         "lbf-8x8-2p-2f-coop/qmix+sight=6+dsr/seed0", "lbf-8x8-2p-2f-coop/qmix+sight=6+dsr/seed1",
+                         "lbf-8x8-2p-2f-coop/vdn+sight=6/seed0"]
+    assert names[-2:] == ["5m_vs_6m/qmix/seed7", "5m_vs_6m/qmix+schedule=3,6,9/seed7"]
+    assert names == [r.name for r in sweep.expand(exp)]  # deterministic
+    first, smac = runs[0].spec, runs[-1].spec
+    assert first.t_max == 100000 and dict(first.sets) == {"test_episodes": 4, "test_interval": 20000}
+    assert smac.t_max == 2050000  # no t_max in the group: the trainer file's for the kind
+
+    # --scale: the budget and the step-counted settings, not the ones given on the command line
+    scaled = sweep.expand(exp, scale=0.01, sets={"test_episodes": 2, "log_interval": 500})
+    dsr = dict(scaled[2].spec.sets)
+    assert scaled[2].spec.t_max == 1000 and dsr["test_interval"] == 200 and dsr["log_interval"] == 500
+    assert dsr["epsilon_anneal_time"] == 2000 and dsr["sight.ucb_window"] == 50 and dsr["test_episodes"] == 2
+    assert "save_interval" not in dsr and "sight.ucb_window" not in dict(scaled[0].spec.sets)
+    assert scaled[-1].spec.t_max == 20500
+
+    # --only: indices and ranges, globs on the name, substrings; a union
+    assert [r.index for r in sweep.select(runs, ["0-2,17"])] == [0, 1, 2, 17]
+    assert [r.index for r in sweep.select(runs, ["5m_vs_6m/*"])] == [16, 17]
+    assert len(sweep.select(runs, ["*+dsr/*"])) == 8
+    assert [r.index for r in sweep.select(runs, ["*/seed7", "lbf-10x10-4p-2f/vdn+sight=6/"])] == [12, 13, 16, 17]
+    assert sweep.select(runs, []) == runs
+
+
+@pytest.mark.parametrize("body, message", [
+    ("groups: [{scenarios: [lbf-8x8-2p-2f-coop], trainers: [qmix], varients: [default]}]",
+     r"exp.yaml: field 'groups\[0\].varients': unknown field"),
+    ("groups: [{scenarios: [lbf-8x8-2p-2f-coop], trainers: [qmix], variants: [sight=6+dsr2]}]",
+     r"exp.yaml: field 'groups\[0\].variants\[0\]'.*unknown modifier 'dsr2'"),
+    ("groups: [{scenarios: [no-such-map], trainers: [qmix]}]", r"exp.yaml: field 'groups\[0\].scenarios\[0\]'"),
+    ("groups: [{scenarios: [lbf-8x8-2p-2f-coop], trainers: [qmox]}]",
+     r"exp.yaml: field 'groups\[0\].trainers\[0\]'.*unknown trainer 'qmox'"),
+    ("groups: [{scenarios: [lbf-8x8-2p-2f-coop], trainers: [qmix], overrides: {learning_rate: 1}}]",
+     r"exp.yaml: field 'groups\[0\].overrides.learning_rate': no such setting"),
+    ("seeds: 0\ngroups: []", r"exp.yaml: field 'seeds': expected a positive number of seeds"),
+    ("groups: [{scenarios: [lbf-8x8-2p-2f-coop], trainers: [qmix], t_max: -5}]",
+     r"exp.yaml: field 'groups\[0\].t_max': expected a positive integer"),
+])
+def test_experiment_file_errors_name_the_file_and_field(tmp_path, body, message):
+    with pytest.raises(ConfigError, match=message):
+        sweep.load_experiment(write_file(tmp_path, body))
+
+
+def test_a_run_in_two_groups_is_an_error(tmp_path):
+    exp = sweep.load_experiment(write_file(tmp_path, """
+        groups:
+          - {name: a, scenarios: [lbf-8x8-2p-2f-coop], trainers: [qmix], variants: [sight=4]}
+          - {name: b, scenarios: [lbf-8x8-2p-2f-coop], trainers: [qmix], variants: [sight=4], overrides: {lr: 0.1}}
+    """))
+    with pytest.raises(ConfigError, match=r"groups\[1\] \(b\): run lbf-8x8-2p-2f-coop/qmix\+sight=4/seed0 is also in"):
+        sweep.expand(exp, check=False)
+
+
+def test_the_papers_experiment_files_expand():
+    counts = {}
+    for path in sorted((REPO / "experiments").glob("paper-*.yaml")):
+        exp = sweep.load_experiment(path)  # scenarios, trainers and variants checked
+        # every configuration resolves (the algorithms file's 100 are left to its trainers' own tests)
+        counts[exp.name] = len(sweep.expand(exp, check=exp.name != "paper-algorithms"))
+    assert counts == {"paper-table1": (3 * 4 + 2 * 4 + 6 * 6) * 5, "paper-sight-dilemma": (4 + 3 + 4 + 8) * 5,
+                      "paper-algorithms": (3 * 4 + 2 * 4) * 5 * 5, "paper-ablation": (2 + 6 + 4 + 4) * 5}
+    runs = sweep.expand(sweep.load_experiment(REPO / "experiments" / "paper-table1.yaml"))
+    by_name = {r.name: r.spec for r in runs}
+    assert by_name["rware-tiny-2ag/qmix+sight=3+dsr/seed4"].t_max == 20050000
+    assert dict(by_name["MMM2/qmix+sight=21/seed0"].sets)["test_interval"] == 100000
+    ablation = sweep.expand(sweep.load_experiment(REPO / "experiments" / "paper-ablation.yaml"))
+    from smaclite_dsr.experiments.runner import build_config
+    cfg = build_config(next(r.spec for r in ablation if "ucb_c=0.5" in r.name))
+    assert cfg.sight.ucb_c == 0.5 and cfg.sight.ranges == (2, 4, 6, 8, 10)
+    cfg = build_config(next(r.spec for r in ablation if "ucb_window=1000" in r.name))
+    assert cfg.sight.ucb_window == 1000 and cfg.sight.ucb_c == 2
+
+
+def test_a_killed_run_continues_from_its_checkpoint_and_a_finished_one_is_skipped(tmp_path):
+    spec = RunSpec(LBF, "qmix+dsr", 0, 1200, tuple(TINY.items()))
+    code = ("import sys; from smaclite_dsr.experiments.runner import RunSpec, execute; "
+            f"execute(RunSpec({LBF!r}, 'qmix+dsr', 0, 1200, {tuple(TINY.items())!r}), sys.argv[1])")
+    proc = subprocess.Popen([sys.executable, "-c", code, str(tmp_path)], stdout=subprocess.DEVNULL,
+                            stderr=subprocess.PIPE)
+    resume = spec.run_dir(tmp_path) / "checkpoints" / "resume.pt"
+    deadline = time.time() + 240
+    while not resume.is_file() and proc.poll() is None and time.time() < deadline:
+        time.sleep(0.05)
+    time.sleep(0.3)  # let the checkpoint's write complete (it is atomic: written, then renamed)
+    os.kill(proc.pid, signal.SIGKILL)
+    proc.wait()
+    assert resume.is_file(), proc.stderr.read().decode()[-2000:]
+    if run_state(spec, tmp_path) == "done":
+        pytest.skip("the run finished before it could be killed")
+    assert run_state(spec, tmp_path) == "partial"
+    killed_at = [json.loads(x)["step"] for x in (spec.run_dir(tmp_path) / "metrics.jsonl").read_text().splitlines()]
+
+    other = RunSpec(LBF, "qmix", 1, 200, tuple(TINY.items()))
+    records = run_all([spec, other], tmp_path, workers=2)
+    assert [r["state"] for r in records] == ["resumed", "done"]
+    steps = [json.loads(x)["step"] for x in (spec.run_dir(tmp_path) / "metrics.jsonl").read_text().splitlines()]
+    assert steps[0] == killed_at[0] and steps == sorted(steps) and len(set(steps)) == len(steps)
+    assert steps[-1] >= 1200 and killed_at[-1] < 1200
+    assert [r["state"] for r in run_all([spec, other], tmp_path, workers=1)] == ["skipped", "skipped"]
+    # asking again with other settings keeps the run as it is, and the sweep says in what it differs
+    changed = RunSpec(LBF, "qmix", 1, 200, tuple({**TINY, "lr": 0.1}.items()))
+    assert sweep.config_drift(other, tmp_path) == []
+    assert [d for d in sweep.config_drift(changed, tmp_path) if d.startswith("lr:")] == ["lr: 0.0003 there, 0.1 asked"]
+
+
+def test_sweep_command_goes_on_past_a_failing_run_and_resumes(tmp_path):
+    sets = "{" + ", ".join(f"{k}: {v}" for k, v in TINY.items()) + "}"
+    path = write_file(tmp_path, f"""
+        name: tiny
+        seeds: 2
+        overrides: {sets}
+        groups:
+          - name: ok
+            scenarios: [{LBF}]
+            trainers: [qmix]
+            variants: [sight=4, sight=4+dsr]
+            t_max: 200
+          - name: broken          # passes every check, then fails in training
+            scenarios: [{LBF}]
+            trainers: [vdn]
+            t_max: 200
+            overrides: {{device: "cuda:99"}}
+            seeds: 1
+    """)
+    out = tmp_path / "runs"
+    cmd = [sys.executable, "-m", "smaclite_dsr.cli", "sweep", str(path), "--out", str(out), "--workers", "2",
+           "--only", "*/seed0"]
+    first = subprocess.run(cmd, capture_output=True, text=True, timeout=600)
+    assert first.returncode == 1, first.stderr[-3000:]
+    err = first.stderr
+    assert "#0 " in err and "#2 " in err and "#1 " not in err.split("into")[1].split("[")[0]  # the plan, printed
+    assert "tiny: 2 done, 1 failed" in err and re.search(r"failed +#4 lbf-8x8-2p-2f-coop/vdn/seed0 in", err)
+    assert "cuda" in err.split("failed ")[-1]
+    for method in ("qmix+sight=4", "qmix+sight=4+dsr"):
+        assert (out / LBF / method / "seed0" / "done.json").is_file()
+    assert not (out / LBF / "qmix+sight=4" / "seed1").exists()  # not chosen by --only
+    plan = json.loads((out / "sweep_tiny.json").read_text())
+    assert [r["index"] for r in plan["runs"]] == [0, 2, 4]
+    table = (out / "report" / "table1.md").read_text()
+    assert "| LBF | lbf-8x8-2p-2f-coop-4s | qmix | return_mean |" in table
+    results = (out / "report" / "results.md").read_text()
+    assert "| lbf-8x8-2p-2f-coop | vdn | - | 0 | failed: 1 of 1 seeds (errors in sweep_*.json) |" in results
+    assert "| LBF | lbf-8x8-2p-2f-coop-8s | vdn | return_mean | failed | - |" in table
+    assert "cuda:99" in [r for r in plan["runs"] if r["index"] == 4][0]["error"]
+
+    again = subprocess.run(cmd + ["--no-report"], capture_output=True, text=True, timeout=600)
+    assert again.returncode == 1 and "2 skipped" in again.stderr and "1 failed" in again.stderr
+
+
+def test_ray_backend_runs_two_tiny_runs(tmp_path):
+    ray = pytest.importorskip("ray", reason="the Ray backend needs ray (pip install 'smaclite-dsr[ray]')")
+    specs = [RunSpec(LBF, "qmix", 0, 200, tuple(TINY.items())), RunSpec(LBF, "iql+dsr", 0, 200, tuple(TINY.items()))]
+    ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False)
+    try:
+        records = run_all(specs, tmp_path, backend="ray")
+        assert [r["state"] for r in records] == ["done", "done"], records
+        assert [r["run"] for r in records] == [s.name for s in specs]
+        for s in specs:
+            assert (s.run_dir(tmp_path) / "done.json").is_file()
+        assert [r["state"] for r in run_all(specs, tmp_path, backend="ray")] == ["skipped", "skipped"]
+    finally:
+        ray.shutdown()
+
+
+# ----- the report on runs with known numbers ----------------------------------------------------------
+def fake_run(root, scenario, method, seed, final, sight, metric, t_max=100, done=True):
+    d = root / scenario / method / f"seed{seed}"
+    d.mkdir(parents=True)
+    mode = "dsr" if "dsr" in method else "fixed"
+    (d / "config.yaml").write_text(yaml.safe_dump({"t_max": t_max, "scenario": scenario,
+                                                   "sight": {"mode": mode, "ranges": sight}}))
+    lines = [{"step": 50, metric: 0.0}, {"step": 100 if done else t_max // 2, metric: final}]
+    (d / "metrics.jsonl").write_text("".join(json.dumps(x) + "\n" for x in lines))
+    if done:
+        (d / "done.json").write_text(json.dumps({"t_max": t_max}))
+
+
+def test_report_table1_on_known_numbers(tmp_path, capsys):
+    ret, win = "test/return_mean", "test/win_rate"
+    lbf, smac = "lbf-10x10-4p-2f", "8m_vs_9m"
+    for seed, (a, b) in enumerate([(0.2, 0.5), (0.4, 0.7), (0.9, 0.6)]):
+        fake_run(tmp_path, lbf, "qmix+sight=6", seed, a, [6], ret)
+        fake_run(tmp_path, lbf, "qmix+sight=6+dsr", seed, b, [2, 4, 6], ret)
+        fake_run(tmp_path, lbf, "qmix+schedule=2,4,6", seed, 1.0, [2, 4, 6], ret)  # not a Table-1 column
+    fake_run(tmp_path, smac, "qmix", 0, 0.25, [9], win)  # the scenario's own d, from the config
+    fake_run(tmp_path, smac, "qmix", 1, 0.75, [9], win)
+    fake_run(tmp_path, smac, "qmix+dsr", 0, 0.5, [3, 6, 9], win)
+    fake_run(tmp_path, smac, "qmix+dsr", 1, 0.1, [3, 6, 9], win, t_max=200, done=False)  # still running
+    plan = [{"index": i, "name": f"{smac}/{m}/seed{k}", "scenario": smac, "method": m, "seed": k, "t_max": 100}
+            for i, (m, k) in enumerate([(m, k) for m in ("qmix", "qmix+dsr", "qmix+sight=21") for k in (0, 1)])]
+    (tmp_path / "sweep_t.json").write_text(json.dumps({"runs": plan}))
+
+    rows = {r["setting"]: r for r in paper_table(paper_rows(group(discover(tmp_path, with_sight=False))))}
+    assert set(rows) == {"lbf-10x10-4p-2f-6s", "8m_vs_9m-9s"}
+    r = rows["lbf-10x10-4p-2f-6s"]
+    assert r["env"] == "LBF" and r["metric"] == "return_mean" and r["trainer"] == "qmix" and r["d"] == 6
+    assert r["without_dsr_mean"] == pytest.approx(0.5) and r["without_dsr_std"] == pytest.approx(np.std([0.2, 0.4, 0.9]))
+    assert r["with_dsr_mean"] == pytest.approx(0.6) and r["with_dsr_std"] == pytest.approx(np.std([0.5, 0.7, 0.6]))
+    assert r["best"] == "w/ DSR" and r["with_dsr_seeds"] == 3
+    s = rows["8m_vs_9m-9s"]
+    assert s["env"] == "SMAC" and s["metric"] == "win_rate" and s["without_dsr_mean"] == pytest.approx(0.5)
+    assert s["with_dsr_mean"] == pytest.approx(0.3) and s["with_dsr_std"] == pytest.approx(0.2)
+    assert s["best"] == "w/o DSR"
+
+    assert cli_main(["report", str(tmp_path)]) == 0
+    printed = capsys.readouterr().out
+    table = (tmp_path / "report" / "table1.md").read_text()
+    assert table in printed
+    assert "| LBF | lbf-10x10-4p-2f-6s | qmix | return_mean | 0.500 ± 0.294 | **0.600 ± 0.082** |" in table
+    assert ("| SMAC | 8m_vs_9m-9s | qmix | win_rate | **0.500 ± 0.250** | 0.300 ± 0.200 "
+            "(partial: 1 of 2 seeds finished) |") in table
+    assert "| SMAC | 8m_vs_9m-21s | qmix | win_rate | missing | - |" in table  # asked for, never run
+    csv_rows = (tmp_path / "report" / "table1.csv").read_text().splitlines()
+    assert len(csv_rows) == 1 + 3
+    results = (tmp_path / "report" / "results.md").read_text()
+    assert "| lbf-10x10-4p-2f | qmix+schedule=2,4,6 | 1.000 ± 0.000 | 3 | complete |" in results
+    assert "| 8m_vs_9m | qmix+sight=21 | - | 0 | missing: 0 of 2 seeds run |" in results
+    report = (tmp_path / "report" / "report.md").read_text()
+    assert "## Table 1" in report and "settings/setting_8m_vs_9m-9s_qmix.png" in report
+    assert (tmp_path / "report" / "settings" / "setting_lbf-10x10-4p-2f-6s_qmix.png").stat().st_size > 1000
+    assert "13 runs found" in report and "(12 finished)" in report and "15 runs expected" in report
+
+
+def test_curves_align_seeds_that_tested_at_different_steps():
+    from smaclite_dsr.experiments.report import RunData, Setting
+
+    def run(steps, values):
+        return RunData("s", "m", 0, REPO, 110, np.array(steps), {"test/x": np.array(values, float)}, True)
+
+    steps, mean, std, count = Setting("s", "m", [run([50, 100], [0, 1]), run([60, 110], [0, 2])]).curve("test/x")
+    assert steps.tolist() == [50, 60, 100, 110] and count.tolist() == [1, 2, 2, 1]
+    assert mean == pytest.approx([0, 0.1, 1.3, 2]) and std == pytest.approx([0, 0.1, 0.3, 0])
