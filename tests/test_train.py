@@ -86,9 +86,11 @@ def test_recorder_and_buffer_pad_and_mask():
     assert torch.equal(again.obs, batch.obs) and torch.equal(again.filled, batch.filled)
 
 
-def test_loop_stores_timeouts_as_non_terminal(tmp_path):
+@pytest.mark.parametrize("as_terminal", [False, True])
+def test_loop_stores_timeouts_as_non_terminal(tmp_path, as_terminal):
     cfg = resolve_config(LBF, "qmix", parse_set(["batch_size=2", "buffer_size=10", "hidden_dim=8",
-                                                 "test_episodes=1", "test_parallel_envs=1"]),
+                                                 "test_episodes=1", "test_parallel_envs=1",
+                                                 f"timeout_as_terminal={str(as_terminal).lower()}"]),
                          {"t_max": 150})
     run = Run(resolve_sight(cfg), tmp_path / "run", tensorboard=False)
     try:
@@ -96,11 +98,13 @@ def test_loop_stores_timeouts_as_non_terminal(tmp_path):
         n = run.buffer.size
         assert n == 3
         lengths = run.buffer.length[:n]
+        assert (lengths == 50).any()
         for i in range(n):
             term = run.buffer.arrays["terminated"][i, :lengths[i]]
             assert term[:-1].sum() == 0
-            # an LBF episode that ran to its limit (50 steps) is a timeout: stored as non-terminal
-            assert term[-1] == (0.0 if lengths[i] == 50 else 1.0)
+            # an LBF episode that ran to its limit (50 steps) is a timeout: stored as non-terminal,
+            # unless timeout_as_terminal (EPyMARL's treatment) asks for a terminal
+            assert term[-1] == (1.0 if as_terminal or lengths[i] != 50 else 0.0)
     finally:
         run.close()
 

@@ -56,6 +56,9 @@ class TrainConfig:
     """torch.set_num_threads for the run."""
     parallel_envs: int = 1
     """Training envs stepped together (EPyMARL's batch_size_run); one learner update per this many episodes."""
+    timeout_as_terminal: bool = False
+    """Store an episode cut by its time limit as a terminal (no bootstrap), as EPyMARL does (its gym
+    wrappers never report a truncation); false bootstraps through timeouts, the correct treatment."""
     runner: str = "episode"
     """episode: an env restarts as soon as its episode ends; parallel: EPyMARL's parallel runner, the
     parallel_envs episodes start together and run in lock-step until all have ended (on-policy PPO)."""

@@ -284,6 +284,8 @@ class Run:
         rewards, terminated, infos = env.step(actions)
         timeout = np.array([bool(terminated[i] and infos[i].get("episode_limit", False))
                             for i in range(self.n_envs)])
+        if self.cfg.timeout_as_terminal:  # EPyMARL's (and so the paper's) treatment of time limits
+            timeout[:] = False
         recorder.act(actions, rewards, terminated & ~timeout)  # a timeout is not a terminal: bootstrap
         c.t_env += self.n_envs if recording is None else int(recording.sum())
         done = np.flatnonzero(terminated)
