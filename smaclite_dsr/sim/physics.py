@@ -1,8 +1,9 @@
 """Movement and collisions in pymunk, for all envs of a batch in one `Space`.
 
-Each env's playable area is a box, and the boxes sit side by side in one space, far enough apart
-never to touch, so one `space.step` moves every unit of every env and one batched read or write
-(`pymunk.batch`) moves all their data. Units are dynamic circle bodies with infinite moment (no spin),
+Each env's playable area is a box, and up to `ENVS_PER_SPACE` boxes sit side by side in one space,
+far enough apart never to touch, so one `space.step` moves every unit of those envs and one batched
+read or write (`pymunk.batch`) moves all their data. (One space for every env of a large batch is
+slower: chipmunk's broad phase over hundreds of moving bodies costs more than a few more calls.) Units are dynamic circle bodies with infinite moment (no spin),
 no elasticity and no friction; ground units collide with ground units and air units with air units.
 The box's walls are a pathing limit applied to the velocities (`combat._keep_inside`). A dead unit keeps its body but its shape filter collides with nothing; bodies are
 never removed mid-episode (removal reorders the batch records).
@@ -26,19 +27,19 @@ ENV_GAP = 16.0
 COLLISION_SLOP = 0.01
 """Allowed overlap, world units: pymunk's default 0.1 is 13% of two marines' radii."""
 SOLVER_ITERATIONS = 5
+ENVS_PER_SPACE = 8
 
 
-class PhysicsWorld:
-    """The pymunk side of a batch of envs: positions in, velocities out, (n_envs, n_units) at a time."""
+class _Space:
+    """One pymunk space holding envs [lo, hi) of the batch, with preallocated batch records."""
 
-    def __init__(self, n_envs: int, n_units: int, playable: tuple[float, float, float, float]):
-        self.n_envs, self.n_units = n_envs, n_units
-        x0, _, x1, _ = playable
+    def __init__(self, lo: int, hi: int, n_units: int, stride: float):
+        self.lo, self.hi = lo, hi
+        n_envs = hi - lo
         self.space = pymunk.Space()
         self.space.collision_slop = COLLISION_SLOP
         self.space.iterations = SOLVER_ITERATIONS
-        # env e's local coordinates are shifted by offset[e] in the shared space
-        stride = (x1 - x0) + ENV_GAP
+        # env lo + k's local coordinates are shifted by offset[k] in this space
         self.offset = np.zeros((n_envs, 1, 2))
         self.offset[:, 0, 0] = np.arange(n_envs) * stride
         self.bodies: list[pymunk.Body] = []
@@ -56,54 +57,91 @@ class PhysicsWorld:
         # (what `pb.get_space_bodies` / `pb.set_space_bodies` do, minus ~10 us of Python per call).
         probe = pb.Buffer()
         pb.get_space_bodies(self.space, pb.BodyFields.POSITION, probe)
-        self.n_records = len(np.frombuffer(probe.float_buf(), np.float64)) // 2
-        self._n = n_envs * n_units
-        self._vel = np.zeros((self.n_records, 2))
+        n_records = len(np.frombuffer(probe.float_buf(), np.float64)) // 2
+        n = n_envs * n_units
+        self._vel = np.zeros((n_records, 2))
         # position, velocity; spare rows so the appending reader never reallocates the numpy memory
-        self._rec = np.zeros((self.n_records + 4, 4))
+        self._rec = np.zeros((n_records + 4, 4))
         self._vel_buf, self._rec_buf = pb.Buffer(), pb.Buffer()
         self._vel_buf.set_float_buf(self._vel.reshape(-1))
         self._rec_buf.set_float_buf(self._rec.reshape(-1))
-        self._set_vel = self._batch(pb.BodyFields.VELOCITY, self._vel_buf)
-        self._get_rec = self._batch(pb.BodyFields.POSITION | pb.BodyFields.VELOCITY, self._rec_buf)
-        self._set_rec = self._batch(pb.BodyFields.POSITION | pb.BodyFields.VELOCITY, self._rec_buf)
-        self._set_fn = ffi.addressof(lib, "pmSpaceBodySetIteratorFuncBatched")
-        self._get_fn = ffi.addressof(lib, "pmSpaceBodyGetIteratorFuncBatched")
-        self._vel_view = self._vel[: self._n].reshape(n_envs, n_units, 2)
-        self._rec_pos = self._rec[: self._n, 0:2].reshape(n_envs, n_units, 2)
-        self._rec_vel = self._rec[: self._n, 2:4].reshape(n_envs, n_units, 2)
-        self._checked = False
+        self._set_vel = _batch(pb.BodyFields.VELOCITY, self._vel_buf)
+        self._get_rec = _batch(pb.BodyFields.POSITION | pb.BodyFields.VELOCITY, self._rec_buf)
+        self._set_rec = _batch(pb.BodyFields.POSITION | pb.BodyFields.VELOCITY, self._rec_buf)
+        self.vel_view = self._vel[:n].reshape(n_envs, n_units, 2)
+        self.rec_pos = self._rec[:n, 0:2].reshape(n_envs, n_units, 2)
+        self.rec_vel = self._rec[:n, 2:4].reshape(n_envs, n_units, 2)
+        self.checked = False
+
+    def write(self, pos: np.ndarray, vel: np.ndarray) -> None:
+        np.add(pos, self.offset, out=self.rec_pos)
+        self.rec_vel[:] = vel
+        self._set_rec.floatArray.num = 0
+        lib.cpSpaceEachBody(self.space._space, _SET_FN, self._set_rec)
+
+    def step(self, vel: np.ndarray, dt: float, out_pos: np.ndarray, out_vel: np.ndarray) -> None:
+        self.vel_view[:] = vel
+        self._set_vel.floatArray.num = 0
+        lib.cpSpaceEachBody(self.space._space, _SET_FN, self._set_vel)
+        if self.checked:
+            lib.cpSpaceStep(self.space._space, dt)  # = space.step: nothing is added, removed or called back
+        else:
+            self.space.step(dt)  # the public step checks the masses set by `place` once
+            self.checked = True
+        self._get_rec.floatArray.num = 0
+        lib.cpSpaceEachBody(self.space._space, _GET_FN, self._get_rec)
+        np.subtract(self.rec_pos, self.offset, out=out_pos)
+        out_vel[:] = self.rec_vel
+
+
+def _batch(fields: pb.BodyFields, buf: pb.Buffer):
+    data = ffi.new("pmBatchedData *")
+    data.fields = fields.value
+    data.floatArray = buf._float_arr
+    data.intArray = buf._int_arr
+    return data
+
+
+_SET_FN = ffi.addressof(lib, "pmSpaceBodySetIteratorFuncBatched")
+_GET_FN = ffi.addressof(lib, "pmSpaceBodyGetIteratorFuncBatched")
+
+
+class PhysicsWorld:
+    """The pymunk side of a batch of envs: positions in, velocities out, (n_envs, n_units) at a time."""
+
+    def __init__(self, n_envs: int, n_units: int, playable: tuple[float, float, float, float]):
+        self.n_envs, self.n_units = n_envs, n_units
+        x0, _, x1, _ = playable
+        stride = (x1 - x0) + ENV_GAP
+        self.spaces = [_Space(lo, min(lo + ENVS_PER_SPACE, n_envs), n_units, stride)
+                       for lo in range(0, n_envs, ENVS_PER_SPACE)]
+        self.shapes = [shape for sp in self.spaces for shape in sp.shapes]
+        self.bodies = [body for sp in self.spaces for body in sp.bodies]
         self._radius = np.full((n_envs, n_units), 0.5)
         self._layer = np.full((n_envs, n_units), _DEAD)
-
-    @staticmethod
-    def _batch(fields: pb.BodyFields, buf: pb.Buffer):
-        data = ffi.new("pmBatchedData *")
-        data.fields = fields.value
-        data.floatArray = buf._float_arr
-        data.intArray = buf._int_arr
-        return data
 
     def place(self, env_ids: np.ndarray, radius: np.ndarray, air: np.ndarray, alive: np.ndarray,
               all_pos: np.ndarray, all_vel: np.ndarray) -> None:
         """Start episodes in `env_ids`: give their units these radii, layers and liveness, then write
-        every env's positions and velocities (n_envs, n_units, 2; local coordinates), which the batch
-        write needs in full."""
+        the positions and velocities (n_envs, n_units, 2; local coordinates) of every env that shares
+        a space with them (the batch write covers a whole space)."""
         layer = np.where(alive, np.where(air, _AIR, _GROUND), _DEAD)
+        touched = set()
         for k, e in enumerate(env_ids):
             base = e * self.n_units
+            sp = self.spaces[e // ENVS_PER_SPACE]
+            touched.add(e // ENVS_PER_SPACE)
             for u in np.flatnonzero(self._radius[e] != radius[k]):
                 self.shapes[base + u].unsafe_set_radius(float(radius[k, u]))
                 self.bodies[base + u].mass = float(radius[k, u]) ** 2 * 4.0
                 self._radius[e, u] = radius[k, u]
-                self._checked = False
+                sp.checked = False
             for u in np.flatnonzero(self._layer[e] != layer[k]):
                 self.shapes[base + u].filter = _LAYER_FILTERS[layer[k, u]]
                 self._layer[e, u] = layer[k, u]
-        np.add(all_pos, self.offset, out=self._rec_pos)
-        self._rec_vel[:] = all_vel
-        self._set_rec.floatArray.num = 0
-        lib.cpSpaceEachBody(self.space._space, self._set_fn, self._set_rec)
+        for c in sorted(touched):
+            sp = self.spaces[c]
+            sp.write(all_pos[sp.lo:sp.hi], all_vel[sp.lo:sp.hi])
 
     def kill(self, env: int, unit: int) -> None:
         self.shapes[env * self.n_units + unit].filter = _LAYER_FILTERS[_DEAD]
@@ -111,15 +149,5 @@ class PhysicsWorld:
 
     def step(self, vel: np.ndarray, dt: float, out_pos: np.ndarray, out_vel: np.ndarray) -> None:
         """Set every unit's velocity (n_envs, n_units, 2), advance dt, read positions and velocities."""
-        self._vel_view[:] = vel
-        self._set_vel.floatArray.num = 0
-        lib.cpSpaceEachBody(self.space._space, self._set_fn, self._set_vel)
-        if self._checked:
-            lib.cpSpaceStep(self.space._space, dt)  # = space.step: nothing is added, removed or called back
-        else:
-            self.space.step(dt)  # the public step checks the masses set by `place` once
-            self._checked = True
-        self._get_rec.floatArray.num = 0
-        lib.cpSpaceEachBody(self.space._space, self._get_fn, self._get_rec)
-        np.subtract(self._rec_pos, self.offset, out=out_pos)
-        out_vel[:] = self._rec_vel
+        for sp in self.spaces:
+            sp.step(vel[sp.lo:sp.hi], dt, out_pos[sp.lo:sp.hi], out_vel[sp.lo:sp.hi])
