@@ -1,16 +1,42 @@
 """`AgentInputs`: what a shared (parameter-sharing) agent network sees, as EPyMARL's BasicMAC builds it:
 the agent's observation, then optionally its previous action (one-hot, zeros at an episode start) and
-its one-hot id.
+its one-hot id; and `Acting`, what it carries from one step to the next while acting.
 
 One object serves acting (one step for all agents of all envs) and training (whole episodes, with the
 previous actions taken from the batch).
 """
 from __future__ import annotations
 
+from dataclasses import dataclass
+
+import numpy as np
 import torch
 from torch.nn import functional as F
 
 from smaclite_dsr.learners.batch import EpisodeBatch
+
+
+@dataclass
+class Acting:
+    """Per-env acting state: the agents' hidden states and previous actions."""
+
+    hidden: torch.Tensor
+    """[n_envs * n_agents, hidden]."""
+    last_actions: np.ndarray
+    """[n_envs, n_agents] int, -1 at an episode start."""
+
+    @classmethod
+    def start(cls, hidden: torch.Tensor, n_envs: int, n_agents: int) -> "Acting":
+        return cls(hidden, np.full((n_envs, n_agents), -1, dtype=np.int64))
+
+    def reset(self, env_ids: np.ndarray | list[int], n_agents: int) -> None:
+        """New episodes start in these envs: zero their hidden states and previous actions."""
+        ids = np.asarray(env_ids, dtype=np.int64)
+        if ids.size == 0:
+            return
+        rows = (ids[:, None] * n_agents + np.arange(n_agents)).reshape(-1)
+        self.hidden[torch.as_tensor(rows, device=self.hidden.device)] = 0.0
+        self.last_actions[ids] = -1
 
 
 class AgentInputs:

@@ -30,10 +30,9 @@ import numpy as np
 import torch
 from torch import nn
 
-from smaclite_dsr.learners.agent_inputs import AgentInputs
+from smaclite_dsr.learners.agent_inputs import Acting, AgentInputs
 from smaclite_dsr.learners.batch import EpisodeBatch
 from smaclite_dsr.learners.optim import gradient_step
-from smaclite_dsr.learners.q_learning import Acting
 from smaclite_dsr.learners.running_stats import RunningMeanStd
 from smaclite_dsr.nets import AGENTS
 from smaclite_dsr.nets.critics import CRITICS, ObservationCritic, StateCritic
@@ -202,17 +201,10 @@ class PPOLearner:
 
     # ----- acting ----------------------------------------------------------------------------------
     def start_acting(self, n_envs: int) -> Acting:
-        return Acting(self.agent.initial_hidden(n_envs * self.n_agents, self.device),
-                      np.full((n_envs, self.n_agents), -1, dtype=np.int64))
+        return Acting.start(self.agent.initial_hidden(n_envs * self.n_agents, self.device), n_envs, self.n_agents)
 
     def reset_acting(self, acting: Acting, env_ids: np.ndarray | list[int]) -> None:
-        """New episodes start in these envs: zero their hidden states and previous actions."""
-        ids = np.asarray(env_ids, dtype=np.int64)
-        if ids.size == 0:
-            return
-        rows = (ids[:, None] * self.n_agents + np.arange(self.n_agents)).reshape(-1)
-        acting.hidden[torch.as_tensor(rows, device=self.device)] = 0.0
-        acting.last_actions[ids] = -1
+        acting.reset(env_ids, self.n_agents)
 
     @torch.no_grad()
     def act(self, acting: Acting, inputs: dict[str, np.ndarray], avail: np.ndarray, t_env: int, test_mode: bool,

@@ -23,9 +23,9 @@ from typing import Any
 import numpy as np
 import torch
 from torch import nn
-from torch.nn import functional as F
 
 from smaclite_dsr.learners.action_selection import LinearSchedule, epsilon_greedy
+from smaclite_dsr.learners.agent_inputs import Acting, AgentInputs
 from smaclite_dsr.learners.batch import EpisodeBatch
 from smaclite_dsr.learners.double_q import bootstrap_values
 from smaclite_dsr.learners.optim import gradient_step, make_optimiser
@@ -112,16 +112,6 @@ class QLearningConfig:
         return bad
 
 
-@dataclass
-class Acting:
-    """Per-env acting state: the agents' hidden states and previous actions."""
-
-    hidden: torch.Tensor
-    """[n_envs * n_agents, hidden]."""
-    last_actions: np.ndarray
-    """[n_envs, n_agents] int, -1 at an episode start."""
-
-
 class QLearner:
     STEP_FIELDS = ("obs", "state")
     """What the loop records at every step (besides available actions); `act` gets these by name."""
@@ -137,8 +127,8 @@ class QLearner:
         self.cfg = cfg
         self.n_agents, self.obs_dim, self.state_dim, self.n_actions = n_agents, obs_dim, state_dim, n_actions
         self.device = torch.device(device)
-        self.input_dim = obs_dim + (n_agents if cfg.obs_agent_id else 0) + (n_actions if cfg.obs_last_action else 0)
-        self.agent = AGENTS[cfg.agent](self.input_dim, cfg.hidden_dim, n_actions).to(self.device)
+        self.inputs = AgentInputs(n_agents, obs_dim, n_actions, cfg.obs_agent_id, cfg.obs_last_action, self.device)
+        self.agent = AGENTS[cfg.agent](self.inputs.dim, cfg.hidden_dim, n_actions).to(self.device)
         if cfg.mixer == "qmix":
             self.mixer: nn.Module | None = QMixer(n_agents, state_dim, cfg.mixing_embed_dim, cfg.hypernet_layers,
                                                   cfg.hypernet_embed).to(self.device)
@@ -153,32 +143,13 @@ class QLearner:
         self.epsilon = LinearSchedule(cfg.epsilon_start, cfg.epsilon_finish, cfg.epsilon_anneal_time)
         self.reward_stats = RunningMeanStd(device=self.device)
         self.last_target_update_episode = 0
-        self._agent_ids = torch.eye(n_agents, device=self.device)
-
-    # ----- agent inputs ----------------------------------------------------------------------------
-    def _inputs(self, obs: torch.Tensor, last_actions: torch.Tensor | None) -> torch.Tensor:
-        """obs [..., n_agents, obs_dim] (+ last actions [..., n_agents] long, -1 for none) -> agent inputs."""
-        parts = [obs]
-        if self.cfg.obs_last_action:
-            parts.append(F.one_hot(last_actions.clamp_min(0), self.n_actions).to(obs.dtype)
-                         * (last_actions >= 0).unsqueeze(-1).to(obs.dtype))
-        if self.cfg.obs_agent_id:
-            parts.append(self._agent_ids.expand(*obs.shape[:-1], self.n_agents))
-        return torch.cat(parts, dim=-1) if len(parts) > 1 else obs
 
     # ----- acting ----------------------------------------------------------------------------------
     def start_acting(self, n_envs: int) -> Acting:
-        return Acting(self.agent.initial_hidden(n_envs * self.n_agents, self.device),
-                      np.full((n_envs, self.n_agents), -1, dtype=np.int64))
+        return Acting.start(self.agent.initial_hidden(n_envs * self.n_agents, self.device), n_envs, self.n_agents)
 
     def reset_acting(self, acting: Acting, env_ids: np.ndarray | list[int]) -> None:
-        """New episodes start in these envs: zero their hidden states and previous actions."""
-        ids = np.asarray(env_ids, dtype=np.int64)
-        if ids.size == 0:
-            return
-        rows = (ids[:, None] * self.n_agents + np.arange(self.n_agents)).reshape(-1)
-        acting.hidden[torch.as_tensor(rows, device=self.device)] = 0.0
-        acting.last_actions[ids] = -1
+        acting.reset(env_ids, self.n_agents)
 
     @torch.no_grad()
     def act(self, acting: Acting, inputs: dict[str, np.ndarray], avail: np.ndarray, t_env: int, test_mode: bool,
@@ -188,7 +159,7 @@ class QLearner:
         n_envs = obs.shape[0]
         obs_t = torch.as_tensor(obs, device=self.device)
         last = torch.as_tensor(acting.last_actions, device=self.device) if self.cfg.obs_last_action else None
-        inputs = self._inputs(obs_t, last).reshape(n_envs * self.n_agents, self.input_dim)
+        inputs = self.inputs(obs_t, last).reshape(n_envs * self.n_agents, self.inputs.dim)
         q, acting.hidden = self.agent.step(inputs, acting.hidden)
         q = q.reshape(n_envs, self.n_agents, self.n_actions).cpu().numpy()
         epsilon = self.cfg.evaluation_epsilon if test_mode else self.epsilon(t_env)
@@ -200,13 +171,7 @@ class QLearner:
     def _episode_q(self, agent: nn.Module, batch: EpisodeBatch) -> torch.Tensor:
         """Q-values [B, T+1, n_agents, n_actions] of every step of every episode, in one network call."""
         b, t1 = batch.obs.shape[:2]
-        last = None
-        if self.cfg.obs_last_action:
-            last = torch.full((b, t1, self.n_agents), -1, dtype=torch.long, device=self.device)
-            last[:, 1:] = batch.actions
-        inputs = self._inputs(batch.obs, last)  # [B, T+1, n, in]
-        seqs = inputs.permute(0, 2, 1, 3).reshape(b * self.n_agents, t1, self.input_dim)
-        q = agent(seqs)  # [B*n, T+1, A]
+        q = agent(self.inputs.episodes(batch))  # [B*n, T+1, A]
         return q.view(b, self.n_agents, t1, self.n_actions).permute(0, 2, 1, 3)
 
     def td_targets(self, batch: EpisodeBatch, q: torch.Tensor, rewards: torch.Tensor) -> torch.Tensor:
