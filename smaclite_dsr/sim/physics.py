@@ -13,6 +13,7 @@ from __future__ import annotations
 import numpy as np
 import pymunk
 import pymunk.batch as pb
+from numba import njit
 from pymunk._chipmunk import ffi, lib
 
 GROUND, AIR = 0b01, 0b10
@@ -80,7 +81,7 @@ class _Space:
         lib.cpSpaceEachBody(self.space._space, _SET_FN, self._set_rec)
 
     def step(self, vel: np.ndarray, dt: float, out_pos: np.ndarray, out_vel: np.ndarray) -> None:
-        self.vel_view[:] = vel
+        _copy_in(vel, self.vel_view)
         self._set_vel.floatArray.num = 0
         lib.cpSpaceEachBody(self.space._space, _SET_FN, self._set_vel)
         if self.checked:
@@ -90,8 +91,28 @@ class _Space:
             self.checked = True
         self._get_rec.floatArray.num = 0
         lib.cpSpaceEachBody(self.space._space, _GET_FN, self._get_rec)
-        np.subtract(self.rec_pos, self.offset, out=out_pos)
-        out_vel[:] = self.rec_vel
+        _copy_out(self.rec_pos, self.rec_vel, self.offset, out_pos, out_vel)
+
+
+@njit(cache=True)
+def _copy_in(vel, dst):
+    """Velocities into the batch records (one call instead of numpy's per-op overhead)."""
+    for e in range(vel.shape[0]):
+        for u in range(vel.shape[1]):
+            dst[e, u, 0] = vel[e, u, 0]
+            dst[e, u, 1] = vel[e, u, 1]
+
+
+@njit(cache=True)
+def _copy_out(rec_pos, rec_vel, offset, out_pos, out_vel):
+    """Positions (back to local coordinates) and velocities out of the batch records."""
+    for e in range(rec_pos.shape[0]):
+        ox, oy = offset[e, 0, 0], offset[e, 0, 1]
+        for u in range(rec_pos.shape[1]):
+            out_pos[e, u, 0] = rec_pos[e, u, 0] - ox
+            out_pos[e, u, 1] = rec_pos[e, u, 1] - oy
+            out_vel[e, u, 0] = rec_vel[e, u, 0]
+            out_vel[e, u, 1] = rec_vel[e, u, 1]
 
 
 def _batch(fields: pb.BodyFields, buf: pb.Buffer):
