@@ -1,0 +1,13 @@
+"""The README's Python quick start runs as written."""
+import re
+from pathlib import Path
+
+
+def test_readme_quick_start_runs():
+    text = (Path(__file__).resolve().parent.parent / "README.md").read_text()
+    block = re.search(r"## Quick start\n\n```python\n(.*?)```", text, re.S)
+    assert block, "README.md lost its quick start block"
+    namespace: dict = {}
+    exec(compile(block.group(1), "README.md quick start", "exec"), namespace)
+    assert namespace["obs"].shape == (8, 128) and namespace["state"].shape == (1024,)
+    assert namespace["vec"].sight_range.tolist()[:4] == [3, 6, 9, 12]
