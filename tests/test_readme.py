@@ -9,5 +9,6 @@ def test_readme_quick_start_runs():
     assert block, "README.md lost its quick start block"
     namespace: dict = {}
     exec(compile(block.group(1), "README.md quick start", "exec"), namespace)
-    assert namespace["obs"].shape == (8, 128) and namespace["state"].shape == (1024,)
+    assert namespace["obs"].shape == (32, 5, 55) and namespace["state"].shape == (32, 275)  # the VecEnv part
+    assert namespace["info"]["episode"]["length"] >= 1  # the single-env episode ran to its end
     assert namespace["vec"].sight_range.tolist()[:4] == [3, 6, 9, 12]
