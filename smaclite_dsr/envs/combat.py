@@ -42,7 +42,8 @@ class CombatVecEnv(VecEnv):
     """N battles of one combat scenario.
 
     Options: `state` ("concat_obs": all agents' observations concatenated, the paper's default;
-    "global": SMAC's global state with last actions) and `attack_requires_sight`.
+    "global": SMAC's global state with last actions), `attack_requires_sight`, and `split` (dynamic
+    teams: draw the "train" or the "test" team sizes).
     """
 
     OPTIONS = ("state", "attack_requires_sight", "split")
