@@ -99,6 +99,19 @@ def group_layout(group: UnitGroup, units: Mapping[str, UnitType]) -> np.ndarray:
     return out
 
 
+def parse_map(f: Fields) -> tuple[tuple[float, float], tuple[float, float, float, float]]:
+    """The `map` block of a combat or dynamic-team file: its size and playable area (x0, y0, x1, y1)."""
+    m = f.sub("map")
+    size = m.vec("size", 2)
+    m.check(size[0] > 0 and size[1] > 0, "size", "positive width and height", list(size))
+    playable = m.vec("playable", 4, [0.0, 0.0, size[0], size[1]])
+    x0, y0, x1, y1 = playable
+    m.check(0 <= x0 < x1 <= size[0] and 0 <= y0 < y1 <= size[1], "playable",
+            f"x0 < x1 and y0 < y1 inside the map size {list(size)}", list(playable))
+    m.done()
+    return size, playable
+
+
 def _parse_groups(f: Fields, name: str, table: Mapping[str, UnitType]) -> tuple[UnitGroup, ...]:
     groups = []
     items = f.items(name)
@@ -123,14 +136,8 @@ def parse_combat(data: dict, source: str) -> CombatScenario:
     f.str("kind", "combat", choices=("combat",))
     name = f.str("name")
     episode_limit = f.int("episode_limit", min=1)
-    m = f.sub("map")
-    size = m.vec("size", 2)
-    m.check(size[0] > 0 and size[1] > 0, "size", "positive width and height", list(size))
-    playable = m.vec("playable", 4, [0.0, 0.0, size[0], size[1]])
+    size, playable = parse_map(f)
     x0, y0, x1, y1 = playable
-    m.check(0 <= x0 < x1 <= size[0] and 0 <= y0 < y1 <= size[1], "playable",
-            f"x0 < x1 and y0 < y1 inside the map size {list(size)}", list(playable))
-    m.done()
     table = load_unit_table(f.sub("units") if f.has("units") else None)
     allies = _parse_groups(f, "allies", table)
     enemies = _parse_groups(f, "enemies", table)

@@ -22,6 +22,7 @@ import itertools
 from dataclasses import dataclass
 from typing import Mapping
 
+from smaclite_dsr.scenario.combat import parse_map
 from smaclite_dsr.scenario.units import load_unit_table
 from smaclite_dsr.sim.units import UnitType
 from smaclite_dsr.validate import Fields
@@ -86,11 +87,7 @@ def parse_dynamic(data: dict, source: str) -> DynamicTeamScenario:
     f.str("kind", choices=("dynamic_team",))
     name = f.str("name")
     episode_limit = f.int("episode_limit", min=1)
-    m = f.sub("map")
-    size = m.vec("size", 2)
-    m.check(size[0] > 0 and size[1] > 0, "size", "positive width and height", list(size))
-    playable = m.vec("playable", 4, [0.0, 0.0, size[0], size[1]])
-    m.done()
+    size, playable = parse_map(f)
     table = load_unit_table(f.sub("units") if f.has("units") else None)
     unit_types = f.str_list("unit_types")
     for t in unit_types:
