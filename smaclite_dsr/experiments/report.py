@@ -192,13 +192,18 @@ def table_rows(settings: Sequence[Setting], metric: str, expected_seeds=None) ->
     return rows
 
 
-def write_table(rows: list[dict], folder: Path, stem: str = "results") -> tuple[Path, Path]:
-    folder.mkdir(parents=True, exist_ok=True)
-    csv_path = folder / f"{stem}.csv"
-    with csv_path.open("w", newline="") as fh:
-        w = csv.DictWriter(fh, fieldnames=list(rows[0]) if rows else ["scenario"])
+def write_csv(rows: list[dict], path: Path, empty_header: str) -> Path:
+    """Rows (dicts with the same keys) as CSV, creating the folder; a header of one column if empty."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with path.open("w", newline="") as fh:
+        w = csv.DictWriter(fh, fieldnames=list(rows[0]) if rows else [empty_header])
         w.writeheader()
         w.writerows(rows)
+    return path
+
+
+def write_table(rows: list[dict], folder: Path, stem: str = "results") -> tuple[Path, Path]:
+    csv_path = write_csv(rows, folder / f"{stem}.csv", empty_header="scenario")
     md = ["| scenario | method | final " + (rows[0]["metric"] if rows else "") + " (mean ± std) | seeds | status |",
           "|---|---|---|---|---|"]
     for r in rows:
@@ -421,12 +426,7 @@ def _cell(rec: dict, key: str, col: str) -> str:
 
 def write_paper_table(records: list[dict], folder: Path, stem: str = "table1") -> tuple[Path, Path]:
     """Table 1 as Markdown (best in bold, partial and missing cells marked) and CSV."""
-    folder.mkdir(parents=True, exist_ok=True)
-    csv_path = folder / f"{stem}.csv"
-    with csv_path.open("w", newline="") as fh:
-        w = csv.DictWriter(fh, fieldnames=list(records[0]) if records else ["setting"])
-        w.writeheader()
-        w.writerows(records)
+    csv_path = write_csv(records, folder / f"{stem}.csv", empty_header="setting")
     md = ["| env | setting | trainer | metric | w/o DSR | w/ DSR (ours) |", "|---|---|---|---|--:|--:|"]
     for r in records:
         md.append(f"| {r['env']} | {r['setting']} | {r['trainer']} | {r['metric']} | "
