@@ -10,6 +10,8 @@
 #
 #   smaclite-train sweep experiments/paper-ablation.yaml --out runs/ablation
 #   smaclite-train report runs/ablation
+# LBF groups set env_args.avail_actions: all, the condition the paper trained under: EPyMARL's gym wrapper
+# reports every LBF action as available (the package's default, valid, passes LBF's own mask).
 name: paper-ablation
 description: SW-UCB's c, its window w and the range set D, in LBF (section 4.5)
 seeds: 5
@@ -19,24 +21,24 @@ groups:
     trainers: [qmix]
     variants: [sight=10, sight=10+dsr]
     t_max: 2050000
-    overrides: {test_interval: 50000, test_episodes: 100}
+    overrides: {test_interval: 50000, test_episodes: 100, env_args.avail_actions: all}
   - name: c
     scenarios: [lbf-10x10-4p-2f-coop]
     trainers: [qmix]
     variants: [sight=10+dsr+ucb_c=0.5, sight=10+dsr+ucb_c=1, sight=10+dsr+ucb_c=1.5, sight=10+dsr+ucb_c=2.5,
                sight=10+dsr+ucb_c=3, sight=10+dsr+ucb_c=5]
     t_max: 2050000
-    overrides: {test_interval: 50000, test_episodes: 100}
+    overrides: {test_interval: 50000, test_episodes: 100, env_args.avail_actions: all}
   - name: window
     scenarios: [lbf-10x10-4p-2f-coop]
     trainers: [qmix]
     variants: [sight=10+dsr+ucb_window=500, sight=10+dsr+ucb_window=1000, sight=10+dsr+ucb_window=2500,
                sight=10+dsr+ucb_window=10000]
     t_max: 2050000
-    overrides: {test_interval: 50000, test_episodes: 100}
+    overrides: {test_interval: 50000, test_episodes: 100, env_args.avail_actions: all}
   - name: sets
     scenarios: [lbf-10x10-4p-2f-coop]
     trainers: [qmix]
     variants: ["dsr=1,2,3,4,5,6,7,8,9,10", "dsr=2,6,10", "dsr=1,6,10", "dsr=3,6,10"]
     t_max: 2050000
-    overrides: {test_interval: 50000, test_episodes: 100}
+    overrides: {test_interval: 50000, test_episodes: 100, env_args.avail_actions: all}

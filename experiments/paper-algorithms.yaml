@@ -8,6 +8,8 @@
 #   smaclite-train sweep experiments/paper-algorithms.yaml --out runs/algorithms
 #   smaclite-train sweep experiments/paper-algorithms.yaml --only 'lbf-10x10-4p-4f-coop/*' --out runs/algorithms
 #   smaclite-train report runs/algorithms
+# LBF groups set env_args.avail_actions: all, the condition the paper trained under: EPyMARL's gym wrapper
+# reports every LBF action as available (the package's default, valid, passes LBF's own mask).
 name: paper-algorithms
 description: IQL, VDN, IPPO, MAPPO and QMIX without and with DSR on LBF and RWARE (section 4.4)
 seeds: 5
@@ -16,7 +18,7 @@ groups:
     scenarios: [lbf-10x10-4p-4f-coop, lbf-10x10-4p-2f-coop, lbf-10x10-4p-2f]
     trainers: [qmix, vdn, iql, ippo, mappo]
     variants: [sight=10, sight=10+dsr, sight=6, sight=6+dsr]
-    overrides: {test_interval: 50000, test_episodes: 100}
+    overrides: {test_interval: 50000, test_episodes: 100, env_args.avail_actions: all}
   - name: rware
     scenarios: [rware-tiny-2ag, rware-small-2ag]
     trainers: [qmix, vdn, iql, ippo, mappo]

@@ -11,6 +11,8 @@
 #
 #   smaclite-train sweep experiments/paper-sight-dilemma.yaml --out runs/sight-dilemma
 #   smaclite-train report runs/sight-dilemma
+# LBF groups set env_args.avail_actions: all, the condition the paper trained under: EPyMARL's gym wrapper
+# reports every LBF action as available (the package's default, valid, passes LBF's own mask).
 name: paper-sight-dilemma
 description: fixed sight ranges against DSR and a fixed schedule (section 4.3)
 seeds: 5
@@ -20,13 +22,13 @@ groups:
     trainers: [qmix]
     variants: [sight=2, sight=4, sight=6, sight=6+dsr]
     t_max: 2050000
-    overrides: {test_interval: 50000, test_episodes: 100}
+    overrides: {test_interval: 50000, test_episodes: 100, env_args.avail_actions: all}
   - name: lbf-10s-schedule
     scenarios: [lbf-10x10-4p-2f-coop]
     trainers: [qmix]
     variants: [sight=10, sight=10+dsr, "schedule=2,4,6,8,10"]
     t_max: 2050000
-    overrides: {test_interval: 50000, test_episodes: 100}
+    overrides: {test_interval: 50000, test_episodes: 100, env_args.avail_actions: all}
   - name: rware-3s
     scenarios: [rware-tiny-2ag]
     trainers: [qmix]

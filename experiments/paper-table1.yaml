@@ -12,6 +12,8 @@
 #   smaclite-train sweep experiments/paper-table1.yaml --out runs/paper-table1
 #   smaclite-train sweep experiments/paper-table1.yaml --only 8m_vs_9m --scale 0.01 --seeds 3
 #   smaclite-train report runs/paper-table1
+# LBF groups set env_args.avail_actions: all, the condition the paper trained under: EPyMARL's gym wrapper
+# reports every LBF action as available (the package's default, valid, passes LBF's own mask).
 name: paper-table1
 description: QMIX without and with DSR on LBF, RWARE and SMAC (Table 1 of the paper)
 seeds: 5
@@ -21,7 +23,7 @@ groups:
     trainers: [qmix]
     variants: [sight=10, sight=10+dsr, sight=6, sight=6+dsr]
     t_max: 2050000
-    overrides: {test_interval: 50000, test_episodes: 100}
+    overrides: {test_interval: 50000, test_episodes: 100, env_args.avail_actions: all}
   - name: rware
     scenarios: [rware-tiny-2ag, rware-small-2ag]
     trainers: [qmix]

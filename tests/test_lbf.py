@@ -173,6 +173,31 @@ def test_smac_api_and_episode_ends():
     assert info["episode"]["return"] == pytest.approx(1.0)
 
 
+def test_every_action_available_as_epymarl():
+    """`avail_actions: all` reports every action available (EPyMARL's gym wrapper); the package turns an
+    invalid one into NONE, so the transitions equal those of the masked env with NONE in its place."""
+    masked = make_vec_env(SMALL, 2, sight_range=4, seed=3)
+    everything = make_vec_env(SMALL, 2, sight_range=4, seed=3, avail_actions="all")
+    masked.reset()
+    everything.reset()
+    rng = np.random.default_rng(0)
+    invalid_seen = 0
+    for _ in range(150):
+        avail = masked.get_avail_actions()
+        assert everything.get_avail_actions().all()
+        acts = rng.integers(0, 6, size=(2, 2))
+        valid = np.where(np.take_along_axis(avail, acts[..., None], -1)[..., 0] == 1, acts, Action.NONE.value)
+        invalid_seen += int((valid != acts).sum())
+        r1, t1, _ = masked.step(valid)
+        r2, t2, _ = everything.step(acts)
+        np.testing.assert_array_equal(masked.get_obs(), everything.get_obs())
+        np.testing.assert_array_equal(r1, r2)
+        np.testing.assert_array_equal(t1, t2)
+    assert invalid_seen > 20
+    with pytest.raises(ConfigError, match="field 'avail_actions': expected one of"):
+        make_vec_env(SMALL, 1, avail_actions="some")
+
+
 def test_vec_env_autoreset_and_returns():
     env = make_vec_env("lbf-10x10-4p-2f", 4, sight_range=[2, 4, 6, 8], seed=7)
     obs, state = env.reset()

@@ -116,7 +116,11 @@ def test_the_papers_experiment_files_expand():
     for path in sorted((REPO / "experiments").glob("paper-*.yaml")):
         exp = sweep.load_experiment(path)  # scenarios, trainers and variants checked
         # every configuration resolves (the algorithms file's 100 are left to its trainers' own tests)
-        counts[exp.name] = len(sweep.expand(exp, check=exp.name != "paper-algorithms"))
+        planned = sweep.expand(exp, check=exp.name != "paper-algorithms")
+        counts[exp.name] = len(planned)
+        # the paper trained LBF under EPyMARL's gym wrapper, which reports every action as available
+        for run in planned:
+            assert (dict(run.spec.sets).get("env_args.avail_actions") == "all") == run.spec.scenario.startswith("lbf-")
     assert counts == {"paper-table1": (3 * 4 + 2 * 4 + 6 * 6) * 5, "paper-sight-dilemma": (4 + 3 + 4 + 8) * 5,
                       "paper-algorithms": (3 * 4 + 2 * 4) * 5 * 5, "paper-ablation": (2 + 6 + 4 + 4) * 5}
     runs = sweep.expand(sweep.load_experiment(REPO / "experiments" / "paper-table1.yaml"))

@@ -4,7 +4,8 @@ Spec sheet (the package's vector observation, unchanged):
 
 - Agents: `players`; actions 6 (NONE, NORTH, SOUTH, WEST, EAST, LOAD); the avail mask is the
   package's own `_valid_actions` (a move into a wall, food or the border, or a LOAD with no adjacent
-  food, is unavailable; the package would turn it into NONE).
+  food, is unavailable), or, with the scenario's `avail_actions: all`, every action, as EPyMARL's
+  gym wrapper reports them; the package then turns an invalid action into NONE.
 - Observation (length `3 * max_num_food + 3 * players`, never dependent on d): for each food slot
   (row, col, level), then for each player slot (row, col, level), self first, then the other *visible*
   players in index order. Out-of-sight objects take the package's default (-1, -1, 0).
@@ -111,6 +112,8 @@ class LBFVecEnv(GridVecEnv):
         return self._raw.copy()
 
     def _compute_avail(self) -> np.ndarray:
+        if self.scenario.avail_actions == "all":
+            return np.ones((self.n_envs, self.n_agents, self.n_actions), dtype=np.int8)
         bit = _ACTION_BIT
         codes = [[sum([bit[a] for a in valid[p]]) for p in env.players]
                  for env in self.envs for valid in (env._valid_actions,)]

@@ -15,6 +15,7 @@ with the package's own names, so the env can build the package's env from them u
     min_food_level: 1
     max_food_level: null      # null: the sum of the three lowest player levels
     penalty: 0.0
+    avail_actions: valid      # valid: the package's valid-action mask; all: every action available
     episode_limit: 50         # lbforaging's max_episode_steps
     sight_range: 10           # default d, in grid cells (the field size sees the whole field)
     return_scale: 1.0         # DSR divides episode returns by this (appendix B)
@@ -70,6 +71,10 @@ class LBFScenario:
     """Default sight range d in grid cells (the package's `sight`)."""
     return_scale: float = 1.0
     description: str = ""
+    avail_actions: str = "valid"
+    """`valid`: the avail mask is the package's valid actions; `all`: every action is reported available,
+    as EPyMARL's gym wrapper (the paper's framework) reports them, and the package turns an invalid
+    one into NONE. The condition decides learning at small budgets (see the README)."""
     kind: str = "lbf"
 
     @property
@@ -84,6 +89,9 @@ class LBFScenario:
                     max_num_food=self.max_num_food, sight=int(sight), max_episode_steps=self.episode_limit,
                     force_coop=self.force_coop, normalize_reward=True, grid_observation=False,
                     observe_agent_levels=True, penalty=self.penalty)
+
+
+LBF_AVAIL_ACTIONS = ("valid", "all")
 
 
 def parse_lbf(data: dict, source: str) -> LBFScenario:
@@ -120,6 +128,7 @@ def parse_lbf(data: dict, source: str) -> LBFScenario:
         min_food_level=min_fl, max_food_level=max_fl, penalty=f.float("penalty", 0.0, min=0.0),
         sight_range=float(_sight(f, max(size), largest=max(size))),
         return_scale=f.float("return_scale", 1.0, positive=True), description=f.str("description", ""),
+        avail_actions=f.str("avail_actions", "valid", choices=LBF_AVAIL_ACTIONS),
     )
     f.done()
     return scenario
