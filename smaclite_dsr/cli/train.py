@@ -87,6 +87,11 @@ def run(args: argparse.Namespace) -> int:
     print(f"run {run_dir}\n  {scenario_label(cfg.scenario)} | {cfg.trainer} ({cfg.learner}, {_algo_label(cfg.algo)}) | "
           f"sight {cfg.sight.mode} {','.join(f'{d:g}' for d in cfg.sight.ranges)} | t_max {cfg.t_max:,} | "
           f"seed {cfg.seed} | {cfg.device}", file=sys.stderr)
+    from smaclite_dsr.envs import kernels
+    from smaclite_dsr.scenario import load_scenario
+
+    if load_scenario(cfg.scenario).kind in kernels.KINDS:
+        kernels.compile_with_notice(sys.stderr)
     try:
         result = train(cfg, run_dir, resume=bool(args.resume), progress=not args.no_progress)
     except ValueError as exc:

@@ -1,5 +1,7 @@
 """Reports of runs: learning curves (mean and spread over seeds), the sight ranges DSR chose, and
-tables of final results (mean +- std over seeds, and how many), as PNG, Markdown and CSV.
+tables of final results (mean +- std over seeds, and how many), as PNG, Markdown and CSV; beside them
+the statistics of `experiments.stats` (IQM with bootstrap intervals, DSR's probability of improvement
+over every other method of its scenario, performance profiles), drawn by `experiments.figures`.
 
 Runs are found under a folder as `<scenario>/<method...>/seed<k>/` (what `compare`, `sweep` and
 `smaclite-train` write); a run's test points come from its `metrics.jsonl`, the range of each training
@@ -288,7 +290,7 @@ def write_report(settings: Sequence[Setting], folder: str | Path, title: str,
     lines = [f"# {title}", ""] + [f"{n}" for n in notes] + ([""] if notes else [])
     if paper_table:
         lines += paper_section(settings, folder, expected_seeds)
-    all_rows = []
+    all_rows, stat_rows, poi_rows = [], [], []
     for scenario in dict.fromkeys(s.scenario for s in settings):
         group_ = [s for s in settings if s.scenario == scenario]
         metric = main_metric([r for s in group_ for r in s.runs])
@@ -299,11 +301,69 @@ def write_report(settings: Sequence[Setting], folder: str | Path, title: str,
         lines += [f"## {scenario}", "", f"![learning curves]({curves.name})", ""]
         if choices is not None:
             lines += [f"![sight ranges chosen]({choices.name})", ""]
+        stat_lines, methods, pairs = statistics_section(group_, metric, folder)
+        lines += stat_lines
+        stat_rows += methods
+        poi_rows += pairs
     md_path, csv_path = write_table(all_rows, folder)
     lines += ["## Final results", "", md_path.read_text(), f"(also as [{csv_path.name}]({csv_path.name}))", ""]
+    if stat_rows:
+        write_csv(stat_rows, folder / "statistics.csv", empty_header="scenario")
+        write_csv(poi_rows, folder / "improvement.csv", empty_header="scenario")
+        lines += ["IQM intervals per method are in [statistics.csv](statistics.csv), probabilities of improvement "
+                  "in [improvement.csv](improvement.csv).", ""]
     report = folder / "report.md"
     report.write_text("\n".join(lines))
     return report
+
+
+def improvement_pairs(methods: Sequence[str]) -> list[tuple[str, str]]:
+    """(X, Y) for every DSR method X (SW-UCB choosing the range) and every other method Y of the same
+    scenario that does not choose by DSR: fixed ranges, schedules, attention selection (CAMA)."""
+    from smaclite_dsr.experiments.methods import parse_method
+
+    def is_dsr(m: str) -> bool:
+        try:
+            return parse_method(m).mode == "dsr"
+        except ValueError:
+            return False
+
+    dsr = [m for m in methods if is_dsr(m)]
+    return [(x, y) for x in dsr for y in methods if not is_dsr(y)]
+
+
+def statistics_section(settings: Sequence[Setting], metric: str, folder: Path) -> tuple[list[str], list[dict], list[dict]]:
+    """Report lines, per-method rows and per-pair rows of one scenario's statistics (the final test
+    value of each seed, as the results table), with the IQM, improvement and profile figures."""
+    from smaclite_dsr.experiments import figures, stats
+
+    scores = {s.method: s.finals(metric) for s in settings if s.finals(metric).size}
+    if not scores:
+        return [], [], []
+    scenario = settings[0].scenario
+    methods = stats.method_rows(scores)
+    pairs = stats.improvement_rows(scores, improvement_pairs(list(scores)))
+    name = metric.split("/")[-1]
+    iqm_png = figures.plot_iqm(methods, metric, folder / f"{scenario}_iqm.png", title=f"{scenario}: IQM of final {name}")
+    profile_png = figures.plot_profiles(stats.performance_profiles(scores), metric, folder / f"{scenario}_profiles.png",
+                                        title=f"{scenario}: performance profiles")
+    lines = [f"Interquartile mean of the final {name} with 95% stratified bootstrap intervals (rliable, "
+             f"{stats.REPS} resamples); an interval over fewer than {stats.MIN_SEEDS} seeds is not meaningful and "
+             "is marked so.", "", f"| method | IQM [95% CI] | seeds |", "|---|---|--:|"]
+    lines += [f"| {r['method']} | {stats.Interval(r['iqm'], r['iqm_low'], r['iqm_high'], r['seeds']).text()} | "
+              f"{r['seeds']} |" for r in methods]
+    lines += ["", f"![IQM]({iqm_png.name}) ![performance profiles]({profile_png.name})", ""]
+    if pairs:
+        poi_png = figures.plot_improvement(pairs, folder / f"{scenario}_improvement.png",
+                                           title=f"{scenario}: probability of improvement")
+        lines += ["Probability of improvement P(X > Y): the chance that a seed of X ends above a seed of Y "
+                  "(ties count half), with its 95% bootstrap interval; 0.5 is no difference.", "",
+                  "| X | Y | P(X > Y) [95% CI] |", "|---|---|---|"]
+        lines += [f"| {r['x']} | {r['y']} | {stats.Interval(r['p'], r['p_low'], r['p_high'], r['seeds']).text()} |"
+                  for r in pairs]
+        lines += ["", f"![probability of improvement]({poi_png.name})", ""]
+    tag = {"scenario": scenario, "metric": name}
+    return lines, [{**tag, **r} for r in methods], [{**tag, **r} for r in pairs]
 
 
 # ----- the paper's Table 1: per setting, w/o and w/ DSR side by side ----------------------------------

@@ -22,6 +22,7 @@ from multiprocessing import get_context
 from pathlib import Path
 from typing import Any, Iterable
 
+from smaclite_dsr.envs import kernels
 from smaclite_dsr.experiments.methods import parse_method
 
 DONE_FILE = "done.json"
@@ -42,6 +43,15 @@ class RunSpec:
 
     def run_dir(self, out: str | Path) -> Path:
         return Path(out) / scenario_name(self.scenario) / self.method / f"seed{self.seed}"
+
+
+def _kind(scenario: str) -> str:
+    from smaclite_dsr.scenario import load_scenario
+
+    try:
+        return load_scenario(scenario).kind
+    except ValueError:  # a bad scenario: its run reports the error
+        return ""
 
 
 def scenario_name(scenario: str) -> str:
@@ -153,6 +163,8 @@ def run_all(specs: Iterable[RunSpec], out: str | Path, workers: int | None = Non
     if backend not in ("local", "ray"):
         raise ValueError(f"backend must be 'local' or 'ray', got {backend!r}")
     progress = Progress(specs, out, stream, labels)
+    if backend == "local" and any(_kind(s.scenario) in kernels.KINDS for s in specs):
+        kernels.compile_with_notice(stream)  # once here, so the workers load the cache rather than each compile
     records: dict[int, dict[str, Any]] = {}
     for i, spec in enumerate(specs):  # finished runs are skipped here, without starting a worker
         if run_state(spec, out) == "done":

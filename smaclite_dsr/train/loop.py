@@ -333,6 +333,8 @@ class Run:
                 if done.size:
                     self.after_episodes(done)
                 bar.update(c.t_env, self.status())
+            if c.updates:  # learning has begun: from here the pace is the run's (see train.progress)
+                bar.steady(c.t_env)
         if c.last_test_step != c.t_env:
             self.test()
         self.log_summaries(c.t_env - self.log_steps0, time.perf_counter() - self.log_t0)

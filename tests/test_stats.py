@@ -1,0 +1,84 @@
+"""Statistics of final results (rliable): IQM, probability of improvement and performance profiles
+against hand computations; the report's statistics section on known numbers."""
+import numpy as np
+import pytest
+
+from smaclite_dsr.experiments import stats
+
+REPS = 300  # enough for the properties asserted; the reports use stats.REPS
+
+
+def test_iqm_is_the_mean_of_the_middle_half():
+    est = stats.iqm([0.1, 0.5, 0.6, 0.7, 1.0], reps=REPS)
+    assert est.value == pytest.approx(0.6)  # one run cut from each end of five
+    eight = stats.iqm([0, 1, 2, 3, 4, 5, 6, 100], reps=REPS)
+    assert eight.value == pytest.approx(np.mean([2, 3, 4, 5]))  # the outlier does not move it
+    assert est.low <= est.value <= est.high and 0.1 <= est.low and est.high <= 1.0
+    assert est.runs == 5 and est.meaningful
+    before = np.random.get_state()[1].copy()
+    assert stats.iqm([0.1, 0.5, 0.6, 0.7, 1.0], reps=REPS, seed=3) == stats.iqm([0.1, 0.5, 0.6, 0.7, 1.0], reps=REPS,
+                                                                               seed=3)
+    assert stats.iqm([0.1, 0.5, 0.6, 0.7, 1.0], reps=REPS, seed=4) != stats.iqm([0.1, 0.5, 0.6, 0.7, 1.0], reps=REPS,
+                                                                               seed=3)
+    np.testing.assert_array_equal(np.random.get_state()[1], before)  # numpy's global generator untouched
+
+
+def test_probability_of_improvement_counts_pairs_and_ties():
+    # 15 pairs: each 1.0 beats four and ties one (4.5 each), 0.9 beats four: 13 / 15
+    est = stats.probability_of_improvement([1, 1, 0.9], [0.1, 0.5, 0.6, 0.7, 1.0], reps=REPS)
+    assert est.value == pytest.approx(13 / 15)
+    assert est.low <= est.value <= est.high <= 1.0 and est.runs == 3
+    same = stats.probability_of_improvement([0.3, 0.4, 0.5], [0.3, 0.4, 0.5], reps=REPS)
+    assert same.value == pytest.approx(0.5)
+    assert stats.probability_of_improvement([1, 1, 1], [0, 0, 0], reps=REPS).value == 1.0
+    # averaged over tasks: certain on the first, no difference on the second
+    two = stats.probability_of_improvement([[1, 2], [1, 2]], [[0, 2], [0, 2]], reps=REPS)
+    assert two.value == pytest.approx(0.75)
+
+
+def test_few_seeds_say_their_intervals_mean_nothing():
+    est = stats.iqm([0.3, 0.4], reps=REPS)
+    assert not est.meaningful and "CI not meaningful" in est.text()
+    assert stats.iqm([0.7], reps=REPS) == stats.Interval(0.7, 0.7, 0.7, 1)
+    assert "CI not meaningful" not in stats.iqm([0.3, 0.4, 0.5], reps=REPS).text()
+    assert stats.iqm([], reps=REPS).text() == "-"
+
+
+def test_bad_scores_are_rejected():
+    with pytest.raises(ValueError, match="finite"):
+        stats.iqm([0.1, float("nan"), 0.3])
+    with pytest.raises(ValueError, match="same tasks"):
+        stats.probability_of_improvement([[1, 2]], [[1, 2, 3]])
+    with pytest.raises(ValueError, match="shape"):
+        stats.iqm(np.zeros((2, 2, 2)))
+
+
+def test_performance_profiles():
+    taus = np.array([0.0, 0.5, 0.95])
+    p = stats.performance_profiles({"a": [0.1, 0.5, 0.6, 0.7, 1.0], "b": [1, 1, 0.9]}, taus=taus, reps=REPS)
+    np.testing.assert_allclose(p["a"].fraction, [1.0, 0.6, 0.2])  # the share of runs strictly above tau
+    np.testing.assert_allclose(p["b"].fraction, [1.0, 1.0, 2 / 3])
+    assert np.all(p["a"].low <= p["a"].fraction) and np.all(p["a"].fraction <= p["a"].high)
+    assert p["b"].runs == 3
+
+
+def test_report_has_the_statistics_section(tmp_path):
+    from tests.test_experiments import fake_run
+    from smaclite_dsr.experiments.report import discover, group, improvement_pairs, write_report
+
+    for seed, v in enumerate([0.2, 0.4, 0.9]):
+        fake_run(tmp_path, "8m_vs_9m", "qmix+sight=9", seed, v)
+    for seed, v in enumerate([0.5, 0.7, 0.8]):
+        fake_run(tmp_path, "8m_vs_9m", "qmix+sight=9+dsr", seed, v)
+    fake_run(tmp_path, "8m_vs_9m", "qmix+schedule=3,6,9", 0, 0.1)
+    assert improvement_pairs(["qmix+sight=9", "qmix+sight=9+dsr", "qmix+schedule=3,6,9"]) == [
+        ("qmix+sight=9+dsr", "qmix+sight=9"), ("qmix+sight=9+dsr", "qmix+schedule=3,6,9")]
+    report = write_report(group(discover(tmp_path, with_sight=False)), tmp_path / "report", "t", expected_seeds=3)
+    text = report.read_text()
+    # P(dsr > fixed): 0.5 and 0.7 beat two of three, 0.8 beats two: 6 / 9
+    assert "| qmix+sight=9+dsr | qmix+sight=9 | 0.667 [" in text
+    assert "| qmix+schedule=3,6,9 | 0.100 [0.100, 0.100] (n=1 < 3: CI not meaningful) | 1 |" in text
+    for png in ("8m_vs_9m_iqm.png", "8m_vs_9m_profiles.png", "8m_vs_9m_improvement.png"):
+        assert (tmp_path / "report" / png).stat().st_size > 1000
+    rows = (tmp_path / "report" / "improvement.csv").read_text().splitlines()
+    assert rows[0].startswith("scenario,metric,x,y,p") and len(rows) == 3
