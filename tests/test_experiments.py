@@ -103,3 +103,30 @@ def test_compare_command_writes_plots_and_table(tmp_path):
     assert cfg["cama_ranking"] is True
     dsr = yaml.safe_load((tmp_path / "dt-sz" / "im_qatten+dsr" / "seed0" / "config.yaml").read_text())
     assert dsr["sight"]["mode"] == "dsr" and dsr["sight"]["ranges"] == [3.0, 6.0, 9.0]
+
+
+def test_demo_prints_a_line_per_method_and_the_figures(tmp_path):
+    out = subprocess.run([sys.executable, "-m", "smaclite_dsr.cli", "demo", "--seeds", "1", "--t-max", "1500",
+                          "--out", str(tmp_path)], capture_output=True, text=True, timeout=600)
+    assert out.returncode == 0, out.stderr[-3000:]
+    lines = out.stdout.splitlines()
+    assert lines[0].startswith("smaclite-train compare lbf-8x8-2p-2f-coop --methods mappo+sight=2,")
+    for method in ("mappo+sight=2", "mappo+sight=8", "mappo+sight=8+dsr"):
+        assert any(line.startswith(f"{method} ") and "final test return" in line and "over 1 seeds" in line
+                   for line in lines), out.stdout
+    curves = next(line for line in lines if line.startswith("learning curves: ")).split(": ", 1)[1]
+    assert curves.endswith("lbf-8x8-2p-2f-coop_curves.png") and (tmp_path / "lbf-8x8-2p-2f-coop" / "report").is_dir()
+    import pathlib
+    assert pathlib.Path(curves).stat().st_size > 1000
+    cfg = yaml.safe_load((tmp_path / "lbf-8x8-2p-2f-coop" / "mappo+sight=8+dsr" / "seed0" / "config.yaml").read_text())
+    assert cfg["standardise_rewards"] is True and cfg["sight"]["ranges"] == [2.0, 4.0, 6.0, 8.0]
+
+
+def test_live_status_of_a_running_run(tmp_path):
+    from smaclite_dsr.experiments.runner import live_status
+
+    assert live_status(tmp_path, 1000) == "starting"
+    (tmp_path / "metrics.jsonl").write_text('{"step": 400, "test/return_mean": 0.25}\n{"step": 8')  # torn last line
+    assert live_status(tmp_path, 1000) == "400/1,000 test return 0.250"
+    (tmp_path / "metrics.jsonl").write_text('{"step": 900, "test/return_mean": 3.0, "test/win_rate": 0.5}\n')
+    assert live_status(tmp_path, 1000) == "900/1,000 test win 0.50"

@@ -9,6 +9,7 @@ import importlib
 import sys
 
 SUBCOMMANDS = {
+    "demo": ("smaclite_dsr.cli.demo", "the main job on a small default: DSR against fixed ranges (~3 min)"),
     "scenarios": ("smaclite_dsr.cli.scenarios", "list the scenarios with their sizes"),
     "replay": ("smaclite_dsr.cli.replay", "write an animated GIF of an episode"),
     "eval": ("smaclite_dsr.cli.evaluate", "run test episodes from a run's latest checkpoint"),

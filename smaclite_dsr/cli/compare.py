@@ -65,7 +65,43 @@ def run(args: argparse.Namespace) -> int:
     settings = sorted(group(r for r in runs), key=lambda s: methods.index(s.method))
     report = write_report(settings, out / scen / "report", f"{scen}: {', '.join(methods)}", expected_seeds=args.seeds,
                           notes=[f"{args.seeds} seeds per method, t_max {args.t_max:,} env steps each.",
-                                 "Command: `smaclite-train compare " + " ".join(sys.argv[2:]) + "`"])
+                                 f"Command: `{command_line(args)}`"])
     print(f"report: {report}")
     print((report.parent / "results.md").read_text())
+    print(final_lines(report.parent, scen))
     return 1 if any(r["state"] == "failed" for r in records) else 0
+
+
+def command_line(args: argparse.Namespace) -> str:
+    """The compare command that makes these runs (whichever way it was started)."""
+    parts = ["smaclite-train compare", args.scenario, "--methods", args.methods, "--seeds", str(args.seeds),
+             "--t-max", str(args.t_max), "--out", args.out]
+    if args.set:
+        parts += ["--set", *args.set]
+    return " ".join(parts)
+
+
+def final_lines(folder: Path, scenario: str) -> str:
+    """One line per method (its final result, mean ± std and IQM with its interval, over seeds), then
+    the figures to look at."""
+    import csv
+
+    results = list(csv.DictReader((folder / "results.csv").open()))
+    iqm = {r["method"]: r for r in csv.DictReader((folder / "statistics.csv").open())} if (
+        folder / "statistics.csv").is_file() else {}
+    width = max((len(r["method"]) for r in results), default=0)
+    lines = []
+    for r in results:
+        if int(r["seeds"]) == 0:
+            lines.append(f"{r['method']:<{width}}  no result ({r['status']})")
+            continue
+        line = f"{r['method']:<{width}}  final test {r['metric'].replace('_', ' ')} {float(r['mean']):.3f} ± " \
+               f"{float(r['std']):.3f} over {r['seeds']} seeds"
+        if r["method"] in iqm:
+            q = iqm[r["method"]]
+            line += f"; IQM {float(q['iqm']):.3f} [{float(q['iqm_low']):.3f}, {float(q['iqm_high']):.3f}]"
+        lines.append(line)
+    lines.append(f"learning curves: {folder / (scenario + '_curves.png')}")
+    if (folder / f"{scenario}_sight_ranges.png").is_file():
+        lines.append(f"ranges DSR chose: {folder / (scenario + '_sight_ranges.png')}")
+    return "\n".join(lines)

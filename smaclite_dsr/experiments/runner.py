@@ -119,16 +119,41 @@ def _execute_dict(spec: dict, out: str) -> dict[str, Any]:
     return execute(RunSpec(**{**spec, "sets": tuple(tuple(p) for p in spec["sets"])}), out)
 
 
-class Progress:
-    """One line per run as it starts and ends, with the state, the run's time and an ETA."""
+def live_status(run_dir: Path, t_max: int) -> str:
+    """'40,000/100,000 test return 0.412' from a running run's metrics.jsonl (its last whole line)."""
+    path = run_dir / "metrics.jsonl"
+    last = None
+    if path.is_file():
+        for line in reversed(path.read_text().splitlines()):
+            try:
+                last = json.loads(line)
+                break
+            except json.JSONDecodeError:  # a line being written
+                continue
+    if last is None:
+        return "starting"
+    value = (f"win {last['test/win_rate']:.2f}" if "test/win_rate" in last
+             else f"return {last.get('test/return_mean', float('nan')):.3f}")
+    return f"{int(last['step']):,}/{t_max:,} test {value}"
 
-    def __init__(self, specs: list[RunSpec], out: str | Path, stream=sys.stderr, labels: dict[str, str] | None = None):
+
+class Progress:
+    """One line per run as it starts and ends, with the state, the run's time and an ETA; while runs are
+    going, every `every_s` seconds a line with each running run's last test point."""
+
+    def __init__(self, specs: list[RunSpec], out: str | Path, stream=sys.stderr, labels: dict[str, str] | None = None,
+                 every_s: float = 20.0):
         self.labels = dict(labels or {})
         """run name -> a label printed before it (a sweep's '#12': the run's index in its grid)"""
         self.total = len(specs)
         self.steps_left = sum(s.t_max for s in specs)
         self.stream, self.t0, self.done_steps, self.finished = stream, time.time(), 0, 0
         self.out = out
+        self.every_s = every_s
+
+    def running(self, specs: list[RunSpec]) -> None:
+        parts = [f"{self.label(s)}{s.name} {live_status(s.run_dir(self.out), s.t_max)}" for s in specs]
+        print(f"[{self.finished}/{self.total}] running: " + " | ".join(parts), file=self.stream, flush=True)
 
     def label(self, spec: RunSpec) -> str:
         return f"{self.labels[spec.name]} " if spec.name in self.labels else ""
@@ -212,7 +237,9 @@ def _run_pool(specs: list[RunSpec], pending: list[tuple[int, RunSpec]], records:
 
         submit()
         while running:
-            finished, _ = wait(running, return_when=FIRST_COMPLETED)
+            finished, _ = wait(running, timeout=progress.every_s, return_when=FIRST_COMPLETED)
+            if not finished:
+                progress.running([specs[i] for i in running.values()])
             for fut in finished:
                 i = running.pop(fut)
                 try:

@@ -1,0 +1,39 @@
+# The sight range dilemma and DSR's effect at a budget that runs on a 2-core CPU (issue 10).
+#
+# Per task: every fixed range of the paper's set, DSR over that set (SW-UCB with the paper's c = 2 and
+# w = 5000 episodes), and the fixed progressive schedule over the same set; 5 seeds per cell, the same
+# budget and settings for every method of a task. Each run takes at most ~6 minutes of one core.
+#
+# Learner: MAPPO as trainers/mappo.yaml (the paper's table C.5) with one change, made before any
+# result of the study and for every method alike: standardise_rewards: true (EPyMARL's mappo.yaml
+# value). Why: at these budgets a run makes only 200-400 updates, and with the paper's soft target
+# critic (tau 0.01 per update) the target is still mostly its random initialisation; its noise is
+# larger than LBF's unscaled rewards (at most 1 per episode), so the n-step advantages chase it and
+# some seeds never learn (seeds 1 and 2 of lbf-8x8-2p-2f-coop at d=8, 100k steps: test return 0.00
+# and 0.00 unstandardised; 1.00 and 1.00 standardised; 0.90 and 1.00 with tau = 1, which points at
+# the target critic as the cause). The paper's 2M-step runs make ~4,000 updates, where it catches up.
+# LBF's action condition is the package's valid-action mask (avail_actions: valid, the default): with
+# EPyMARL's every-action-available condition (what the paper trained under, `paper-*.yaml`) MAPPO
+# learns little within 100k steps (0.0-0.15 on lbf-8x8-2p-2f-coop).
+#
+# Part A (LBF, ~65 minutes with --workers 2 on a quiet 2-core machine):
+#   smaclite-train sweep experiments/cpu-dilemma.yaml --only 'lbf-*' --out runs/cpu-dilemma --workers 2
+# Then the report:
+#   smaclite-train report runs/cpu-dilemma --out docs/results/cpu-dilemma
+name: cpu-dilemma
+description: fixed sight ranges, DSR and the fixed schedule with MAPPO at CPU budgets (issue 10)
+seeds: 5
+overrides: {standardise_rewards: true, test_episodes: 50}
+groups:
+  - name: lbf-8x8
+    scenarios: [lbf-8x8-2p-2f-coop]
+    trainers: [mappo]
+    variants: [sight=2, sight=4, sight=6, sight=8, sight=8+dsr, "schedule=2,4,6,8"]
+    t_max: 100000
+    overrides: {test_interval: 10000, log_interval: 10000}
+  - name: lbf-10x10
+    scenarios: [lbf-10x10-4p-2f-coop]
+    trainers: [mappo]
+    variants: [sight=2, sight=4, sight=6, sight=8, sight=10, sight=10+dsr, "schedule=2,4,6,8,10"]
+    t_max: 200000
+    overrides: {test_interval: 20000, log_interval: 20000}
