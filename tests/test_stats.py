@@ -80,5 +80,10 @@ def test_report_has_the_statistics_section(tmp_path):
     assert "| qmix+schedule=3,6,9 | 0.100 [0.100, 0.100] (n=1 < 3: CI not meaningful) | 1 |" in text
     for png in ("8m_vs_9m_iqm.png", "8m_vs_9m_profiles.png", "8m_vs_9m_improvement.png"):
         assert (tmp_path / "report" / png).stat().st_size > 1000
+    # over training: the test points after the first (here just the final one: the first is at step 50)
+    assert "Mean win_rate over training" in text
+    import csv
+    early = [r for r in csv.DictReader((tmp_path / "report" / "statistics.csv").open()) if r["score"] == "mean_over_training"]
+    assert {r["method"]: float(r["iqm"]) for r in early}["qmix+sight=9+dsr"] == pytest.approx(0.7)
     rows = (tmp_path / "report" / "improvement.csv").read_text().splitlines()
     assert rows[0].startswith("scenario,metric,x,y,p") and len(rows) == 3

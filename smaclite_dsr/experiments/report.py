@@ -140,6 +140,17 @@ class Setting:
         """Each seed's last test value."""
         return np.array([r.metrics[metric][-1] for r in self.runs if metric in r.metrics and r.steps.size])
 
+    def means_over_training(self, metric: str) -> np.ndarray:
+        """Each seed's mean test value over its test points after the first (taken before any learning):
+        the normalised area under its learning curve, high for a method that learns early."""
+        out = []
+        for r in self.runs:
+            if metric in r.metrics and r.steps.size > 1:
+                values = r.metrics[metric][1:]
+                if np.any(~np.isnan(values)):
+                    out.append(float(np.nanmean(values)))
+        return np.array(out)
+
     @property
     def n_finished(self) -> int:
         return sum(r.finished for r in self.runs)
@@ -362,8 +373,18 @@ def statistics_section(settings: Sequence[Setting], metric: str, folder: Path) -
         lines += [f"| {r['x']} | {r['y']} | {stats.Interval(r['p'], r['p_low'], r['p_high'], r['seeds']).text()} |"
                   for r in pairs]
         lines += ["", f"![probability of improvement]({poi_png.name})", ""]
+    early = {s.method: s.means_over_training(metric) for s in settings if s.means_over_training(metric).size}
+    early_rows = stats.method_rows(early)
+    lines += [f"Mean {name} over training (each seed's test points after the first, averaged: the area under "
+              "its learning curve; high for a method that learns early), IQM with 95% intervals:", "",
+              "| method | IQM [95% CI] | seeds |", "|---|---|--:|"]
+    lines += [f"| {r['method']} | {stats.Interval(r['iqm'], r['iqm_low'], r['iqm_high'], r['seeds']).text()} | "
+              f"{r['seeds']} |" for r in early_rows]
+    lines.append("")
     tag = {"scenario": scenario, "metric": name}
-    return lines, [{**tag, **r} for r in methods], [{**tag, **r} for r in pairs]
+    rows = [{**tag, "score": "final", **r} for r in methods] + [{**tag, "score": "mean_over_training", **r}
+                                                                  for r in early_rows]
+    return lines, rows, [{**tag, **r} for r in pairs]
 
 
 # ----- the paper's Table 1: per setting, w/o and w/ DSR side by side ----------------------------------
