@@ -84,6 +84,6 @@ def test_report_has_the_statistics_section(tmp_path):
     assert "Mean win_rate over training" in text
     import csv
     early = [r for r in csv.DictReader((tmp_path / "report" / "statistics.csv").open()) if r["score"] == "mean_over_training"]
-    assert {r["method"]: float(r["iqm"]) for r in early}["qmix+sight=9+dsr"] == pytest.approx(0.7)
+    assert {r["method"]: float(r["iqm"]) for r in early}["qmix+sight=9+dsr"] == pytest.approx((0.5 + 0.7 + 0.8) / 3)
     rows = (tmp_path / "report" / "improvement.csv").read_text().splitlines()
     assert rows[0].startswith("scenario,metric,x,y,p") and len(rows) == 3
