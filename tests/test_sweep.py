@@ -266,7 +266,7 @@ def test_report_table1_on_known_numbers(tmp_path, capsys):
     assert s["with_dsr_mean"] == pytest.approx(0.3) and s["with_dsr_std"] == pytest.approx(0.2)
     assert s["best"] == "w/o DSR"
 
-    assert cli_main(["report", str(tmp_path)]) == 0
+    assert cli_main(["report", str(tmp_path), "--note", "Command: `x`", "--note", "Machine: y"]) == 0
     printed = capsys.readouterr().out
     table = (tmp_path / "report" / "table1.md").read_text()
     assert table in printed
@@ -281,6 +281,7 @@ def test_report_table1_on_known_numbers(tmp_path, capsys):
     assert "| 8m_vs_9m | qmix+sight=21 | - | 0 | missing: 0 of 2 seeds run |" in results
     report = (tmp_path / "report" / "report.md").read_text()
     assert "## Table 1" in report and "settings/setting_8m_vs_9m-9s_qmix.png" in report
+    assert "\n\nCommand: `x`\n\nMachine: y\n\n" in report  # each note its own paragraph
     assert (tmp_path / "report" / "settings" / "setting_lbf-10x10-4p-2f-6s_qmix.png").stat().st_size > 1000
     assert "13 runs found" in report and "(12 finished)" in report and "15 runs expected" in report
 

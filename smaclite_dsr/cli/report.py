@@ -25,6 +25,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("runs_dir", metavar="RUNS_DIR", help="folder of runs (<scenario>/<method>/seed<k>/)")
     parser.add_argument("--out", metavar="DIR", help="report folder (default: RUNS_DIR/report)")
     parser.add_argument("--title", help="the report's title (default: the folder's name)")
+    parser.add_argument("--note", action="append", default=[], metavar="TEXT",
+                        help="a paragraph at the top of report.md (repeatable): the command, machine, wall time")
     parser.add_argument("--seeds", type=int, metavar="N",
                         help="seeds each setting should have, where no sweep plan says (default: the most found)")
 
@@ -37,7 +39,7 @@ def run(args: argparse.Namespace) -> int:
         print(f"smaclite-train report: error: {root}: no such folder", file=sys.stderr)
         return 2
     report = write_sweep_report(root, args.out, title=args.title or f"Runs under {root}",
-                                expected_seeds=args.seeds)
+                                notes=args.note, expected_seeds=args.seeds)
     print(f"report: {report}")
     table = report.parent / "table1.md"
     print((table if table.is_file() else report.parent / "results.md").read_text())

@@ -298,7 +298,7 @@ def write_report(settings: Sequence[Setting], folder: str | Path, title: str,
     learning-curve figure per setting."""
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
-    lines = [f"# {title}", ""] + [f"{n}" for n in notes] + ([""] if notes else [])
+    lines = [f"# {title}", ""] + [part for n in notes for part in (n, "")]  # each note a paragraph
     if paper_table:
         lines += paper_section(settings, folder, expected_seeds)
     all_rows, stat_rows, poi_rows = [], [], []
