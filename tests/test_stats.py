@@ -87,3 +87,28 @@ def test_report_has_the_statistics_section(tmp_path):
     assert {r["method"]: float(r["iqm"]) for r in early}["qmix+sight=9+dsr"] == pytest.approx((0.5 + 0.7 + 0.8) / 3)
     rows = (tmp_path / "report" / "improvement.csv").read_text().splitlines()
     assert rows[0].startswith("scenario,metric,x,y,p") and len(rows) == 3
+
+
+def test_report_shows_the_generalisation_test(tmp_path):
+    import json
+
+    import yaml
+
+    from smaclite_dsr.experiments.report import discover, group, write_report
+
+    for method, gens in (("im_qatten", [0.1, 0.2, 0.3]), ("im_qatten+dsr", [0.4, 0.5, 0.6])):
+        for seed, g in enumerate(gens):
+            d = tmp_path / "dt-sz" / method / f"seed{seed}"
+            d.mkdir(parents=True)
+            (d / "config.yaml").write_text(yaml.safe_dump({"t_max": 100}))
+            lines = [{"step": 50, "test/win_rate": 0.0, "test/gen_win_rate": 0.0},
+                     {"step": 100, "test/win_rate": 0.9, "test/gen_win_rate": g}]
+            (d / "metrics.jsonl").write_text("".join(json.dumps(x) + "\n" for x in lines))
+    text = write_report(group(discover(tmp_path, with_sight=False)), tmp_path / "report", "t").read_text()
+    assert "### dt-sz on its test sizes (generalisation)" in text
+    results = (tmp_path / "report" / "results.md").read_text()  # a metric column tells the rows apart
+    assert "| dt-sz | im_qatten | gen_win_rate | 0.200 ± 0.082 | 3 | complete |" in results
+    assert "| dt-sz | im_qatten | win_rate | 0.900 ± 0.000 | 3 | complete |" in results
+    assert "| im_qatten+dsr | im_qatten | 1.000 [" in text  # P(dsr > fixed) on the test sizes: every pair
+    assert (tmp_path / "report" / "dt-sz_gen_curves.png").is_file()
+    assert (tmp_path / "report" / "dt-sz_iqm_gen.png").is_file()

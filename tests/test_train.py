@@ -179,3 +179,24 @@ def test_smoke_run_per_trainer(tmp_path, trainer):
     cfg = load_run_config(run)
     assert cfg.algo.mixer == ("vdn" if trainer == "vdn" else None) and cfg.sight.ranges == (4.0,)
     assert [r["sight/eval_range"] for r in read_metrics(run)] == [4.0, 4.0, 4.0]
+
+
+def test_generalisation_test_on_larger_teams(tmp_path):
+    """CAMA's test: the policy trained on dt-sz's 3-5 units a side also plays teams of 6 and 7."""
+    sets = parse_set(["batch_size=2", "buffer_size=8", "hidden_dim=8", "attn_embed_dim=8", "hypernet_embed=8",
+                      "training_iters=1", "parallel_envs=2", "test_episodes=2", "test_parallel_envs=2",
+                      "test_interval=100000", "env_args.test_sizes=[6, 7]", "env_args.episode_limit=20",
+                      "test_generalisation=true"])
+    cfg = resolve_sight(resolve_config("dt-sz", "im_qatten", sets, {"t_max": 60}))
+    run = Run(cfg, tmp_path / "run", tensorboard=False)
+    try:
+        assert run.gen_env.n_agents == run.env.n_agents == 7  # both padded to the largest team
+        result = run.train(progress=False)
+        teams = run.gen_env.get_env_info()
+    finally:
+        run.close()
+    assert 0.0 <= result["test/gen_win_rate"] <= 1.0 and "test/gen_return_mean" in result
+    assert "test/win_rate" in result and teams["n_agents"] == 7
+    lbf = resolve_sight(resolve_config(LBF, "qmix", parse_set(["test_generalisation=true"])))
+    with pytest.raises(ValueError, match="not a dynamic-team map"):
+        Run(lbf, tmp_path / "lbf", tensorboard=False)

@@ -217,11 +217,16 @@ def write_csv(rows: list[dict], path: Path, empty_header: str) -> Path:
 
 def write_table(rows: list[dict], folder: Path, stem: str = "results") -> tuple[Path, Path]:
     csv_path = write_csv(rows, folder / f"{stem}.csv", empty_header="scenario")
-    md = ["| scenario | method | final " + (rows[0]["metric"] if rows else "") + " (mean ± std) | seeds | status |",
-          "|---|---|---|---|---|"]
+    metrics = list(dict.fromkeys(r["metric"] for r in rows))
+    if len(metrics) > 1:  # e.g. the win rate and the win rate on the test sizes: a column says which
+        md = ["| scenario | method | metric | final (mean ± std) | seeds | status |", "|---|---|---|---|---|---|"]
+    else:
+        md = ["| scenario | method | final " + (metrics[0] if metrics else "") + " (mean ± std) | seeds | status |",
+              "|---|---|---|---|---|"]
     for r in rows:
         cell = "-" if r["seeds"] == 0 else f"{r['mean']:.3f} ± {r['std']:.3f}"
-        md.append(f"| {r['scenario']} | {r['method']} | {cell} | {r['seeds']} | {r['status']} |")
+        metric = f" {r['metric']} |" if len(metrics) > 1 else ""
+        md.append(f"| {r['scenario']} | {r['method']} |{metric} {cell} | {r['seeds']} | {r['status']} |")
     md_path = folder / f"{stem}.md"
     md_path.write_text("\n".join(md) + "\n")
     return md_path, csv_path
@@ -316,6 +321,16 @@ def write_report(settings: Sequence[Setting], folder: str | Path, title: str,
         lines += stat_lines
         stat_rows += methods
         poi_rows += pairs
+        gen = GENERALISATION.get(metric)
+        if gen and any(gen in r.metrics for s in group_ for r in s.runs):  # CAMA's test on larger teams
+            all_rows += table_rows(group_, gen, expected_seeds)
+            gen_curves = plot_curves(group_, gen, folder / f"{scenario}_gen_curves.png",
+                                     title=f"{scenario}: on the test sizes (generalisation)")
+            lines += [f"### {scenario} on its test sizes (generalisation)", "", f"![learning curves]({gen_curves.name})", ""]
+            stat_lines, methods, pairs = statistics_section(group_, gen, folder, suffix="_gen")
+            lines += stat_lines
+            stat_rows += methods
+            poi_rows += pairs
     md_path, csv_path = write_table(all_rows, folder)
     lines += ["## Final results", "", md_path.read_text(), f"(also as [{csv_path.name}]({csv_path.name}))", ""]
     if stat_rows:
@@ -343,9 +358,15 @@ def improvement_pairs(methods: Sequence[str]) -> list[tuple[str, str]]:
     return [(x, y) for x in dsr for y in methods if not is_dsr(y)]
 
 
-def statistics_section(settings: Sequence[Setting], metric: str, folder: Path) -> tuple[list[str], list[dict], list[dict]]:
+GENERALISATION = {"test/win_rate": "test/gen_win_rate", "test/return_mean": "test/gen_return_mean"}
+"""A main metric -> the same on a dynamic-team map's test sizes (`test_generalisation`)."""
+
+
+def statistics_section(settings: Sequence[Setting], metric: str, folder: Path,
+                       suffix: str = "") -> tuple[list[str], list[dict], list[dict]]:
     """Report lines, per-method rows and per-pair rows of one scenario's statistics (the final test
-    value of each seed, as the results table), with the IQM, improvement and profile figures."""
+    value of each seed, as the results table), with the IQM, improvement and profile figures (their
+    file names end in `suffix`)."""
     from smaclite_dsr.experiments import figures, stats
 
     scores = {s.method: s.finals(metric) for s in settings if s.finals(metric).size}
@@ -355,8 +376,10 @@ def statistics_section(settings: Sequence[Setting], metric: str, folder: Path) -
     methods = stats.method_rows(scores)
     pairs = stats.improvement_rows(scores, improvement_pairs(list(scores)))
     name = metric.split("/")[-1]
-    iqm_png = figures.plot_iqm(methods, metric, folder / f"{scenario}_iqm.png", title=f"{scenario}: IQM of final {name}")
-    profile_png = figures.plot_profiles(stats.performance_profiles(scores), metric, folder / f"{scenario}_profiles.png",
+    iqm_png = figures.plot_iqm(methods, metric, folder / f"{scenario}_iqm{suffix}.png",
+                               title=f"{scenario}: IQM of final {name}")
+    profile_png = figures.plot_profiles(stats.performance_profiles(scores), metric,
+                                        folder / f"{scenario}_profiles{suffix}.png",
                                         title=f"{scenario}: performance profiles")
     lines = [f"Interquartile mean of the final {name} with 95% stratified bootstrap intervals (rliable, "
              f"{stats.REPS} resamples); an interval over fewer than {stats.MIN_SEEDS} seeds is not meaningful and "
@@ -365,7 +388,7 @@ def statistics_section(settings: Sequence[Setting], metric: str, folder: Path) -
               f"{r['seeds']} |" for r in methods]
     lines += ["", f"![IQM]({iqm_png.name}) ![performance profiles]({profile_png.name})", ""]
     if pairs:
-        poi_png = figures.plot_improvement(pairs, folder / f"{scenario}_improvement.png",
+        poi_png = figures.plot_improvement(pairs, folder / f"{scenario}_improvement{suffix}.png",
                                            title=f"{scenario}: probability of improvement")
         lines += ["Probability of improvement P(X > Y): the chance that a seed of X ends above a seed of Y "
                   "(ties count half), with its 95% bootstrap interval; 0.5 is no difference.", "",

@@ -68,6 +68,10 @@ class TrainConfig:
     """Episodes per test point (EPyMARL's test_nepisode)."""
     test_parallel_envs: int = 10
     """Envs stepped together for test episodes (for speed; episode seeds derive from the run seed)."""
+    test_generalisation: bool = False
+    """Dynamic-team maps: each test point also plays test_episodes on the scenario's test_sizes (CAMA's
+    generalisation test; set them with env_args.test_sizes), logged as test/gen_return_mean and
+    test/gen_win_rate."""
     log_interval: int = 10_000
     """Env steps between train/, losses/ and sight/ summaries."""
     save_interval: int = 50_000

@@ -40,7 +40,7 @@ from smaclite_dsr.train.evaluation import run_test_episodes, step_values
 from smaclite_dsr.train.logger import RunLogger
 from smaclite_dsr.train.progress import Progress
 
-SEGMENT, TEST, EXPLORE = 1, 2, 3
+SEGMENT, TEST, EXPLORE, TEST_GEN = 1, 2, 3, 4
 """Stream ids of the seeds derived from the run seed."""
 
 
@@ -71,11 +71,12 @@ def run_dir_for(cfg: TrainConfig, out: str | Path = "runs", variant: str | None 
     return Path(out) / scenario_label(cfg.scenario) / cfg.trainer / (variant or cfg.sight.variant()) / f"seed{cfg.seed}"
 
 
-def make_envs(cfg: TrainConfig, n_envs: int, seed: int, autoreset: bool = True):
-    """An env of the run's scenario, built at the largest range of its set (checked first)."""
+def make_envs(cfg: TrainConfig, n_envs: int, seed: int, autoreset: bool = True, **options: Any):
+    """An env of the run's scenario, built at the largest range of its set (checked first); `options`
+    override the run's env_args (the generalisation test's split)."""
     try:
         return make_vec_env(cfg.scenario, n_envs, sight_range=max(cfg.sight.ranges), seed=seed, autoreset=autoreset,
-                            **cfg.env_args)
+                            **{**cfg.env_args, **options})
     except ValueError as exc:
         if "maximum sight range" in str(exc):
             raise ValueError(f"{scenario_label(cfg.scenario)} cannot serve the sight ranges "
@@ -125,6 +126,13 @@ class Run:
         self.env = make_envs(cfg, cfg.parallel_envs, seed=derive_seed(cfg.seed, SEGMENT, 0))
         self.test_env = make_envs(cfg, min(cfg.test_parallel_envs, cfg.test_episodes), seed=derive_seed(cfg.seed, TEST))
         check_servable(cfg.sight, self.env.max_sight_range, scenario_label(cfg.scenario))
+        self.gen_env = None
+        if cfg.test_generalisation:
+            if "split" not in type(self.env).OPTIONS:
+                raise ValueError(f"test_generalisation: {scenario_label(cfg.scenario)} is not a dynamic-team map "
+                                 "(only those have test_sizes to generalise to)")
+            self.gen_env = make_envs(cfg, min(cfg.test_parallel_envs, cfg.test_episodes),
+                                     seed=derive_seed(cfg.seed, TEST_GEN), split="test")
         info = self.env.get_env_info()
         self.n_envs = self.env.n_envs
         self.controller = build_controller(cfg.sight, return_scale=float(info["return_scale"]), t_max=cfg.t_max)
@@ -223,6 +231,12 @@ class Run:
                   "test/ep_length_mean": result["ep_length_mean"]}
         if "win_rate" in result:
             record["test/win_rate"] = result["win_rate"]
+        if self.gen_env is not None:  # the same policy and d on the scenario's test_sizes (CAMA's test)
+            gen = run_test_episodes(self.learner, self.gen_env, self.cfg.test_episodes, d,
+                                    derive_seed(self.cfg.seed, TEST_GEN, c.tests - 1))
+            record["test/gen_return_mean"] = gen["return_mean"]
+            if "win_rate" in gen:
+                record["test/gen_win_rate"] = gen["win_rate"]
         record.update({"sight/eval_range": d, "train/episodes": c.episodes,
                        "sight/stats": {f"{k:g}": [m if math.isfinite(m) else None, n]
                                        for k, (m, n) in self.controller.stats().items()}})
@@ -347,6 +361,8 @@ class Run:
         self.logger.close()
         self.env.close()
         self.test_env.close()
+        if self.gen_env is not None:
+            self.gen_env.close()
 
 
 def train(cfg: TrainConfig, run_dir: str | Path, resume: bool = False, progress: bool = True,
