@@ -18,11 +18,20 @@ def _pyplot():
     return plt
 
 
-def _save(fig, path: Path) -> Path:
+def save_png(fig, path: Path) -> Path:
+    """Lay out, save and close a figure as a 256-colour PNG: a third of the size of matplotlib's RGBA
+    file for these flat plots, so a study's report stays small enough to commit."""
+    import io
+
+    from PIL import Image
+
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.tight_layout()
-    fig.savefig(path)
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png")
     _pyplot().close(fig)
+    buf.seek(0)
+    Image.open(buf).convert("RGB").quantize(colors=256, method=Image.Quantize.MEDIANCUT).save(path, optimize=True)
     return path
 
 
@@ -45,7 +54,7 @@ def plot_iqm(rows: Sequence[dict], metric: str, path: Path, title: str = "") -> 
                [r["iqm_high"] for r in rows], [r["meaningful"] for r in rows])
     ax.set_xlabel(f"IQM of final {metric.split('/')[-1].replace('_', ' ')} (95% CI)")
     ax.set_title(title, fontsize=9)
-    return _save(fig, path)
+    return save_png(fig, path)
 
 
 def plot_improvement(rows: Sequence[dict], path: Path, title: str = "") -> Path:
@@ -58,7 +67,7 @@ def plot_improvement(rows: Sequence[dict], path: Path, title: str = "") -> Path:
     ax.set_xlim(0, 1)
     ax.set_xlabel("probability of improvement P(X > Y) (95% CI)")
     ax.set_title(title, fontsize=9)
-    return _save(fig, path)
+    return save_png(fig, path)
 
 
 def plot_profiles(profiles: Mapping[str, Profile], metric: str, path: Path, title: str = "") -> Path:
@@ -75,4 +84,4 @@ def plot_profiles(profiles: Mapping[str, Profile], metric: str, path: Path, titl
     ax.set_title(title, fontsize=9)
     if profiles:
         ax.legend(fontsize=7)
-    return _save(fig, path)
+    return save_png(fig, path)

@@ -243,6 +243,8 @@ def plot_curves(settings: Sequence[Setting], metric: str, path: Path, title: str
         steps, mean, std, count = s.curve(metric)
         if not steps.size:
             continue
+        full = count == count.max()  # where every seed has a value: no jumps where seeds end at different steps
+        steps, mean, std = steps[full], mean[full], std[full]
         line, = ax.plot(steps, mean, label=f"{s.method} ({len(s.runs)} seeds)")
         ax.fill_between(steps, mean - std, mean + std, color=line.get_color(), alpha=0.2, linewidth=0)
     ax.set_xlabel("env steps")
@@ -253,11 +255,9 @@ def plot_curves(settings: Sequence[Setting], metric: str, path: Path, title: str
         ax.legend(fontsize=8)
     else:  # every setting of the figure is missing: say so rather than draw an empty plot silently
         ax.text(0.5, 0.5, "no test points yet", ha="center", va="center", transform=ax.transAxes)
-    fig.tight_layout()
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path)
-    plt.close(fig)
-    return path
+    from smaclite_dsr.experiments.figures import save_png
+
+    return save_png(fig, path)
 
 
 def plot_sight_choices(settings: Sequence[Setting], path: Path, bins: int = 20) -> Path | None:
@@ -289,11 +289,9 @@ def plot_sight_choices(settings: Sequence[Setting], path: Path, bins: int = 20) 
         ax.set_title(f"{s.scenario}: ranges chosen by {s.method} ({len(s.runs)} seeds)", fontsize=9)
         ax.legend(fontsize=7, loc="upper right", ncol=len(values))
     axes[-1, 0].set_xlabel("env steps")
-    fig.tight_layout()
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path)
-    plt.close(fig)
-    return path
+    from smaclite_dsr.experiments.figures import save_png
+
+    return save_png(fig, path)
 
 
 def write_report(settings: Sequence[Setting], folder: str | Path, title: str,
