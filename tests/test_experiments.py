@@ -112,8 +112,11 @@ def test_demo_prints_a_line_per_method_and_the_figures(tmp_path):
     lines = out.stdout.splitlines()
     assert lines[0].startswith("smaclite-train compare lbf-8x8-2p-2f-coop --methods mappo+sight=2,")
     for method in ("mappo+sight=2", "mappo+sight=8", "mappo+sight=8+dsr"):
-        assert any(line.startswith(f"{method} ") and "final test return" in line and "over 1 seeds" in line
-                   for line in lines), out.stdout
+        line = next(line for line in lines if line.startswith(f"{method} ") and "final test return" in line)
+        mean = float(line.split("final test return mean ")[1].split(" ")[0])
+        iqm = float(line.split("; IQM ")[1].split(" ")[0])
+        assert "over 1 seeds" in line and iqm == mean  # one seed: its final value, not the mean over training
+        assert "not meaningful" in line
     curves = next(line for line in lines if line.startswith("learning curves: ")).split(": ", 1)[1]
     assert curves.endswith("lbf-8x8-2p-2f-coop_curves.png") and (tmp_path / "lbf-8x8-2p-2f-coop" / "report").is_dir()
     import pathlib

@@ -87,8 +87,8 @@ def final_lines(folder: Path, scenario: str) -> str:
     import csv
 
     results = list(csv.DictReader((folder / "results.csv").open()))
-    iqm = {r["method"]: r for r in csv.DictReader((folder / "statistics.csv").open())} if (
-        folder / "statistics.csv").is_file() else {}
+    iqm = {r["method"]: r for r in csv.DictReader((folder / "statistics.csv").open()) if r["score"] == "final"
+           and r["metric"] == results[0]["metric"]} if results and (folder / "statistics.csv").is_file() else {}
     width = max((len(r["method"]) for r in results), default=0)
     lines = []
     for r in results:
@@ -100,6 +100,8 @@ def final_lines(folder: Path, scenario: str) -> str:
         if r["method"] in iqm:
             q = iqm[r["method"]]
             line += f"; IQM {float(q['iqm']):.3f} [{float(q['iqm_low']):.3f}, {float(q['iqm_high']):.3f}]"
+            if q["meaningful"] != "True":
+                line += " (under 3 seeds: the interval is not meaningful)"
         lines.append(line)
     lines.append(f"learning curves: {folder / (scenario + '_curves.png')}")
     if (folder / f"{scenario}_sight_ranges.png").is_file():
