@@ -15,3 +15,8 @@ from smaclite_dsr.envs.rware import RWAREVecEnv  # noqa: E402
 register_env_kind("lbf", LBFVecEnv, LBFVecEnv.OPTIONS)
 register_env_kind("rware", RWAREVecEnv, RWAREVecEnv.OPTIONS)
 __all__ += ["LBFVecEnv", "RWAREVecEnv"]
+
+from smaclite_dsr.envs.gymnasium_env import GymnasiumEnv, register_envs  # noqa: E402
+
+register_envs()  # gymnasium ids smaclite_dsr/<scenario>-v0
+__all__ += ["GymnasiumEnv", "register_envs"]

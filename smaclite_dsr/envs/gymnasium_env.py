@@ -1,0 +1,162 @@
+"""A gymnasium `Env` over any scenario of the package, registered so that EPyMARL's `gymma` wrapper (and
+any framework that takes a gymnasium id) runs it unchanged:
+
+  gymnasium.make("smaclite_dsr:smaclite_dsr/3s5z-v0", sight_range=6)
+  python src/main.py --config=qmix --env-config=gymma with env_args.key="smaclite_dsr:smaclite_dsr/3s5z-v0" \
+      env_args.time_limit=150
+
+Every shipped scenario is `smaclite_dsr/<name>-v0`; `smaclite_dsr/scenario-v0` takes the scenario as a
+make-kwarg (`scenario="path/to/map.yaml"`). Other make-kwargs go to `make_env`: `sight_range`, `seed`,
+env options (`state`, `attack_requires_sight`, `split`, ...) and scenario field overrides
+(`episode_limit=50`).
+
+The contract (the one gymma relies on): `action_space` is a `Tuple` of `Discrete`, `observation_space`
+a `Tuple` of `Box`, one per agent; `reset(seed=, options=)` returns (tuple of per-agent observations,
+info); `step(actions)` takes one int per agent and returns (observations, team reward as a float,
+terminated, truncated, info). Reaching the scenario's episode limit is a truncation (`truncated=True`,
+`info["episode_limit"] = True`, so EPyMARL bootstraps through it). `env.unwrapped` has `n_agents`,
+`seed(seed)` (applied at the next reset), `get_obs()`, `get_state()` and `get_avail_actions()`.
+
+Unavailable actions. Frameworks that ignore masks (gymma treats every action as available) will pick
+impossible orders, so the env does not reject them: an unavailable action is replaced by the agent's
+lowest-numbered available action, which is the no-op where the no-op is available (dead or padded
+combat agents, LBF's NONE, as lbforaging itself treats an invalid action) and otherwise stop (a live
+combat unit: like an SC2 unit given an impossible command, it does not carry the order out).
+Frameworks that mask read `info["action_mask"]` ((n_agents, n_actions) int8, the actions available at
+the next step) or call `get_avail_actions()`. The info of the step that ends an episode holds only
+scalars (`battle_won`, `dead_allies`, `dead_enemies`, `episode_limit`, ...) and no mask: there is no
+next step, and EPyMARL sums and logs every value of that info as a statistic.
+"""
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import gymnasium
+import numpy as np
+from gymnasium import spaces
+
+from smaclite_dsr.envs.base import SingleEnv
+
+ID_PREFIX = "smaclite_dsr/"
+ANY_SCENARIO_ID = f"{ID_PREFIX}scenario-v0"
+OBS_BOUND = np.float32(1e6)
+"""Observation boxes are (-1e6, 1e6): features are bounded, but not by one shared constant."""
+
+
+class GymnasiumEnv(gymnasium.Env):
+    """One env of a scenario with gymnasium's API and per-agent Tuple spaces (see the module docstring)."""
+
+    metadata = {"render_modes": ["rgb_array"], "render_fps": 8}
+
+    def __init__(self, scenario: str | Path | None = None, sight_range: Any = None, seed: int | None = None,
+                 render_mode: str | None = None, **kwargs: Any):
+        from smaclite_dsr.envs.factory import make_env
+
+        if scenario is None:
+            raise TypeError(f"{ANY_SCENARIO_ID} needs the scenario as a make-kwarg: "
+                            f"gymnasium.make({ANY_SCENARIO_ID!r}, scenario='path/to/map.yaml')")
+        if render_mode not in (None, "rgb_array"):
+            raise ValueError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
+        self.env: SingleEnv = make_env(scenario, sight_range=sight_range, seed=seed, **kwargs)
+        vec = self.env.vec
+        self.render_mode = render_mode
+        self.n_agents = vec.n_agents
+        self.n_actions = vec.n_actions
+        self.obs_dim = vec.obs_dim
+        self.state_dim = vec.state_dim
+        self.episode_limit = vec.episode_limit
+        self.observation_space = spaces.Tuple(
+            [spaces.Box(-OBS_BOUND, OBS_BOUND, (vec.obs_dim,), np.float32) for _ in range(vec.n_agents)])
+        self.action_space = spaces.Tuple([spaces.Discrete(vec.n_actions) for _ in range(vec.n_agents)])
+        self._pending_seed: int | None = None
+        self._over = True
+
+    # ----- gymnasium's API -------------------------------------------------------------------------
+    def reset(self, *, seed: int | None = None, options: dict | None = None):
+        """Start an episode; `options={"sight_range": d}` sets d from this episode on."""
+        if seed is None:
+            seed = self._pending_seed
+        self._pending_seed = None
+        super().reset(seed=seed)
+        unknown = sorted(set(options or {}) - {"sight_range"})
+        if unknown:
+            raise ValueError(f"unknown reset option(s) {unknown}; the one option is 'sight_range'")
+        self.env.reset(seed=seed, sight_range=(options or {}).get("sight_range"))
+        self._over = False
+        return self._observations(), {"action_mask": self.get_avail_actions().copy()}
+
+    def step(self, actions):
+        if self._over:
+            raise RuntimeError("the episode is over (or has not started): call reset() first")
+        reward, done, info = self.env.step(self._playable(actions))
+        timeout = bool(info.get("episode_limit", False))
+        out = {k: v for k, v in info.items() if isinstance(v, (bool, int, float, np.number, np.bool_))}
+        if done:
+            self._over = True
+        else:
+            out["action_mask"] = self.get_avail_actions().copy()
+        return self._observations(), float(reward), done and not timeout, done and timeout, out
+
+    def render(self):
+        if self.render_mode is None:
+            return None
+        return self.env.render()
+
+    def close(self):
+        self.env.close()
+
+    # ----- what frameworks read from env.unwrapped --------------------------------------------------
+    def seed(self, seed: int | None = None) -> None:
+        """Seed the episodes from the next reset on (gymma calls `env.unwrapped.seed(seed)`)."""
+        self._pending_seed = None if seed is None else int(seed)
+
+    def get_obs(self) -> np.ndarray:
+        return self.env.get_obs()
+
+    def get_state(self) -> np.ndarray:
+        return self.env.get_state()
+
+    def get_avail_actions(self) -> np.ndarray:
+        return self.env.get_avail_actions()
+
+    def get_env_info(self) -> dict:
+        return self.env.get_env_info()
+
+    @property
+    def sight_range(self) -> float:
+        return self.env.sight_range
+
+    def set_sight_range(self, d: float) -> None:
+        self.env.set_sight_range(d)
+
+    # ----- helpers ---------------------------------------------------------------------------------
+    def _observations(self) -> tuple[np.ndarray, ...]:
+        return tuple(self.env.get_obs().copy())
+
+    def _playable(self, actions) -> np.ndarray:
+        """The agents' actions with each unavailable one replaced by the agent's lowest available action."""
+        acts = np.asarray([int(a) for a in actions], dtype=np.int64)
+        if acts.shape != (self.n_agents,):
+            raise ValueError(f"expected {self.n_agents} actions (one per agent), got {len(acts)}")
+        out_of_range = np.flatnonzero((acts < 0) | (acts >= self.n_actions))
+        if out_of_range.size:
+            a = int(out_of_range[0])
+            raise ValueError(f"agent {a}: action {int(acts[a])} is out of range 0..{self.n_actions - 1}")
+        avail = self.get_avail_actions()
+        blocked = avail[np.arange(self.n_agents), acts] == 0
+        if blocked.any():
+            acts[blocked] = avail[blocked].argmax(axis=1)
+        return acts
+
+
+def register_envs() -> None:
+    """Register `smaclite_dsr/<scenario>-v0` for every shipped scenario and `smaclite_dsr/scenario-v0`."""
+    from smaclite_dsr.scenario import known_scenarios
+
+    entry = f"{__name__}:GymnasiumEnv"
+    ids = {f"{ID_PREFIX}{name}-v0": {"scenario": name} for name in known_scenarios()}
+    ids[ANY_SCENARIO_ID] = {}
+    for env_id, kwargs in ids.items():
+        if env_id not in gymnasium.registry:
+            gymnasium.register(id=env_id, entry_point=entry, kwargs=kwargs, disable_env_checker=False)
