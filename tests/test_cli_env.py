@@ -1,4 +1,5 @@
 """`smaclite-train scenarios` and `smaclite-train replay`, run as a user runs them."""
+import re
 import subprocess
 import sys
 
@@ -21,8 +22,17 @@ def test_replay_writes_an_animated_gif(tmp_path):
     out = cli("replay", "3s5z", "--out", str(path), "--seed", "1", "--sight", "6")
     assert out.returncode == 0, out.stderr
     assert "d=6" in out.stdout
+    frames, steps = re.search(r"\((\d+) frames, (\d+) steps\)", out.stdout).groups()
+    assert int(frames) == int(steps) + 1  # the start, then one frame after each step
     with Image.open(path) as gif:
-        assert gif.n_frames > 5
+        assert gif.n_frames == int(frames)
+
+
+def test_replay_of_a_dynamic_team_map_and_bad_suffix(tmp_path):
+    out = cli("replay", "dt-sz", "--out", str(tmp_path / "dt.gif"), "--seed", "0")
+    assert out.returncode == 0, out.stderr
+    bad = cli("replay", "3m", "--out", str(tmp_path / "replay.avi"))
+    assert bad.returncode != 0 and "a replay is a .gif or an .mp4 file" in bad.stderr
 
 
 def test_replay_unknown_scenario_lists_known():

@@ -26,7 +26,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--seed", type=int, default=12345, metavar="K", help="seed of the test episodes")
     parser.add_argument("--envs", type=int, metavar="N", help="envs stepped together (default: test_parallel_envs)")
     parser.add_argument("--device", choices=["cpu", "cuda"], help="torch device (default: the run's)")
-    parser.add_argument("--gif", metavar="PATH", help="also write a GIF replay of one episode (combat maps)")
+    parser.add_argument("--gif", metavar="PATH", help="also write a replay of one episode (combat maps), the same "
+                                                      "as `smaclite-train replay`: a .gif, or an .mp4 with the "
+                                                      "video extra")
     parser.add_argument("--json", action="store_true", help="print the result as JSON")
 
 
@@ -47,6 +49,13 @@ def run(args: argparse.Namespace) -> int:
         print(f"smaclite-train eval: error: {message}", file=sys.stderr)
         return 2
 
+    if args.gif:
+        from smaclite_dsr.envs.render import check_replay_path
+
+        try:
+            check_replay_path(args.gif)
+        except (ValueError, RuntimeError) as exc:
+            return error(f"--gif: {exc}")
     try:
         cfg = load_run_config(args.run_dir)
         path = Path(args.checkpoint) if args.checkpoint else checkpoint.latest_model(args.run_dir)
@@ -93,9 +102,9 @@ def run(args: argparse.Namespace) -> int:
             return error(f"--gif: {exc}")
         finally:
             gif_env.close()
-        from smaclite_dsr.envs.render import write_gif
+        from smaclite_dsr.envs.render import write_replay
 
-        summary["gif"] = str(write_gif(frames, args.gif))
+        summary["gif"] = str(write_replay(frames, args.gif))
     if args.json:
         print(json.dumps(summary))
     else:

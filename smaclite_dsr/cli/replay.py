@@ -1,6 +1,8 @@
-"""Write an animated GIF of one episode of a combat map under a scripted policy.
+"""Write a replay (animated GIF, or MP4 with the `video` extra) of one episode of a combat map under a
+scripted policy: unit types as letters, attack and heal lines, sight circles, a header and a legend.
 
   smaclite-train replay 3s5z --out replay.gif --policy focus_fire --sight 6 --seed 0
+  smaclite-train replay MMM2 --out replay.mp4          # needs: pip install 'smaclite-dsr[video]'
 """
 from __future__ import annotations
 
@@ -11,7 +13,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     from smaclite_dsr.envs.policies import POLICIES
 
     parser.add_argument("scenario", help="scenario name (see `smaclite-train scenarios`) or YAML path")
-    parser.add_argument("--out", default="replay.gif", help="GIF file to write (default: replay.gif)")
+    parser.add_argument("--out", default="replay.gif", help="file to write, .gif or .mp4 (default: replay.gif)")
     parser.add_argument("--policy", default="focus_fire", choices=sorted(POLICIES),
                         help="scripted policy of the agents (default: focus_fire)")
     parser.add_argument("--sight", type=float, default=None, help="sight range d (default: the scenario's)")
@@ -22,10 +24,14 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     from smaclite_dsr import load_scenario, make_vec_env
     from smaclite_dsr.envs.policies import POLICIES, RandomPolicy
-    from smaclite_dsr.envs.render import write_gif
+    from smaclite_dsr.envs.render import check_replay_path, write_replay
 
+    try:
+        check_replay_path(args.out)
+    except (ValueError, RuntimeError) as exc:
+        raise SystemExit(f"smaclite-train replay: error: {exc}") from None
     scen = load_scenario(args.scenario)
-    if scen.kind != "combat":
+    if scen.kind not in ("combat", "dynamic_team"):
         raise SystemExit(f"replay draws combat maps; {scen.name} is a {scen.kind} scenario")
     env = make_vec_env(scen, 1, sight_range=args.sight, seed=args.seed, autoreset=False)
     env.reset()
@@ -37,8 +43,8 @@ def run(args: argparse.Namespace) -> int:
         if terminated[0]:
             break
     ep = infos[0]["episode"]
-    path = write_gif(frames, args.out, fps=args.fps)
+    path = write_replay(frames, args.out, fps=args.fps)
     outcome = "won" if ep["battle_won"] else ("timed out" if ep["episode_limit"] else "lost")
-    print(f"wrote {path} ({len(frames)} frames): {scen.name}, {args.policy} policy, d={env.sight_range[0]:g}, "
-          f"{outcome}, return {ep['return']:.2f}")
+    print(f"wrote {path} ({len(frames)} frames, {ep['length']} steps): {scen.name}, {args.policy} policy, "
+          f"d={env.sight_range[0]:g}, {outcome}, return {ep['return']:.2f}")
     return 0
