@@ -10,7 +10,7 @@ import sys
 
 SUBCOMMANDS = {
     "scenarios": ("smaclite_dsr.cli.scenarios", "list the scenarios with their sizes"),
-    "replay": ("smaclite_dsr.cli.replay", "write an animated GIF of an episode"),
+    "replay": ("smaclite_dsr.cli.replay", "write a replay (GIF, or MP4) of an episode under a scripted policy"),
     "eval": ("smaclite_dsr.cli.evaluate", "run test episodes from a run's latest checkpoint"),
     "compare": ("smaclite_dsr.cli.compare", "compare methods over seeds on one scenario, with a report"),
     "sweep": ("smaclite_dsr.cli.sweep", "run an experiment file's grid (local pool or Ray), resumably"),
@@ -37,12 +37,17 @@ def main(argv: list[str] | None = None) -> int:
         parser = _parser(argv[0], module, help_text)
         args = parser.parse_args(argv[1:])
     elif not argv or argv[0] in ("-h", "--help"):
+        parser = _parser("", TRAIN_MODULE, "train a run")
         lines = [f"  {name:<10} {h}" for name, (_, h) in SUBCOMMANDS.items()]
-        print("usage: smaclite-train SCENARIO TRAINER [options]   (train a run; see smaclite-train SCENARIO TRAINER -h)\n"
-              "       smaclite-train SUBCOMMAND [options]\n\nsubcommands:\n" + "\n".join(lines))
+        parser.epilog = ("subcommands (smaclite-train SUBCOMMAND -h for each):\n" + "\n".join(lines) +
+                         "\n\nsmaclite-train SCENARIO TRAINER -h lists every setting of --set with its value "
+                         "for that scenario and trainer.")
+        parser.print_help()
         return 0
     else:
         parser = _parser("", TRAIN_MODULE, "train a run")
+        if "-h" in argv or "--help" in argv:
+            importlib.import_module(TRAIN_MODULE).explain(parser, argv)
         args = parser.parse_args(argv)
     from smaclite_dsr.validate import ConfigError
 

@@ -4,12 +4,15 @@ The run goes to OUT/<scenario>/<trainer>/<variant>/seed<k>/ (variant: sight9, ds
 which holds config.yaml (the full resolved config, written first), TensorBoard event files,
 metrics.jsonl (one line per test point) and checkpoints/.
 
-Examples:
-  smaclite-train lbf-10x10-4p-2f-coop qmix --dsr 2,4,6,8,10
-  smaclite-train 8m_vs_9m qmix --sight 21 --dsr 3,6,9,12,15,18,21 --seed 1
+Examples (each trainer's default budget, t_max, and its wall time on a 2-core CPU):
+  smaclite-train lbf-8x8-2p-2f-coop qmix --dsr 2,4,6,8 --t-max 20000    # a quick look: about a minute
+  smaclite-train lbf-10x10-4p-2f-coop qmix --dsr 2,4,6,8,10             # 2.05M steps: about 3 hours
+  smaclite-train 8m_vs_9m qmix --sight 21 --dsr 3,6,9,12,15,18,21 --seed 1 # 2.05M steps: 15 to 17 hours
   smaclite-train 5m_vs_6m vdn --schedule 3,6,9 --t-max 500000 --set lr=0.001 --set env_args.state=global
-  smaclite-train lbf-10x10-4p-2f-coop mappo --dsr 2,4,6,8,10
-  smaclite-train --resume runs/8m_vs_9m/qmix/dsr3-6-9-12-15-18-21/seed1
+  smaclite-train lbf-10x10-4p-2f-coop mappo --dsr 2,4,6,8,10            # 20.05M steps: about 8 hours
+  smaclite-train --resume runs/8m_vs_9m/qmix/dsr3-6-9-12-15-18-21/seed1  # continue a killed run
+A run estimated to take over an hour says so once its early speed is measured.
+`smaclite-train SCENARIO TRAINER -h` lists every setting with its value for that scenario and trainer.
 """
 from __future__ import annotations
 
@@ -19,16 +22,26 @@ import shutil
 import sys
 from pathlib import Path
 
+import yaml
+
 from smaclite_dsr.scenario import known_scenarios
 from smaclite_dsr.sight import spec_from_cli
 from smaclite_dsr.train import config as config_mod
 from smaclite_dsr.validate import ConfigError
 
 
+USAGE = ("smaclite-train SCENARIO TRAINER [options]\n"
+         "       smaclite-train --resume RUN_DIR [--t-max N]\n"
+         "       smaclite-train SUBCOMMAND [options]   (smaclite-train -h lists them)")
+
+
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("scenario", nargs="?", help="scenario name (see `smaclite-train scenarios`) or YAML path")
-    parser.add_argument("trainer", nargs="?", help="trainer name (a file of trainers/: qmix, vdn, iql, ippo, mappo) "
-                                                   "or YAML path")
+    parser.usage = USAGE
+    parser.add_argument("scenario", nargs="?", metavar="SCENARIO",
+                        help="scenario name (see `smaclite-train scenarios`) or YAML path")
+    parser.add_argument("trainer", nargs="?", metavar="TRAINER",
+                        help=f"trainer name, a file of trainers/ ({', '.join(config_mod.known_trainers())}), "
+                             "or YAML path")
     sight = parser.add_argument_group("sight range (default: the scenario's fixed range)")
     sight.add_argument("--sight", metavar="D", help="fixed sight range D; with --dsr/--schedule, names the setting "
                                                     "and must be the set's largest range")
@@ -44,12 +57,52 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--threads", type=int, metavar="N", help="torch threads (default: the config's, 1)")
     parser.add_argument("--set", action="extend", nargs="+", default=[], metavar="KEY=VALUE",
                         help="override settings (one or more, repeatable; values are YAML); keys are listed below")
-    parser.add_argument("--resume", metavar="RUN_DIR", help="continue the run in RUN_DIR from its last checkpoint")
+    parser.add_argument("--resume", metavar="RUN_DIR", help="continue the run in RUN_DIR from its last checkpoint "
+                                                            "(a finished run is left as it is)")
     parser.add_argument("--overwrite", action="store_true", help="replace an existing run folder")
-    parser.add_argument("--no-progress", action="store_true", help="no progress line on stderr")
+    parser.add_argument("--no-progress", action="store_true", help="no progress line (nor time warning) on stderr")
     keys = config_mod.known_keys()
     width = max(map(len, keys))
-    parser.epilog = "settings for --set KEY=VALUE:\n" + "\n".join(f"  {k:<{width}}  {doc}" for k, doc in keys.items())
+    parser.epilog = ("settings for --set KEY=VALUE (every trainer's; `smaclite-train SCENARIO TRAINER -h` shows "
+                     "one trainer's with their values):\n" + "\n".join(f"  {k:<{width}}  {doc}" for k, doc in keys.items()))
+
+
+def _yaml(value) -> str:
+    if isinstance(value, tuple):
+        value = list(value)
+    text = yaml.safe_dump(value, default_flow_style=True, width=10_000).strip()
+    return text.removesuffix("...").strip()
+
+
+def settings_epilog(scenario: str, trainer: str) -> str:
+    """Every setting of TRAINER on SCENARIO with its resolved value (all layers but the command line)."""
+    from smaclite_dsr.train.loop import resolve_sight, scenario_label
+
+    cfg = resolve_sight(config_mod.resolve_config(scenario, trainer))
+    docs = {**config_mod.known_keys(), **config_mod.field_docs(type(cfg.algo))}  # this learner's own docs
+    flat = cfg.to_dict()
+    rows = [(k, _yaml(v)) for k, v in flat.items() if k not in ("scenario", "trainer", "sight", "env_args")]
+    rows += [(f"sight.{k}", _yaml(v)) for k, v in flat["sight"].items()]
+    rows += [(f"env_args.{k}", _yaml(v)) for k, v in flat["env_args"].items()] or [("env_args.KEY", "(none set)")]
+    width = max(len(f"{k} = {v}") for k, v in rows)
+    lines = [f"  {f'{k} = {v}':<{width}}  {docs.get(k, docs['env_args.KEY'])}" for k, v in rows]
+    return (f"settings of {cfg.trainer} on {scenario_label(scenario)} ({cfg.learner}), with their values "
+            f"(defaults < trainers/{cfg.trainer}.yaml < its env_overrides for this kind); change one with "
+            f"--set KEY=VALUE:\n" + "\n".join(lines))
+
+
+def explain(parser: argparse.ArgumentParser, argv: list[str]) -> None:
+    """Before `-h` is handled: with a SCENARIO and a TRAINER given, list that run's settings and values."""
+    try:
+        known, _ = parser.parse_known_args([a for a in argv if a not in ("-h", "--help")])
+    except SystemExit:  # a malformed option: argparse has said so; -h then shows the general help
+        return
+    if not (known.scenario and known.trainer):
+        return
+    try:
+        parser.epilog = settings_epilog(known.scenario, known.trainer)
+    except (ConfigError, ValueError) as exc:
+        parser.epilog = f"cannot list the settings of {known.trainer} on {known.scenario}: {exc}"
 
 
 def _algo_label(algo) -> str:
@@ -64,7 +117,7 @@ def _error(message: str) -> int:
 
 
 def run(args: argparse.Namespace) -> int:
-    from smaclite_dsr.train.loop import resolve_sight, run_dir_for, scenario_label, train
+    from smaclite_dsr.train.loop import finished_step, resolve_sight, run_dir_for, scenario_label, train
 
     try:
         if args.resume:
@@ -87,6 +140,10 @@ def run(args: argparse.Namespace) -> int:
     print(f"run {run_dir}\n  {scenario_label(cfg.scenario)} | {cfg.trainer} ({cfg.learner}, {_algo_label(cfg.algo)}) | "
           f"sight {cfg.sight.mode} {','.join(f'{d:g}' for d in cfg.sight.ranges)} | t_max {cfg.t_max:,} | "
           f"seed {cfg.seed} | {cfg.device}", file=sys.stderr)
+    if args.resume and (done := finished_step(run_dir, cfg.t_max)) is not None:
+        print(f"{run_dir} is finished: its last checkpoint is at step {done:,} (t_max {cfg.t_max:,}); nothing to do "
+              f"(give a larger --t-max to train it further)")
+        return 0
     try:
         result = train(cfg, run_dir, resume=bool(args.resume), progress=not args.no_progress)
     except ValueError as exc:

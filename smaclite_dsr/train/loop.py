@@ -37,7 +37,7 @@ from smaclite_dsr.train import checkpoint
 from smaclite_dsr.train.buffer import EpisodeRecorder, ReplayBuffer, fields_of
 from smaclite_dsr.train.config import TrainConfig, write_run_config
 from smaclite_dsr.train.evaluation import run_test_episodes, step_values
-from smaclite_dsr.train.logger import RunLogger
+from smaclite_dsr.train.logger import RunLogger, read_metrics
 from smaclite_dsr.train.progress import Progress
 
 SEGMENT, TEST, EXPLORE = 1, 2, 3
@@ -335,7 +335,8 @@ class Run:
                 bar.update(c.t_env, self.status())
         if c.last_test_step != c.t_env:
             self.test()
-        self.log_summaries(c.t_env - self.log_steps0, time.perf_counter() - self.log_t0)
+        if c.t_env > self.log_steps0:  # the steps since the last summary, if any (each step is logged once)
+            self.log_summaries(c.t_env - self.log_steps0, time.perf_counter() - self.log_t0)
         self.save()
         bar.update(c.t_env, self.status(), force=True)
         bar.close()
@@ -347,9 +348,23 @@ class Run:
         self.test_env.close()
 
 
+def finished_step(run_dir: str | Path, t_max: int) -> int | None:
+    """The step of the run's last checkpoint when that reaches `t_max` (the run is finished), else None."""
+    try:
+        latest = checkpoint.latest_model(run_dir)
+    except FileNotFoundError:
+        return None
+    step = int(checkpoint.MODEL_RE.search(latest.name).group(1))
+    return step if step >= t_max else None
+
+
 def train(cfg: TrainConfig, run_dir: str | Path, resume: bool = False, progress: bool = True,
           tensorboard: bool = True) -> dict[str, Any]:
-    """Train (or continue) the run in `run_dir`; returns the last test point."""
+    """Train (or continue) the run in `run_dir`; returns the last test point. Resuming a finished run
+    (its last checkpoint at t_max or beyond) changes nothing and returns its last test point."""
+    if resume and finished_step(run_dir, cfg.t_max) is not None:
+        points = read_metrics(run_dir)
+        return {k: v for k, v in points[-1].items() if k != "step"} if points else {}
     run = Run(cfg, run_dir, resume=resume, tensorboard=tensorboard)
     try:
         return run.train(progress=progress)
