@@ -5,6 +5,8 @@ import sys
 
 from PIL import Image
 
+from smaclite_dsr.scenario import scenario_path
+
 
 def cli(*args):
     return subprocess.run([sys.executable, "-m", "smaclite_dsr.cli", *args], capture_output=True, text=True)
@@ -29,8 +31,11 @@ def test_replay_writes_an_animated_gif(tmp_path):
 
 
 def test_replay_of_a_dynamic_team_map_and_bad_suffix(tmp_path):
-    out = cli("replay", "dt-sz", "--out", str(tmp_path / "dt.gif"), "--seed", "0")
+    short = tmp_path / "dt-short.yaml"  # dt-sz with a 20-step limit, to keep the test short
+    short.write_text(scenario_path("dt-sz").read_text().replace("episode_limit: 150", "episode_limit: 20"))
+    out = cli("replay", str(short), "--out", str(tmp_path / "dt.gif"), "--seed", "0", "--policy", "stop")
     assert out.returncode == 0, out.stderr
+    assert "(21 frames, 20 steps)" in out.stdout
     bad = cli("replay", "3m", "--out", str(tmp_path / "replay.avi"))
     assert bad.returncode != 0 and "a replay is a .gif or an .mp4 file" in bad.stderr
 

@@ -12,6 +12,7 @@ from gymnasium.utils.env_checker import check_env
 from gymnasium.wrappers import TimeLimit
 
 import smaclite_dsr
+from smaclite_dsr.envs import GymnasiumEnv
 from smaclite_dsr.scenario import known_scenarios, scenario_path
 
 # gymnasium's checker warns that `seed()` exists; it does because gymma calls env.unwrapped.seed(seed)
@@ -187,3 +188,16 @@ def test_driven_as_epymarl_gymma_drives_it(name, time_limit, kwargs):
     assert returns == _run_gymma(key, time_limit, 3, seed=5, **kwargs)[0]  # seeded through unwrapped.seed
     if name in ("5m_vs_6m", "dt-sz"):
         assert {"battle_won", "dead_allies", "dead_enemies", "episode_limit"} <= set(stats)
+
+
+def test_rgb_array_render_mode_draws_the_replay_frame():
+    env = gymnasium.make("smaclite_dsr/3m-v0", render_mode="rgb_array", sight_range=4)
+    env.reset(seed=0)
+    frame = env.render()
+    assert frame.dtype == np.uint8 and frame.shape[2] == 3
+    np.testing.assert_array_equal(frame, env.unwrapped.env.vec.render(0))
+    plain = gymnasium.make("smaclite_dsr/3m-v0")
+    plain.reset(seed=0)
+    assert plain.render() is None
+    with pytest.raises(ValueError, match="render_mode must be None or 'rgb_array', got 'ansi'"):
+        GymnasiumEnv("3m", render_mode="ansi")
