@@ -118,6 +118,10 @@ def test_unavailable_actions_become_the_lowest_available_one():
     np.testing.assert_array_equal(np.stack(obs), ref.get_obs())
     with pytest.raises(ValueError, match="agent 2: action 12 is out of range 0..11"):
         gym_env.step([1, 1, 12, 1, 1])
+    with pytest.raises(ValueError, match="expected 5 integer actions .one per agent., got 3"):
+        gym_env.step(3)
+    with pytest.raises(ValueError, match="expected 5 actions .one per agent., got 2"):
+        gym_env.step([1, 1])
 
 
 class Gymma:

@@ -136,7 +136,10 @@ class GymnasiumEnv(gymnasium.Env):
 
     def _playable(self, actions) -> np.ndarray:
         """The agents' actions with each unavailable one replaced by the agent's lowest available action."""
-        acts = np.asarray([int(a) for a in actions], dtype=np.int64)
+        try:
+            acts = np.asarray([int(a) for a in actions], dtype=np.int64)
+        except (TypeError, ValueError):
+            raise ValueError(f"expected {self.n_agents} integer actions (one per agent), got {actions!r}") from None
         if acts.shape != (self.n_agents,):
             raise ValueError(f"expected {self.n_agents} actions (one per agent), got {len(acts)}")
         out_of_range = np.flatnonzero((acts < 0) | (acts >= self.n_actions))
