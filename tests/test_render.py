@@ -74,7 +74,7 @@ def test_sight_circles_lie_inside_the_frame(d):
 
 
 def test_header_and_legend_change_with_the_battle():
-    env, frames, *_ = _episode("3s5z", 6, 0)
+    env, frames, *_ = _episode("3m", 6, 0)
     head = slice(0, render.HEADER_H)
     assert not np.array_equal(frames[0][head], frames[-1][head])  # step, alive counts and return move
     legend = slice(frames[0].shape[0] - render.LEGEND_H, None)
