@@ -195,9 +195,26 @@ def _legend(draw: ImageDraw.ImageDraw, type_names: list[str], height: int) -> No
     draw.text((8, y + 18), f"health / shield bars above units    {letters}", fill=MUTED, font=font)
 
 
+def _gif_palette() -> Image.Image:
+    """The frames' colours, with ramps between the pairs that anti-aliased text and circles blend, as one
+    fixed GIF palette: mapping frames onto it is ten times faster than quantising each frame anew, and
+    keeps every named colour exact."""
+    named = [BACKGROUND, OUTSIDE, PLAYABLE, BORDER, TEXT, MUTED, ALLY, ENEMY, DEAD, SIGHT, ATTACK_LINE,
+             ENEMY_ATTACK_LINE, HEAL_LINE, HEALTH, SHIELD, (255, 255, 255)]
+    pairs = [(BACKGROUND, TEXT), (BACKGROUND, MUTED), (BACKGROUND, ALLY), (BACKGROUND, ENEMY), (ALLY, (255, 255, 255)),
+             (ENEMY, (255, 255, 255)), (PLAYABLE, ALLY), (PLAYABLE, ENEMY), (PLAYABLE, SIGHT), (OUTSIDE, SIGHT),
+             (BACKGROUND, DEAD), (PLAYABLE, DEAD)]
+    ramps = [tuple(int(round(a + (b - a) * k / 7)) for a, b in zip(lo, hi)) for lo, hi in pairs for k in range(1, 7)]
+    colours = list(dict.fromkeys(named + ramps))
+    palette = Image.new("P", (1, 1))
+    palette.putpalette([c for rgb in colours for c in rgb])
+    return palette
+
+
 def write_gif(frames: Iterable[np.ndarray], path: str | Path, fps: int = 8) -> Path:
-    """Write RGB frames as an animated GIF; returns the path."""
-    images = [Image.fromarray(f) for f in frames]
+    """Write RGB frames as an animated GIF on the renderer's fixed palette; returns the path."""
+    palette = _gif_palette()
+    images = [Image.fromarray(f).quantize(palette=palette, dither=Image.Dither.NONE) for f in frames]
     if not images:
         raise ValueError("no frames to write")
     path = Path(path)
