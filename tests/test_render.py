@@ -104,3 +104,17 @@ def test_mp4_without_imageio_ffmpeg_says_what_to_install(monkeypatch, tmp_path):
         render.check_replay_path(tmp_path / "x.mp4")
     with pytest.raises(ValueError, match=r"a replay is a \.gif or an \.mp4 file, got suffix '\.avi'"):
         render.check_replay_path(tmp_path / "x.avi")
+
+
+def test_gif_keeps_the_named_colours(tmp_path):
+    env, frames, damage, *_ = _episode("3m", 9, 0)
+    path = render.write_replay(frames, tmp_path / "replay.gif")
+    from PIL import Image
+
+    with Image.open(path) as gif:
+        assert gif.n_frames == len(frames)
+        t = next(i for i, dmg in enumerate(damage) if dmg > 0) + 1  # a frame with an attack line
+        gif.seek(t)
+        back = np.asarray(gif.convert("RGB"))
+    for colour in (render.ATTACK_LINE, render.ALLY, render.ENEMY, render.SIGHT):
+        assert _count(back, colour, slice(None)) == _count(frames[t], colour, slice(None)) > 0
