@@ -116,5 +116,6 @@ def test_gif_keeps_the_named_colours(tmp_path):
         t = next(i for i, dmg in enumerate(damage) if dmg > 0) + 1  # a frame with an attack line
         gif.seek(t)
         back = np.asarray(gif.convert("RGB"))
-    for colour in (render.ATTACK_LINE, render.ALLY, render.ENEMY, render.SIGHT):
-        assert _count(back, colour, slice(None)) == _count(frames[t], colour, slice(None)) > 0
+    for colour in (render.ATTACK_LINE, render.ALLY, render.ENEMY, render.SIGHT, render.HEALTH):
+        drawn = (frames[t] == colour).all(axis=-1)
+        assert drawn.any() and (back[drawn] == colour).all(), colour  # every pixel of it kept exactly
