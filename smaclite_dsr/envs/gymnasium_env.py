@@ -15,7 +15,10 @@ a `Tuple` of `Box`, one per agent; `reset(seed=, options=)` returns (tuple of pe
 info); `step(actions)` takes one int per agent and returns (observations, team reward as a float,
 terminated, truncated, info). Reaching the scenario's episode limit is a truncation (`truncated=True`,
 `info["episode_limit"] = True`, so EPyMARL bootstraps through it). `env.unwrapped` has `n_agents`,
-`seed(seed)` (applied at the next reset), `get_obs()`, `get_state()` and `get_avail_actions()`.
+`seed(seed)` (applied at the next reset), `get_obs()`, `get_state()` and `get_avail_actions()`. It has
+no `state_size`: gymma would take that as the size of its own state, which it always builds by
+concatenating the observations (this package's default `state: concat_obs`); `state_dim` is the size
+of `get_state()`.
 
 Unavailable actions. Frameworks that ignore masks (gymma treats every action as available) will pick
 impossible orders, so the env does not reject them: an unavailable action is replaced by the agent's
