@@ -1,9 +1,9 @@
 """The progress line: no time left promised before the run's steady pace is known, then the rate since."""
-from smaclite_dsr.train.progress import Progress, format_duration
+from smaclite_dsr.train.progress import Progress, duration
 
 
 def test_eta_waits_for_the_steady_pace_then_uses_its_rate():
-    bar = Progress(total=10_000, enabled=False)
+    bar = Progress(total=10_000, enabled=False, warmup_s=0.0)
     bar.t0 = 0.0
     # fast steps before learning starts: no estimate, however fast they were
     assert bar.eta_seconds(2_000, now=1.0) == float("inf")
@@ -17,5 +17,5 @@ def test_eta_waits_for_the_steady_pace_then_uses_its_rate():
 
 
 def test_durations():
-    assert format_duration(42) == "42s" and format_duration(185) == "3m05s"
-    assert format_duration(7620) == "2h07m" and format_duration(float("inf")) == "?"
+    assert duration(42) == "42s" and duration(185) == "3m05s"
+    assert duration(7620) == "2h07m" and duration(float("inf")) == "?"
