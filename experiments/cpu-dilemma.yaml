@@ -16,8 +16,10 @@
 # EPyMARL's every-action-available condition (what the paper trained under, `paper-*.yaml`) MAPPO
 # learns little within 100k steps (0.0-0.15 on lbf-8x8-2p-2f-coop).
 #
-# Part A (LBF, ~65 minutes with --workers 2 on a quiet 2-core machine):
+# Part A (LBF, 65 runs, 50 minutes with --workers 2 on this 2-core machine):
 #   smaclite-train sweep experiments/cpu-dilemma.yaml --only 'lbf-*' --out runs/cpu-dilemma --workers 2
+# Part B (SMAC's 3m, 25 runs of 300k steps, about an hour with --workers 2):
+#   smaclite-train sweep experiments/cpu-dilemma.yaml --only '3m/*' --out runs/cpu-dilemma --workers 2
 # Then the report:
 #   smaclite-train report runs/cpu-dilemma --out docs/results/cpu-dilemma
 name: cpu-dilemma
@@ -37,3 +39,9 @@ groups:
     variants: [sight=2, sight=4, sight=6, sight=8, sight=10, sight=10+dsr, "schedule=2,4,6,8,10"]
     t_max: 200000
     overrides: {test_interval: 20000, log_interval: 20000}
+  - name: smac-3m
+    scenarios: [3m]
+    trainers: [mappo]
+    variants: [sight=3, sight=6, sight=9, sight=9+dsr, "schedule=3,6,9"]
+    t_max: 300000
+    overrides: {test_interval: 30000, log_interval: 30000}
