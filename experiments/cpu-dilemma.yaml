@@ -18,8 +18,12 @@
 #
 # Part A (LBF, 65 runs, 50 minutes with --workers 2 on this 2-core machine):
 #   smaclite-train sweep experiments/cpu-dilemma.yaml --only 'lbf-*' --out runs/cpu-dilemma --workers 2
-# Part B (SMAC's 3m, 25 runs of 300k steps, about an hour with --workers 2):
+# Part B (SMAC's 3m, 25 runs of 300k steps, 25 minutes with --workers 2):
 #   smaclite-train sweep experiments/cpu-dilemma.yaml --only '3m/*' --out runs/cpu-dilemma --workers 2
+# Part A2 (DSR with its window scaled to the budget, decided from part A's controller statistics
+# before any of these runs: the paper's w = 5000 episodes is for 2.05M steps, so w = 5000 * t_max /
+# 2.05M, 250 and 500 episodes here; 10 runs, about 10 minutes):
+#   smaclite-train sweep experiments/cpu-dilemma.yaml --only '*ucb_window*' --out runs/cpu-dilemma --workers 2
 # Then the report:
 #   smaclite-train report runs/cpu-dilemma --out docs/results/cpu-dilemma
 name: cpu-dilemma
@@ -37,6 +41,18 @@ groups:
     scenarios: [lbf-10x10-4p-2f-coop]
     trainers: [mappo]
     variants: [sight=2, sight=4, sight=6, sight=8, sight=10, sight=10+dsr, "schedule=2,4,6,8,10"]
+    t_max: 200000
+    overrides: {test_interval: 20000, log_interval: 20000}
+  - name: lbf-8x8-window
+    scenarios: [lbf-8x8-2p-2f-coop]
+    trainers: [mappo]
+    variants: [sight=8+dsr+ucb_window=250]
+    t_max: 100000
+    overrides: {test_interval: 10000, log_interval: 10000}
+  - name: lbf-10x10-window
+    scenarios: [lbf-10x10-4p-2f-coop]
+    trainers: [mappo]
+    variants: [sight=10+dsr+ucb_window=500]
     t_max: 200000
     overrides: {test_interval: 20000, log_interval: 20000}
   - name: smac-3m
