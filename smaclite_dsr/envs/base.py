@@ -5,6 +5,10 @@ The sight range d is a parameter of the observation function Z(s, n, d) (paper, 
 `set_sight_range` changes it between episodes, and observations are computed lazily from the current
 state and d, so setting d right after an automatic reset gives the new episode's first observation
 under the new range. The observation size never depends on d.
+
+Every env holds one range per agent, an (n_envs, n_agents) array (`sight_ranges`): a shared range is
+the case where an env's agents all have the same one, so there is one code path. `set_sight_range`
+sets one range per env (or one for all); `set_agent_sight_ranges` sets one per agent.
 """
 from __future__ import annotations
 
@@ -12,6 +16,24 @@ from abc import ABC, abstractmethod
 from typing import Any, Sequence
 
 import numpy as np
+
+
+def sight_matrix(d: Any, n_rows: int, n_agents: int, max_sight_range: float, per_agent: bool = False,
+                 who: str = "sight range") -> np.ndarray:
+    """Validate sight ranges and broadcast them to an (n_rows, n_agents) array: the one place an env
+    reads ranges. Shared (`per_agent=False`): one value, or one per row (env). Per agent: one per agent
+    (the same for every row), or an (n_rows, n_agents) array."""
+    arr = check_sight_range(d, max_sight_range, who)
+    if per_agent:
+        if arr.shape not in ((n_agents,), (n_rows, n_agents)):
+            raise ValueError(f"{who}: expected {n_agents} ranges (one per agent) or an array of shape "
+                             f"({n_rows}, {n_agents}), got shape {arr.shape}")
+        return np.broadcast_to(arr, (n_rows, n_agents)).copy()
+    if arr.ndim > 1 or arr.size not in (1, n_rows):
+        raise ValueError(f"{who}: expected one range or {n_rows} (one per env), got shape {arr.shape}; "
+                         "use set_agent_sight_ranges for one range per agent")
+    return np.repeat(arr.reshape(-1, 1), n_agents, axis=1) if arr.size == n_rows else np.full((n_rows, n_agents),
+                                                                                                float(arr.reshape(-1)[0]))
 
 
 def check_sight_range(d: Any, max_sight_range: float, who: str = "sight range") -> np.ndarray:
@@ -51,7 +73,8 @@ class VecEnv(ABC):
             raise ValueError(f"n_envs must be a positive integer, got {n_envs!r}")
         self.n_envs = int(n_envs)
         self.autoreset = autoreset
-        self._sight = np.broadcast_to(check_sight_range(sight_range, self.max_sight_range), (self.n_envs,)).copy()
+        self._sight = sight_matrix(sight_range, self.n_envs, self.n_agents, self.max_sight_range)
+        """(n_envs, n_agents): each agent's current sight range."""
         self._ep_return = np.zeros(self.n_envs)
         self._ep_length = np.zeros(self.n_envs, dtype=np.int64)
         self._ep_sight = self._sight.copy()
@@ -96,6 +119,14 @@ class VecEnv(ABC):
     def extra_env_info(self) -> dict:
         return {}
 
+    unit_type_names: tuple[str, ...] = ("agent",)
+    """Names of the agents' unit types (what `--dsr-per-type` groups by); grid worlds have one."""
+
+    def agent_type_ids(self) -> np.ndarray:
+        """(n_envs, n_agents) int64: each agent's index in `unit_type_names` this episode; -1 for an
+        empty slot."""
+        return np.zeros((self.n_envs, self.n_agents), dtype=np.int64)
+
     # ----- the interface ---------------------------------------------------------------------------
     def _invalidate(self) -> None:
         self._obs = self._state = self._avail = None
@@ -105,7 +136,7 @@ class VecEnv(ABC):
         if seed is not None:
             self._seed(int(seed))
         if sight_range is not None:
-            self._sight[:] = check_sight_range(sight_range, self.max_sight_range)
+            self._sight[:] = sight_matrix(sight_range, self.n_envs, self.n_agents, self.max_sight_range)
         ids = np.arange(self.n_envs)
         self._reset_envs(ids)
         self._begin_episodes(ids)
@@ -137,7 +168,8 @@ class VecEnv(ABC):
                 info["episode"] = {
                     "return": float(self._ep_return[i]),
                     "length": int(self._ep_length[i]),
-                    "sight_range": float(self._ep_sight[i]),
+                    "sight_range": float(self._ep_sight[i].max()),
+                    "sight_ranges": self._ep_sight[i].tolist(),
                     **{k: info[k] for k in ("battle_won", "episode_limit") if k in info},
                 }
                 for name, values in finals.items():
@@ -218,18 +250,32 @@ class VecEnv(ABC):
 
     @property
     def sight_range(self) -> np.ndarray:
-        """The current sight range of each env, shape (n_envs,)."""
+        """The current sight range of each env, shape (n_envs,): its agents' largest (their common
+        range when shared)."""
+        return self._sight.max(axis=1)
+
+    @property
+    def sight_ranges(self) -> np.ndarray:
+        """The current sight range of each agent of each env, shape (n_envs, n_agents)."""
         return self._sight.copy()
 
     def set_sight_range(self, d: Any, env_ids: Sequence[int] | np.ndarray | None = None) -> None:
-        """Set d for all envs (one value, or one per env), or for `env_ids` only.
+        """Set d for all envs (one value, or one per env), or for `env_ids` only; every agent of an
+        env gets its range.
 
         Called at an episode boundary (for an env that just reset itself, before its first action),
         it also sets the range that the new episode reports in its `episode` info.
         """
-        arr = check_sight_range(d, self.max_sight_range)
+        self._set_sight(d, env_ids, per_agent=False)
+
+    def set_agent_sight_ranges(self, d: Any, env_ids: Sequence[int] | np.ndarray | None = None) -> None:
+        """Set one range per agent: `d` is (n_agents,) for every env of `env_ids` (default: all), or
+        (len(env_ids), n_agents). Episode infos then report `sight_ranges` per agent."""
+        self._set_sight(d, env_ids, per_agent=True)
+
+    def _set_sight(self, d: Any, env_ids: Sequence[int] | np.ndarray | None, per_agent: bool) -> None:
         ids = np.arange(self.n_envs) if env_ids is None else np.asarray(env_ids, dtype=np.int64).reshape(-1)
-        self._sight[ids] = np.broadcast_to(arr, ids.shape)
+        self._sight[ids] = sight_matrix(d, len(ids), self.n_agents, self.max_sight_range, per_agent)
         fresh = ids[self._ep_length[ids] == 0]
         self._ep_sight[fresh] = self._sight[fresh]
         self._invalidate()  # observations, and anything derived from them (a concat_obs state), change

@@ -62,6 +62,7 @@ class CombatVecEnv(VecEnv):
         self.split = split
         self.attack_requires_sight = bool(attack_requires_sight)
         self.table = t = UnitTable.of(list(scenario.units.values()))
+        self.unit_type_names = t.names
         self.roster = (DynamicRoster(scenario, t, n_envs, split) if scenario.kind == "dynamic_team"
                        else FixedRoster(scenario, t, n_envs))
         ro = self.roster
@@ -184,6 +185,11 @@ class CombatVecEnv(VecEnv):
     def get_entity_mask(self) -> np.ndarray:
         """(n_envs, n_entities) int8: 1 where the slot holds no unit this episode (padding)."""
         return (~self._present).astype(np.int8)
+
+    def agent_type_ids(self) -> np.ndarray:
+        """(n_envs, n_agents) int64: each agent slot's index in `unit_type_names`; -1 for an empty slot
+        (dynamic teams draw the types each episode)."""
+        return np.where(self._present[:, :self.n_agents], self.world.type_id[:, :self.n_agents], -1)
 
     def action_name(self, action: int) -> str:
         if action < N_FIXED_ACTIONS:

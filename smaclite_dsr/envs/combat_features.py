@@ -1,9 +1,9 @@
 """The observation function Z(s, n, d), the state and the action masks of combat maps, in SMAC's
-layouts, for all agents of all envs in one numba pass each.
+layouts, for all agents of all envs in one numba pass each. `sight` is (E, A): one range per agent.
 
 Observation of an agent (SMAC's `get_obs_agent`): move features, then one row per enemy, one row per
 other ally (ids in order, own id skipped), then its own features. A unit is visible when alive and at
-distance < d; distances and offsets are divided by 9 (SMAC's sight range) whatever d is, so the
+distance < its own d; distances and offsets are divided by 9 (SMAC's sight range) whatever d is, so the
 layout and scale never depend on d. Rows of hidden units, and the whole observation of a dead agent,
 are zero. Feature names come from `FeatureLayout`; the kernels write them in that order.
 """
@@ -107,8 +107,8 @@ def compute_avail(pos, alive, type_id, healer, playable, sight, attack_requires_
             out[e, a, 4] = 1 if px + MOVE_CHECK < x1 else 0
             out[e, a, 5] = 1 if px - MOVE_CHECK > x0 else 0
             reach = SHOOT_RANGE
-            if attack_requires_sight and sight[e] < reach:
-                reach = sight[e] - 1e-9
+            if attack_requires_sight and sight[e, a] < reach:
+                reach = sight[e, a] - 1e-9
             if healer[type_id[e, a]]:
                 for j in range(n_agents):
                     if j == a or not alive[e, j] or healer[type_id[e, j]]:
@@ -138,10 +138,10 @@ def compute_obs(pos, alive, type_id, hp, shield, avail, sight, hp_max, shield_ma
     own_at = ally_at + (n_agents - 1) * fa
     out[:] = 0.0
     for e in range(n_envs):
-        d2 = sight[e] * sight[e]
         for a in range(n_agents):
             if not alive[e, a]:
                 continue
+            d2 = sight[e, a] * sight[e, a]
             px, py = pos[e, a, 0], pos[e, a, 1]
             for k in range(4):
                 out[e, a, k] = avail[e, a, 2 + k]

@@ -9,7 +9,7 @@ Every unit slot is an entity (allies first, then enemies) with one feature row:
   (allies only), position relative to the map centre and to the centre of mass of the live units,
   divided by the playable area's size. A dead unit keeps only its tag and type.
 The observability mask (1 = hidden) of agent a over entity j is 1 when j is dead, absent, or at
-distance >= d; an agent always sees itself. The sight range changes only this mask. The entity mask
+distance >= its own d (`sight` is (E, A), one range per agent); an agent always sees itself. The sight range changes only this mask. The entity mask
 (1 = absent) marks padded slots.
 """
 from __future__ import annotations
@@ -92,11 +92,11 @@ def compute_entities(pos, alive, present, type_id, hp, shield, energy, cooldown,
 
 @njit(cache=True)
 def compute_obs_mask(pos, alive, present, sight, n_agents, out):
-    """(E, n_agents, n_entities) int8, 1 = entity hidden from the agent under the env's sight range d."""
+    """(E, n_agents, n_entities) int8, 1 = entity hidden from the agent under its sight range d."""
     n_envs, n_ent = pos.shape[0], pos.shape[1]
     for e in range(n_envs):
-        d2 = sight[e] * sight[e]
         for a in range(n_agents):
+            d2 = sight[e, a] * sight[e, a]
             for u in range(n_ent):
                 if u == a and present[e, u]:
                     out[e, a, u] = 0

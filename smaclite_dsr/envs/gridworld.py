@@ -49,13 +49,13 @@ class GridVecEnv(VecEnv):
             self._check_whole(sight_range)
         return super().reset(seed=seed, sight_range=sight_range)
 
-    def set_sight_range(self, d: Any, env_ids: Sequence[int] | np.ndarray | None = None) -> None:
+    def _set_sight(self, d: Any, env_ids: Sequence[int] | np.ndarray | None, per_agent: bool) -> None:
         self._check_whole(d)
-        super().set_sight_range(d, env_ids)
+        super()._set_sight(d, env_ids, per_agent)
         self._sight_changed()
 
     def _sight_changed(self) -> None:
-        """Called after `set_sight_range`: the current observations may need building again."""
+        """Called after a sight range was set: the current observations may need building again."""
 
     def sync(self, env_ids: Sequence[int] | np.ndarray | None = None) -> None:
         """Recompute observations and action masks from the package envs' current state (after

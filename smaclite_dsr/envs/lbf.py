@@ -10,7 +10,8 @@ Spec sheet (the package's vector observation, unchanged):
   players in index order. Out-of-sight objects take the package's default (-1, -1, 0).
 - Sight range d is lbforaging's `sight`, a plain attribute read whenever the package builds an
   observation, so d changes between (or within) episodes without rebuilding anything; with d equal
-  to the package's `sight` the observation is exactly the package's. Quirks of the package, kept
+  to the package's `sight` the observation is exactly the package's. With one range per agent
+  (`set_agent_sight_ranges`) each agent's observation is the package's at its own range. Quirks of the package, kept
   because the published numbers come from it:
   * coordinates are relative to the agent's view window clipped at the border
     (`pos - centre + min(d, centre)` per axis), so d changes their meaning, not only their masking;
@@ -62,8 +63,8 @@ class LBFVecEnv(GridVecEnv):
         self.envs = [ForagingEnv(**kwargs) for _ in range(n_envs)]
         self._init_grid(n_envs, d, seed, autoreset)
         self._raw = np.zeros((self.n_envs, self.n_agents, self.obs_dim), dtype=np.float32)
-        self._raw_sight = np.full(self.n_envs, -1, dtype=np.int64)
-        """The sight each env's `_raw` observations were built at; -1: build them again."""
+        self._raw_sight = np.full((self.n_envs, self.n_agents), -1, dtype=np.int64)
+        """The sight each agent's `_raw` observation was built at; -1: build it again."""
         self._stale = True
         """Whether some `_raw_sight` may differ from the env's current sight range."""
 
@@ -77,36 +78,53 @@ class LBFVecEnv(GridVecEnv):
         sight = self._sight.astype(np.int64)
         for i in env_ids.tolist():
             env = self.envs[i]
-            env.sight = int(sight[i])
+            env.sight = int(sight[i, 0])
             nobs, _ = env.reset()
             self._raw[i] = nobs
-            self._raw_sight[i] = sight[i]
+            self._raw_sight[i] = sight[i, 0]
+        self._build_mixed(sight, env_ids)
 
     def _step(self, actions: np.ndarray) -> tuple[np.ndarray, np.ndarray, list[dict]]:
         acts = actions.tolist()
-        sight = self._sight.tolist()
+        sight = self._sight.astype(np.int64)
+        first = sight[:, 0].tolist()
         rewards, terminated, infos = [], [], []
         raw = self._raw
         for i, env in enumerate(self.envs):
-            env.sight = int(sight[i])
+            env.sight = first[i]
             nobs, rew, done, _, _ = env.step(acts[i])
             raw[i] = nobs
             rewards.append(sum(rew))
             terminated.append(done)
             # Food left at the end means the step limit ended it: a truncation (SMAC's episode_limit).
             infos.append({"episode_limit": bool(env.field.any())} if done else {})
-        if self._stale:  # otherwise every env was already at its sight range
-            self._raw_sight[:] = sight
+        if self._stale:  # otherwise every env was already at its sight ranges
+            self._raw_sight[:] = sight[:, :1]
+        self._build_mixed(sight)
         return np.array(rewards, dtype=np.float64), np.array(terminated, dtype=bool), infos
+
+    def _build_mixed(self, sight: np.ndarray, env_ids: np.ndarray | None = None) -> None:
+        """The package observes at one sight per env (that of agent 0 after a step or reset): in envs
+        whose agents have other ranges, build those agents' observations at their own."""
+        mixed = (sight != sight[:, :1]).any(axis=1)
+        ids = np.flatnonzero(mixed) if env_ids is None else env_ids[mixed[env_ids]]
+        for i in ids.tolist():
+            self._build(i, sight[i])
+
+    def _build(self, i: int, row: np.ndarray) -> None:
+        """Env i's observations, each agent's at its own range (one package call per distinct range)."""
+        env = self.envs[i]
+        for d in np.unique(row).tolist():
+            env.sight = int(d)
+            obs = np.asarray(env._make_gym_obs())
+            self._raw[i][row == d] = obs[row == d]
+        self._raw_sight[i] = row
 
     def _compute_obs(self) -> np.ndarray:
         if self._stale:  # d changed since the package built some observations: build them at the new d
             sight = self._sight.astype(np.int64)
-            for i in np.flatnonzero(self._raw_sight != sight).tolist():
-                env = self.envs[i]
-                env.sight = int(sight[i])
-                self._raw[i] = env._make_gym_obs()
-                self._raw_sight[i] = sight[i]
+            for i in np.flatnonzero((self._raw_sight != sight).any(axis=1)).tolist():
+                self._build(i, sight[i])
             self._stale = False
         return self._raw.copy()
 

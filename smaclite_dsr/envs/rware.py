@@ -12,7 +12,8 @@ Spec sheet:
   at construction), so the env is built at R and every cell with Chebyshev distance > d is masked to
   0, all seven values (the paper's appendix A.2); the length never depends on d. With d = R the
   observation is exactly the package's; for d < R the centre (2d+1)^2 cells are exactly what an env
-  built with `sensor_range=d` observes (the dynamics do not depend on the sensor range). A masked cell
+  built with `sensor_range=d` observes (the dynamics do not depend on the sensor range). Each agent
+  is masked at its own range (`set_agent_sight_ranges`). A masked cell
   differs from an empty seen one, and from one off the map, whose direction slot is UP (1, 0, 0, 0)
   in rware's encoding.
 - State: the concatenation of all agents' (masked) observations. Reward: the sum of the robots'
@@ -106,7 +107,7 @@ class RWAREVecEnv(GridVecEnv):
         sight = self._sight.astype(np.int64)
         if np.all(sight == self.sensor_range):
             return self._raw.copy()
-        return self._raw * self._masks[sight][:, None, :]
+        return self._raw * self._masks[sight]  # (E, A) ranges pick (E, A, obs_dim) masks: each agent its own
 
     def _compute_avail(self) -> np.ndarray:
         return np.ones((self.n_envs, self.n_agents, self.n_actions), dtype=np.int8)
