@@ -36,7 +36,7 @@ def run(args: argparse.Namespace) -> int:
     import torch
 
     from smaclite_dsr.learners import LEARNERS
-    from smaclite_dsr.sight import build_controller
+    from smaclite_dsr.sight import AgentGroups, build_controller
     from smaclite_dsr.train import checkpoint
     from smaclite_dsr.train.config import load_run_config
     from smaclite_dsr.train.evaluation import record_episode, run_test_episodes
@@ -76,9 +76,17 @@ def run(args: argparse.Namespace) -> int:
     learner.load_state_dict(state["learner"], agent_only=True)
     controller = build_controller(cfg.sight, float(info["return_scale"]), cfg.t_max)
     controller.load_state_dict(state["controller"])
-    d = float(args.sight) if args.sight is not None else float(controller.best())
+    best = controller.best()
+    if args.sight is not None or not cfg.sight.per_type:
+        d = float(args.sight) if args.sight is not None else float(best)
+        sight, shown = d, f"{d:g}"
+    else:  # per-type DSR: every test episode's agents get their groups' best ranges
+        groups = AgentGroups(tuple(cfg.sight.groups), env.unit_type_names, env.n_agents, cfg.scenario)
+        d = dict(zip(groups.groups, best))
+        sight = lambda e, ids: groups.apply(e, [best] * len(ids), ids, cfg.sight.largest)  # noqa: E731
+        shown = ", ".join(f"{g} {x:g}" for g, x in d.items())
 
-    result = run_test_episodes(learner, env, episodes, d, args.seed)
+    result = run_test_episodes(learner, env, episodes, sight, args.seed)
     env.close()
     summary = {"checkpoint": str(path), "t_env": int(state["t_env"]), "sight_range": d,
                "episodes": result["episodes"], "return_mean": result["return_mean"],
@@ -88,7 +96,7 @@ def run(args: argparse.Namespace) -> int:
     if args.gif:
         gif_env = make_envs(cfg, 1, seed=args.seed, autoreset=False)
         try:
-            frames, ep = record_episode(learner, gif_env, d, args.seed)
+            frames, ep = record_episode(learner, gif_env, sight, args.seed)
         except NotImplementedError as exc:
             return error(f"--gif: {exc}")
         finally:
@@ -99,7 +107,7 @@ def run(args: argparse.Namespace) -> int:
     if args.json:
         print(json.dumps(summary))
     else:
-        line = (f"{cfg.scenario} | {cfg.trainer} | {path.name} (step {summary['t_env']:,}) | d = {d:g} | "
+        line = (f"{cfg.scenario} | {cfg.trainer} | {path.name} (step {summary['t_env']:,}) | d = {shown} | "
                 f"{summary['episodes']} episodes: return {summary['return_mean']:.4f} ± {summary['return_std']:.4f}")
         if "win_rate" in summary:
             line += f", win rate {summary['win_rate']:.3f}"

@@ -7,6 +7,8 @@ metrics.jsonl (one line per test point) and checkpoints/.
 Examples:
   smaclite-train lbf-10x10-4p-2f-coop qmix --dsr 2,4,6,8,10
   smaclite-train 8m_vs_9m qmix --sight 21 --dsr 3,6,9,12,15,18,21 --seed 1
+  smaclite-train MMM2 qmix --dsr-per-type marine=3,6,9 marauder=3,6,9 medivac=6,9,12
+  smaclite-train 3s5z mappo --dsr 1:21 --controller halving --sight-cost range --cost-lambda 0.005
   smaclite-train 5m_vs_6m vdn --schedule 3,6,9 --t-max 500000 --set lr=0.001 --set env_args.state=global
   smaclite-train lbf-10x10-4p-2f-coop mappo --dsr 2,4,6,8,10
   smaclite-train --resume runs/8m_vs_9m/qmix/dsr3-6-9-12-15-18-21/seed1
@@ -21,6 +23,8 @@ from pathlib import Path
 
 from smaclite_dsr.scenario import known_scenarios
 from smaclite_dsr.sight import spec_from_cli
+from smaclite_dsr.sight.cost import COSTS
+from smaclite_dsr.sight.spec import CONTROLLERS
 from smaclite_dsr.train import config as config_mod
 from smaclite_dsr.validate import ConfigError
 
@@ -36,6 +40,17 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     sight.add_argument("--schedule", metavar="D1,D2,..", help="fixed schedule: the ranges in turn over equal phases")
     sight.add_argument("--ucb-c", type=float, metavar="C", help="SW-UCB exploration constant (default 2)")
     sight.add_argument("--ucb-window", type=int, metavar="W", help="SW-UCB window in episodes (default 5000)")
+    sight.add_argument("--dsr-per-type", nargs="+", metavar="GROUP=D1,D2,..",
+                       help="per-type DSR: one SW-UCB per group, a group being a unit type or agent<i> "
+                            "(e.g. marine=3,6,9 medivac=6,9,12)")
+    sight.add_argument("--dsr-joint", action="store_true", help="per-type DSR with one SW-UCB over the product of "
+                                                                "the groups' sets")
+    sight.add_argument("--controller", choices=CONTROLLERS, help="the bandit of --dsr (default swucb, the paper's); "
+                                                                 "its constants: --set sight.KEY=VALUE")
+    sight.add_argument("--sight-cost", choices=COSTS, help="sensing cost in the DSR objective: range (d), area (d^2) "
+                                                           "or table (--set sight.cost_table={3: 0.1, ...})")
+    sight.add_argument("--cost-lambda", type=float, metavar="L", help="weight of the sensing cost: objective = "
+                                                                      "scaled return - L * cost(d)")
     parser.add_argument("--t-max", type=int, metavar="N", help="training env steps (also extends a resumed run)")
     parser.add_argument("--seed", type=int, metavar="K", help="run seed (default 0)")
     parser.add_argument("--out", default="runs", metavar="DIR", help="folder of runs (default: runs)")
@@ -85,7 +100,7 @@ def run(args: argparse.Namespace) -> int:
                               "or pass --overwrite (or another --variant/--seed)")
             shutil.rmtree(run_dir)
     print(f"run {run_dir}\n  {scenario_label(cfg.scenario)} | {cfg.trainer} ({cfg.learner}, {_algo_label(cfg.algo)}) | "
-          f"sight {cfg.sight.mode} {','.join(f'{d:g}' for d in cfg.sight.ranges)} | t_max {cfg.t_max:,} | "
+          f"sight {cfg.sight.variant()} | t_max {cfg.t_max:,} | "
           f"seed {cfg.seed} | {cfg.device}", file=sys.stderr)
     try:
         result = train(cfg, run_dir, resume=bool(args.resume), progress=not args.no_progress)
@@ -94,7 +109,9 @@ def run(args: argparse.Namespace) -> int:
     line = f"step {cfg.t_max:,}: test return {result.get('test/return_mean', float('nan')):.4f}"
     if "test/win_rate" in result:
         line += f", win rate {result['test/win_rate']:.3f}"
-    print(f"{line} (d = {result.get('sight/eval_range', float('nan')):g}); logs in {run_dir}")
+    d = ", ".join(f"{k[len('sight/eval_range_'):]} {v:g}" for k, v in result.items()
+                  if k.startswith("sight/eval_range_")) or f"{result.get('sight/eval_range', float('nan')):g}"
+    print(f"{line} (d = {d}); logs in {run_dir}")
     return 0
 
 
@@ -106,7 +123,9 @@ def _new_config(args: argparse.Namespace):
     set_items = config_mod.parse_set(args.set)
     flags = {"seed": args.seed, "t_max": args.t_max, "device": args.device, "torch_threads": args.threads}
     base = config_mod.resolve_config(args.scenario, args.trainer, set_items, flags)
-    sight = spec_from_cli(args.sight, args.dsr, args.schedule, args.ucb_c, args.ucb_window, base=base.sight)
+    sight = spec_from_cli(args.sight, args.dsr, args.schedule, args.ucb_c, args.ucb_window, base=base.sight,
+                          per_type=args.dsr_per_type, joint=args.dsr_joint, controller=args.controller,
+                          cost=args.sight_cost, cost_lambda=args.cost_lambda)
     return config_mod.replace(base, sight=sight), None
 
 
@@ -114,6 +133,9 @@ def _resume_config(args: argparse.Namespace):
     changed = [flag for flag, value in (("SCENARIO", args.scenario), ("--sight", args.sight), ("--dsr", args.dsr),
                                         ("--schedule", args.schedule), ("--ucb-c", args.ucb_c),
                                         ("--ucb-window", args.ucb_window), ("--seed", args.seed),
+                                        ("--dsr-per-type", args.dsr_per_type), ("--dsr-joint", args.dsr_joint or None),
+                                        ("--controller", args.controller), ("--sight-cost", args.sight_cost),
+                                        ("--cost-lambda", args.cost_lambda),
                                         ("--variant", args.variant), ("--set", args.set or None))
                if value is not None]
     if changed:

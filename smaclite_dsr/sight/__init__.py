@@ -1,13 +1,26 @@
-"""Sight-range controllers: `Fixed`, `SlidingWindowUCB` (DSR) and `Schedule`; no torch, no env internals.
+"""Sight-range controllers: `Fixed`, `SlidingWindowUCB` (DSR, the default), `Schedule`, the other
+bandits (`DiscountedUCB`, `SlidingWindowThompson`, `EXP3`, `SuccessiveHalving`), per-type DSR
+(`FactoredSWUCB`, `JointSWUCB`) and the sensing cost (`CostAware`); no torch, no env internals.
 
 Each is asked `select(t_env) -> d` at an episode start, told `update(d, episode_return)` at its end,
-and gives `best() -> d` for evaluation; `state_dict()` / `load_state_dict()` for checkpoints.
+and gives `best() -> d` for evaluation; `state_dict()` / `load_state_dict()` for checkpoints. A
+per-type controller's d is a tuple, one range per group (`groups`).
 """
 from smaclite_dsr.sight.base import ReturnWindow, SightController
+from smaclite_dsr.sight.cost import CostAware, SensingCost
+from smaclite_dsr.sight.ducb import DiscountedUCB
+from smaclite_dsr.sight.exp3 import EXP3
+from smaclite_dsr.sight.factored import FactoredSWUCB
 from smaclite_dsr.sight.fixed import Fixed
+from smaclite_dsr.sight.groups import AgentGroups
+from smaclite_dsr.sight.halving import SuccessiveHalving
+from smaclite_dsr.sight.joint import JointSWUCB
 from smaclite_dsr.sight.schedule import Schedule
-from smaclite_dsr.sight.spec import SightSpec, build_controller, check_servable, parse_ranges, spec_from_cli
+from smaclite_dsr.sight.spec import (SightSpec, build_controller, check_servable, parse_per_type, parse_ranges,
+                                     spec_from_cli)
 from smaclite_dsr.sight.swucb import SlidingWindowUCB
+from smaclite_dsr.sight.thompson import SlidingWindowThompson
 
-__all__ = ["Fixed", "ReturnWindow", "Schedule", "SightController", "SightSpec", "SlidingWindowUCB",
-           "build_controller", "check_servable", "parse_ranges", "spec_from_cli"]
+__all__ = ["AgentGroups", "CostAware", "DiscountedUCB", "EXP3", "FactoredSWUCB", "Fixed", "JointSWUCB", "ReturnWindow",
+           "Schedule", "SensingCost", "SightController", "SightSpec", "SlidingWindowThompson", "SlidingWindowUCB",
+           "SuccessiveHalving", "build_controller", "check_servable", "parse_per_type", "parse_ranges", "spec_from_cli"]

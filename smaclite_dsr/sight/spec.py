@@ -2,21 +2,41 @@
 
     --sight 21                      Fixed(21)
     --dsr 3,6,9,12,15,18,21         SlidingWindowUCB over that set (c = --ucb-c, w = --ucb-window)
+    --dsr 1:21:0.5 --controller halving    another bandit (ducb, swts, exp3, halving) over a set;
+                                    A:B[:STEP] is the grid A, A+STEP, ..., B (step 1 by default)
+    --dsr-per-type marine=3,6,9 medivac=6,9,12     one SW-UCB per unit type (or agent<i>) group;
+                                    with --dsr-joint, one SW-UCB over the product of the sets
+    --sight-cost area --cost-lambda 0.001          objective: scaled return - lambda * cost(d)
     --schedule 2,4,6,8,10           Schedule over five equal phases of t_max
 """
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
-from typing import Sequence
+from typing import Any, Mapping, Sequence
+
+import numpy as np
 
 from smaclite_dsr.sight.base import SightController, check_ranges
+from smaclite_dsr.sight.cost import COSTS, CostAware, SensingCost
+from smaclite_dsr.sight.ducb import DiscountedUCB
+from smaclite_dsr.sight.exp3 import EXP3
+from smaclite_dsr.sight.factored import FactoredSWUCB
 from smaclite_dsr.sight.fixed import Fixed
+from smaclite_dsr.sight.halving import SuccessiveHalving
+from smaclite_dsr.sight.joint import JointSWUCB
 from smaclite_dsr.sight.schedule import Schedule
 from smaclite_dsr.sight.swucb import SlidingWindowUCB
+from smaclite_dsr.sight.thompson import SlidingWindowThompson
 
 MODES = ("fixed", "dsr", "schedule")
+CONTROLLERS = ("swucb", "ducb", "swts", "exp3", "halving")
+"""The bandits of mode dsr: the paper's SW-UCB (default), D-UCB, SW Thompson sampling, EXP3, halving."""
 DEFAULT_UCB_C = 2.0
 DEFAULT_UCB_WINDOW = 5000
+DEFAULTS = {"ducb_gamma": 0.999, "ts_sigma": 0.3, "exp3_gamma": 0.1, "halving_budget": 1000}
+PARAM_OF = {"ducb": "ducb_gamma", "swts": "ts_sigma", "exp3": "exp3_gamma", "halving": "halving_budget"}
+SHORT = {"ducb_gamma": "g", "ts_sigma": "s", "exp3_gamma": "g", "halving_budget": "b"}
 
 
 @dataclass(frozen=True)
@@ -28,9 +48,48 @@ class SightSpec:
     ucb_c: float = DEFAULT_UCB_C
     """SW-UCB exploration constant c (paper: 2)."""
     ucb_window: int = DEFAULT_UCB_WINDOW
-    """SW-UCB sliding window w, in episodes (paper: 5000)."""
+    """SW-UCB sliding window w, in episodes (paper: 5000); also SW Thompson sampling's."""
+    controller: str = "swucb"
+    """The bandit of mode dsr: swucb (the paper's), ducb, swts, exp3 or halving."""
+    ducb_gamma: float = DEFAULTS["ducb_gamma"]
+    """D-UCB's discount per episode (memory about 1 / (1 - gamma) episodes)."""
+    ts_sigma: float = DEFAULTS["ts_sigma"]
+    """SW Thompson sampling: assumed spread of one episode's scaled return."""
+    exp3_gamma: float = DEFAULTS["exp3_gamma"]
+    """EXP3's exploration share gamma."""
+    halving_budget: int = DEFAULTS["halving_budget"]
+    """Successive halving: episodes of one pass (then as many on its winner)."""
+    per_type: tuple[tuple[str, tuple[float, ...]], ...] = ()
+    """Per-type DSR: (group, ranges) pairs, a group being a unit type or agent<i>; YAML: a mapping."""
+    joint: bool = False
+    """Per-type DSR with one SW-UCB over the product of the groups' sets (default: one per group)."""
+    cost: str = "none"
+    """Sensing cost of the DSR objective: none, range (d), area (d^2) or table (cost_table)."""
+    cost_lambda: float = 0.0
+    """Weight lambda of the sensing cost: objective = scaled return - lambda * cost(d)."""
+    cost_table: tuple[tuple[float, float], ...] = ()
+    """Cost per range for cost: table, as (range, cost) pairs; YAML: a mapping."""
 
     def __post_init__(self):
+        if self.per_type:
+            groups = tuple((str(g), check_ranges(r)) for g, r in _pairs(self.per_type))
+            names = [g for g, _ in groups]
+            if len(set(names)) != len(names) or not all(names):
+                raise ValueError(f"per-type sight groups must be distinct names, got {names}")
+            object.__setattr__(self, "per_type", groups)
+            union = tuple(sorted({d for _, r in groups for d in r}))
+            if self.ranges and tuple(sorted(check_ranges(self.ranges))) != union:
+                raise ValueError(f"with per-type groups the ranges are their union {list(union)}, got "
+                                 f"{list(self.ranges)}")
+            object.__setattr__(self, "ranges", union)
+            if self.mode != "dsr":
+                raise ValueError(f"per-type sight groups need mode dsr, got {self.mode!r}")
+            if self.controller != "swucb":
+                raise ValueError(f"per-type DSR is SW-UCB (factored or joint), not {self.controller!r}")
+        elif self.joint:
+            raise ValueError("joint needs per-type sight groups (per_type)")
+        if self.cost_table:
+            object.__setattr__(self, "cost_table", tuple((float(d), float(c)) for d, c in _pairs(self.cost_table)))
         if self.mode not in MODES:
             raise ValueError(f"sight mode must be one of {list(MODES)}, got {self.mode!r}")
         if self.ranges:
@@ -43,75 +102,193 @@ class SightSpec:
             raise ValueError(f"ucb_c must be >= 0, got {self.ucb_c}")
         if self.ucb_window < 1:
             raise ValueError(f"ucb_window must be a positive integer, got {self.ucb_window}")
+        self._check_options()
+
+    def _check_options(self) -> None:
+        if self.controller not in CONTROLLERS:
+            raise ValueError(f"controller must be one of {list(CONTROLLERS)}, got {self.controller!r}")
+        if self.controller != "swucb" and self.mode != "dsr":
+            raise ValueError(f"controller {self.controller!r} chooses among ranges: it needs mode dsr")
+        if not 0 < self.ducb_gamma <= 1:
+            raise ValueError(f"ducb_gamma must be in (0, 1], got {self.ducb_gamma}")
+        if not self.ts_sigma > 0:
+            raise ValueError(f"ts_sigma must be positive, got {self.ts_sigma}")
+        if not 0 < self.exp3_gamma <= 1:
+            raise ValueError(f"exp3_gamma must be in (0, 1], got {self.exp3_gamma}")
+        if self.halving_budget < 1:
+            raise ValueError(f"halving_budget must be a positive number of episodes, got {self.halving_budget}")
+        if self.cost not in COSTS:
+            raise ValueError(f"cost must be one of {list(COSTS)}, got {self.cost!r}")
+        if not np.isfinite(self.cost_lambda) or self.cost_lambda < 0:
+            raise ValueError(f"cost_lambda must be >= 0, got {self.cost_lambda}")
+        if (self.cost != "none" or self.cost_lambda > 0) and self.mode != "dsr":
+            raise ValueError(f"a sensing cost enters the DSR controller's objective; mode {self.mode!r} has none")
+        if self.cost_lambda > 0 and self.cost == "none":
+            raise ValueError("cost_lambda > 0 needs a cost (range, area or table)")
+        if self.cost == "table":
+            table = dict(self.cost_table)
+            missing = [d for d in self.ranges if d not in table]
+            if missing:
+                raise ValueError(f"cost_table has no cost for range(s) {', '.join(f'{d:g}' for d in missing)}")
+        elif self.cost_table:
+            raise ValueError(f"cost_table is for cost: table, not cost: {self.cost}")
+
+    @property
+    def groups(self) -> dict[str, tuple[float, ...]]:
+        """Per-type groups and their sets (empty: one range shared by every agent)."""
+        return dict(self.per_type)
+
+    def to_dict(self) -> dict[str, Any]:
+        """The YAML form (config.yaml's `sight`): per_type and cost_table as mappings."""
+        out = dataclasses.asdict(self)
+        out["ranges"] = list(self.ranges)
+        out["per_type"] = {g: list(r) for g, r in self.per_type}
+        out["cost_table"] = {d: c for d, c in self.cost_table}
+        return out
 
     def resolved(self, default_range: float) -> "SightSpec":
         """This spec with the scenario's default range filled in for a bare `fixed`."""
         if self.ranges:
             return self
-        return SightSpec("fixed", (float(default_range),), self.ucb_c, self.ucb_window)
+        return dataclasses.replace(self, ranges=(float(default_range),))
 
     @property
     def largest(self) -> float:
         return max(self.ranges)
 
     def variant(self) -> str:
-        """Run folder name: sight9, dsr3-6-9, schedule2-4-6-8-10 (plus _c/_w when not the paper's)."""
+        """Run folder name: sight9, dsr3-6-9, schedule2-4-6-8-10 (plus _c/_w when not the paper's),
+        dsr3-6-9_ducb, dsrtype_marine3-6-9_medivac6-9-12[_joint], ..._cost-area0.001."""
         ranges = "-".join(f"{d:g}" for d in self.ranges)
         if self.mode == "fixed":
             return f"sight{ranges}"
         name = f"{self.mode}{ranges}"
+        if self.per_type:
+            name = "dsrtype_" + "_".join(f"{g}{'-'.join(f'{d:g}' for d in r)}" for g, r in self.per_type)
+            name += "_joint" * self.joint
         if self.mode == "dsr":
-            if self.ucb_c != DEFAULT_UCB_C:
+            if self.controller != "swucb":
+                param = PARAM_OF[self.controller]
+                name += f"_{self.controller}"
+                if getattr(self, param) != DEFAULTS[param]:
+                    name += f"{SHORT[param]}{getattr(self, param):g}"
+            if self.ucb_c != DEFAULT_UCB_C and self.controller in ("swucb", "ducb"):
                 name += f"_c{self.ucb_c:g}"
-            if self.ucb_window != DEFAULT_UCB_WINDOW:
+            if self.ucb_window != DEFAULT_UCB_WINDOW and self.controller in ("swucb", "swts"):
                 name += f"_w{self.ucb_window}"
+            if self.cost != "none":
+                name += f"_cost-{self.cost}{self.cost_lambda:g}"
         return name
 
 
+def _pairs(value: Any) -> list[tuple[Any, Any]]:
+    return list(value.items()) if isinstance(value, Mapping) else [tuple(p) for p in value]
+
+
+def _interval(part: str) -> list[float]:
+    """'1:21' -> 1, 2, ..., 21; '1:21:0.5' -> 1, 1.5, ..., 21 (the end included when on the grid)."""
+    bits = [float(b) for b in part.split(":")]
+    if len(bits) not in (2, 3) or (len(bits) == 3 and bits[2] <= 0) or bits[1] < bits[0]:
+        raise ValueError(f"an interval is A:B or A:B:STEP with A <= B and STEP > 0, got {part!r}")
+    lo, hi, step = bits[0], bits[1], bits[2] if len(bits) == 3 else 1.0
+    n = int(np.floor((hi - lo) / step + 1e-9)) + 1
+    return [round(lo + k * step, 10) for k in range(n)]
+
+
 def parse_ranges(text: str, flag: str = "ranges") -> tuple[float, ...]:
-    """'3,6,9' -> (3.0, 6.0, 9.0), with an error that names the flag."""
+    """'3,6,9' -> (3.0, 6.0, 9.0); '1:21:0.5' -> the grid 1, 1.5, ..., 21; errors name the flag."""
     try:
-        values = [float(part) for part in str(text).split(",") if part.strip()]
+        values = []
+        for part in str(text).split(","):
+            if part.strip():
+                values += _interval(part) if ":" in part else [float(part)]
         return check_ranges(values)
     except ValueError as exc:
-        raise ValueError(f"{flag}: expected positive distinct numbers separated by commas (e.g. 3,6,9), "
-                         f"got {text!r} ({exc})") from None
+        raise ValueError(f"{flag}: expected positive distinct numbers separated by commas (e.g. 3,6,9) or an "
+                         f"interval A:B[:STEP] (e.g. 1:21:0.5), got {text!r} ({exc})") from None
+
+
+def parse_per_type(items: Sequence[str], flag: str = "--dsr-per-type") -> tuple[tuple[str, tuple[float, ...]], ...]:
+    """['marine=3,6,9', 'medivac=6,9,12'] -> (('marine', (3, 6, 9)), ('medivac', (6, 9, 12)))."""
+    out = []
+    for item in items:
+        group, sep, ranges = str(item).partition("=")
+        if not sep or not group.strip():
+            raise ValueError(f"{flag}: expected GROUP=D1,D2,.. (a unit type or agent<i>, e.g. marine=3,6,9), "
+                             f"got {item!r}")
+        out.append((group.strip(), parse_ranges(ranges, f"{flag} {group.strip()}")))
+    names = [g for g, _ in out]
+    if len(set(names)) != len(names):
+        raise ValueError(f"{flag}: a group is given twice in {list(items)}")
+    return tuple(out)
 
 
 def spec_from_cli(sight: str | None = None, dsr: str | None = None, schedule: str | None = None,
                   ucb_c: float | None = None, ucb_window: int | None = None,
-                  base: SightSpec | None = None) -> SightSpec:
-    """The spec of `--sight/--dsr/--schedule/--ucb-c/--ucb-window` over `base` (the config's).
+                  base: SightSpec | None = None, per_type: Sequence[str] | None = None, joint: bool = False,
+                  controller: str | None = None, cost: str | None = None,
+                  cost_lambda: float | None = None) -> SightSpec:
+    """The spec of `--sight/--dsr/--dsr-per-type/--schedule/...` over `base` (the config's).
 
-    `--sight D` may come with `--dsr` or `--schedule` only to name the setting (paper: "d = 21 with
-    DSR over {3, ..., 21}"): D must then be the set's largest range.
+    `--sight D` may come with `--dsr`, `--dsr-per-type` or `--schedule` only to name the setting
+    (paper: "d = 21 with DSR over {3, ..., 21}"): D must then be the set's largest range.
     """
     base = base or SightSpec()
-    c = base.ucb_c if ucb_c is None else float(ucb_c)
-    w = base.ucb_window if ucb_window is None else int(ucb_window)
-    if dsr is not None and schedule is not None:
-        raise ValueError("give either --dsr or --schedule, not both")
-    if dsr is not None or schedule is not None:
-        mode, flag, text = ("dsr", "--dsr", dsr) if dsr is not None else ("schedule", "--schedule", schedule)
-        ranges = parse_ranges(text, flag)
+    over: dict[str, Any] = {k: v for k, v in (("ucb_c", ucb_c), ("ucb_window", ucb_window),
+                                              ("controller", controller), ("cost", cost),
+                                              ("cost_lambda", cost_lambda)) if v is not None}
+    given = [f for f, v in (("--dsr", dsr), ("--dsr-per-type", per_type), ("--schedule", schedule)) if v]
+    if len(given) > 1:
+        raise ValueError(f"give one of --dsr, --dsr-per-type or --schedule, not both ({' and '.join(given)})")
+    if joint and not per_type:
+        raise ValueError("--dsr-joint needs --dsr-per-type")
+    if given:
+        if per_type:
+            groups = parse_per_type(per_type)
+            ranges, flag, text = tuple(sorted({d for _, r in groups for d in r})), "--dsr-per-type", " ".join(per_type)
+            over.update(mode="dsr", per_type=groups, joint=bool(joint))
+        else:
+            mode, flag, text = ("dsr", "--dsr", dsr) if dsr is not None else ("schedule", "--schedule", schedule)
+            ranges = parse_ranges(text, flag)
+            over.update(mode=mode, per_type=(), joint=False)
         if sight is not None and float(sight) != max(ranges):
             raise ValueError(f"--sight {sight} with {flag} {text}: --sight names the setting and must be the "
                              f"set's largest range ({max(ranges):g}); leave it out otherwise")
-        return SightSpec(mode, ranges, c, w)
+        return dataclasses.replace(base, ranges=ranges, **over)
     if sight is not None:
-        return SightSpec("fixed", parse_ranges(sight, "--sight"), c, w)
-    return SightSpec(base.mode, base.ranges, c, w)
+        over.update(mode="fixed", per_type=(), joint=False)
+        return dataclasses.replace(base, ranges=parse_ranges(sight, "--sight"), **over)
+    return dataclasses.replace(base, **over)
 
 
-def build_controller(spec: SightSpec, return_scale: float, t_max: int) -> SightController:
-    """The controller of a resolved spec (ranges filled in)."""
+def build_controller(spec: SightSpec, return_scale: float, t_max: int, seed: int = 0,
+                     group_shares: Sequence[float] | None = None) -> SightController:
+    """The controller of a resolved spec (ranges filled in). `seed` seeds the randomised bandits
+    (swts, exp3); `group_shares` (each group's share of the agents) weighs a per-type sensing cost."""
     if not spec.ranges:
         raise ValueError("resolve the spec's default range first (SightSpec.resolved)")
     if spec.mode == "fixed":
         return Fixed(spec.ranges[0], return_scale=return_scale, window=spec.ucb_window)
-    if spec.mode == "dsr":
-        return SlidingWindowUCB(spec.ranges, c=spec.ucb_c, window=spec.ucb_window, return_scale=return_scale)
-    return Schedule(spec.ranges, t_max, return_scale=return_scale, window=spec.ucb_window)
+    if spec.mode == "schedule":
+        return Schedule(spec.ranges, t_max, return_scale=return_scale, window=spec.ucb_window)
+    w, rs = spec.ucb_window, return_scale
+    if spec.per_type:
+        cls = JointSWUCB if spec.joint else FactoredSWUCB
+        controller: Any = cls(spec.groups, c=spec.ucb_c, window=w, return_scale=rs)
+    elif spec.controller == "swucb":
+        controller = SlidingWindowUCB(spec.ranges, c=spec.ucb_c, window=w, return_scale=rs)
+    elif spec.controller == "ducb":
+        controller = DiscountedUCB(spec.ranges, gamma=spec.ducb_gamma, c=spec.ucb_c, return_scale=rs, window=w)
+    elif spec.controller == "swts":
+        controller = SlidingWindowThompson(spec.ranges, sigma=spec.ts_sigma, window=w, return_scale=rs, seed=seed)
+    elif spec.controller == "exp3":
+        controller = EXP3(spec.ranges, gamma=spec.exp3_gamma, return_scale=rs, seed=seed, window=w)
+    else:
+        controller = SuccessiveHalving(spec.ranges, budget=spec.halving_budget, return_scale=rs, window=w)
+    if spec.cost != "none":
+        cost = SensingCost(spec.cost, spec.cost_lambda, dict(spec.cost_table), group_shares)
+        controller = CostAware(controller, cost, rs)
+    return controller
 
 
 def check_servable(spec: SightSpec, max_sight_range: float, scenario: str = "this environment") -> None:

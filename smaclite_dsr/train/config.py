@@ -90,9 +90,7 @@ class TrainConfig:
             out[f.name] = getattr(self, f.name)
         out.update(dataclasses.asdict(self.algo))
         out["env_args"] = dict(self.env_args)
-        sight = dataclasses.asdict(self.sight)
-        sight["ranges"] = list(sight["ranges"])
-        out["sight"] = sight
+        out["sight"] = self.sight.to_dict()
         return out
 
 
@@ -166,7 +164,11 @@ def parse_config(data: Mapping[str, Any], source: str) -> TrainConfig:
     if not isinstance(env_args, dict):
         f.fail("env_args", "a mapping of env options", env_args)
     s = f.sub("sight", {})
-    sight_values = read_dataclass(SightSpec, s)
+    sight_values = read_dataclass(SightSpec, s, skip=("per_type", "cost_table"))
+    sight_values["per_type"] = _read_mapping(s, "per_type", "a mapping of group (unit type or agent<i>) -> list of ranges",
+                                             lambda v: isinstance(v, list) and v and all(_is_number(x) for x in v))
+    sight_values["cost_table"] = _read_mapping(s, "cost_table", "a mapping of range -> cost", _is_number,
+                                               key_ok=_is_number)
     s.done()
     f.done()
     try:
@@ -176,6 +178,23 @@ def parse_config(data: Mapping[str, Any], source: str) -> TrainConfig:
     cfg = TrainConfig(learner=learner, env_args=dict(env_args), sight=sight, algo=algo, **run)
     _check(cfg, source)
     return cfg
+
+
+def _is_number(v: Any) -> bool:
+    return isinstance(v, (int, float)) and not isinstance(v, bool)
+
+
+def _read_mapping(f: Fields, name: str, expected: str, value_ok, key_ok=lambda k: isinstance(k, str) and k) -> tuple:
+    """A mapping field of the sight block as (key, value) pairs, checked item by item."""
+    value = f.raw(name, {})
+    if value is None or value == {}:
+        return ()
+    if not isinstance(value, dict):
+        f.fail(name, expected, value)
+    for k, v in value.items():
+        if not key_ok(k) or not value_ok(v):
+            f.fail(f"{name}.{k}", expected, v)
+    return tuple((k, tuple(v) if isinstance(v, list) else v) for k, v in value.items())
 
 
 def _check(cfg: TrainConfig, source: str) -> None:

@@ -16,13 +16,19 @@ def step_values(env: Any, names: tuple[str, ...]) -> dict[str, np.ndarray]:
     return {name: getattr(env, f"get_{name}")() for name in names}
 
 
-def run_test_episodes(learner: Any, env: Any, n_episodes: int, sight_range: float, seed: int) -> dict[str, Any]:
-    """Play `n_episodes`; returns return mean/std, episode length mean, win rate (combat) and the returns."""
+def run_test_episodes(learner: Any, env: Any, n_episodes: int, sight_range: Any, seed: int) -> dict[str, Any]:
+    """Play `n_episodes`; returns return mean/std, episode length mean, win rate (combat) and the returns.
+
+    `sight_range` is one d for every episode, or a function `(env, env_ids)` that sets the ranges of
+    the episodes starting in those envs (per-type DSR: each agent its group's range)."""
     n_envs = env.n_envs
     quota = np.full(n_envs, n_episodes // n_envs)
     quota[: n_episodes % n_envs] += 1
     rng = np.random.default_rng(seed)
-    env.reset(seed=seed, sight_range=sight_range)
+    per_episode = callable(sight_range)
+    env.reset(seed=seed, sight_range=None if per_episode else sight_range)
+    if per_episode:
+        sight_range(env, np.arange(n_envs))
     acting = learner.start_acting(n_envs)
     results: list[list[dict]] = [[] for _ in range(n_envs)]
     while any(len(r) < q for r, q in zip(results, quota)):
@@ -32,6 +38,8 @@ def run_test_episodes(learner: Any, env: Any, n_episodes: int, sight_range: floa
         for i in done:
             if len(results[i]) < quota[i]:
                 results[i].append(infos[i]["episode"])
+        if per_episode and done.size:
+            sight_range(env, done)
         learner.reset_acting(acting, done)
     episodes = [ep for per_env in results for ep in per_env]
     returns = np.array([ep["return"] for ep in episodes], dtype=np.float64)
@@ -45,11 +53,13 @@ def run_test_episodes(learner: Any, env: Any, n_episodes: int, sight_range: floa
     return out
 
 
-def record_episode(learner: Any, env: Any, sight_range: float, seed: int) -> tuple[list[np.ndarray], dict]:
+def record_episode(learner: Any, env: Any, sight_range: Any, seed: int) -> tuple[list[np.ndarray], dict]:
     """One test episode on env 0 of `env`, with a rendered frame before each step (and of the final
-    state when the env does not reset itself)."""
+    state when the env does not reset itself); `sight_range` as in `run_test_episodes`."""
     rng = np.random.default_rng(seed)
-    env.reset(seed=seed, sight_range=sight_range)
+    env.reset(seed=seed, sight_range=None if callable(sight_range) else sight_range)
+    if callable(sight_range):
+        sight_range(env, np.arange(env.n_envs))
     acting = learner.start_acting(env.n_envs)
     frames = []
     while True:

@@ -32,7 +32,7 @@ import torch
 
 from smaclite_dsr.envs import make_vec_env
 from smaclite_dsr.learners import LEARNERS
-from smaclite_dsr.sight import build_controller, check_servable
+from smaclite_dsr.sight import AgentGroups, build_controller, check_servable
 from smaclite_dsr.train import checkpoint
 from smaclite_dsr.train.buffer import EpisodeRecorder, ReplayBuffer, fields_of
 from smaclite_dsr.train.config import TrainConfig, write_run_config
@@ -40,12 +40,17 @@ from smaclite_dsr.train.evaluation import run_test_episodes, step_values
 from smaclite_dsr.train.logger import RunLogger
 from smaclite_dsr.train.progress import Progress
 
-SEGMENT, TEST, EXPLORE = 1, 2, 3
+SEGMENT, TEST, EXPLORE, SIGHT = 1, 2, 3, 4
 """Stream ids of the seeds derived from the run seed."""
 
 
 def derive_seed(seed: int, stream: int, index: int = 0) -> int:
     return int(np.random.SeedSequence([seed, stream, index]).generate_state(1)[0])
+
+
+def stat_label(key: Any) -> str:
+    """A controller statistic's key as text: a range (9 -> '9') or a per-type key as it is."""
+    return key if isinstance(key, str) else f"{key:g}"
 
 
 def scenario_label(scenario: str) -> str:
@@ -57,12 +62,17 @@ def resolve_sight(cfg: TrainConfig) -> TrainConfig:
     reject a range set the env cannot serve (a d above its maximum) before anything else happens."""
     env = make_vec_env(cfg.scenario, 1, **cfg.env_args)
     d, max_range = float(env.sight_range[0]), float(env.max_sight_range)
-    env.close()
     spec = cfg.sight.resolved(d)
     try:
         check_servable(spec, max_range, scenario_label(cfg.scenario))
+        if spec.per_type:
+            env.reset(seed=0)
+            AgentGroups(tuple(spec.groups), env.unit_type_names, env.n_agents,
+                        scenario_label(cfg.scenario)).of(env.agent_type_ids())
     except ValueError as exc:
         raise ValueError(f"cannot use the sight ranges {','.join(f'{r:g}' for r in spec.ranges)}: {exc}") from None
+    finally:
+        env.close()
     return dataclasses.replace(cfg, sight=spec)
 
 
@@ -127,10 +137,15 @@ class Run:
         check_servable(cfg.sight, self.env.max_sight_range, scenario_label(cfg.scenario))
         info = self.env.get_env_info()
         self.n_envs = self.env.n_envs
-        self.controller = build_controller(cfg.sight, return_scale=float(info["return_scale"]), t_max=cfg.t_max)
         learner_cls, _ = LEARNERS[cfg.learner]
         self.learner = learner_cls.from_env_info(cfg.algo, info, self.device)
         obs, state = self.env.reset()
+        self.groups = (AgentGroups(tuple(cfg.sight.groups), self.env.unit_type_names, self.env.n_agents,
+                                   scenario_label(cfg.scenario)) if cfg.sight.per_type else None)
+        """Per-type DSR: which group each agent is in (None: one range per env, shared by its agents)."""
+        shares = self.groups.shares(self.env.agent_type_ids()) if self.groups else None
+        self.controller = build_controller(cfg.sight, return_scale=float(info["return_scale"]), t_max=cfg.t_max,
+                                           seed=derive_seed(cfg.seed, SIGHT), group_shares=shares)
         # the paper's default state is the concatenated observations: store them once
         self.state_from_obs = state.shape[-1] == obs[0].size and np.array_equal(state, obs.reshape(len(obs), -1))
         self.fields = tuple(n for n in self.learner.STEP_FIELDS if not (n == "state" and self.state_from_obs))
@@ -169,13 +184,37 @@ class Run:
         ids = np.arange(self.n_envs)
         self.recorder.restart(ids)
         self.acting = self.learner.start_acting(self.n_envs)
+        self.choice: list = [None] * self.n_envs
+        """Each env's episode's choice: a range, or per-type DSR's tuple of ranges (one per group)."""
         self.sight = np.zeros(self.n_envs)
+        """Each env's episode's mean range over its agents (its range when shared)."""
+        self.area = np.zeros(self.n_envs)
+        """... and mean squared range (the area sensed, up to pi)."""
         self.choose_sight(ids)
 
     def choose_sight(self, env_ids: np.ndarray) -> None:
         for i in env_ids:
-            self.sight[i] = self.controller.select(self.counters.t_env)
-        self.env.set_sight_range(self.sight[env_ids], env_ids)
+            self.choice[i] = self.controller.select(self.counters.t_env)
+        ids = np.asarray(env_ids, dtype=np.int64)
+        if self.groups is None:
+            self.sight[ids] = [self.choice[i] for i in ids]
+            self.area[ids] = self.sight[ids] ** 2
+            self.env.set_sight_range(self.sight[ids], ids)
+            return
+        ranges = self.groups.apply(self.env, [self.choice[i] for i in ids], ids, fill=self.cfg.sight.largest)
+        present = self.env.agent_type_ids()[ids] >= 0
+        n = np.maximum(present.sum(axis=1), 1)
+        self.sight[ids] = (ranges * present).sum(axis=1) / n
+        self.area[ids] = (ranges ** 2 * present).sum(axis=1) / n
+
+    def eval_sight(self):
+        """What the test episodes use: the controller's best range, or (per-type) a function that sets
+        each new test episode's agents to their groups' best ranges."""
+        best = self.controller.best()
+        if self.groups is None:
+            return float(best)
+        groups, fill = self.groups, self.cfg.sight.largest
+        return lambda env, ids: groups.apply(env, [best] * len(ids), ids, fill)
 
     def start_round(self) -> None:
         """Parallel runner: every env starts a new episode (from its own generator: no reseeding)."""
@@ -189,7 +228,7 @@ class Run:
         ep = info["episode"]
         final = {name: info[f"final_{name}"] for name in self.fields}
         self.buffer.add(self.recorder.finish(i, final, info["final_avail_actions"]))
-        self.controller.update(self.sight[i], ep["return"])
+        self.controller.update(self.choice[i], ep["return"])
         c, s = self.counters, self.summaries
         c.episodes += 1
         c.episodes_since_update += 1
@@ -198,8 +237,11 @@ class Run:
         s.sights.append(float(self.sight[i]))
         if "battle_won" in ep:
             s.wins.append(bool(ep["battle_won"]))
-        self.logger.scalars({"train/return": ep["return"], "train/ep_length": ep["length"],
-                             "sight/range": float(self.sight[i])}, c.t_env)
+        record = {"train/return": ep["return"], "train/ep_length": ep["length"], "sight/range": float(self.sight[i]),
+                  "sight/area": float(self.area[i])}
+        if self.groups is not None:
+            record.update({f"sight/range_{g}": float(d) for g, d in zip(self.groups.groups, self.choice[i])})
+        self.logger.scalars(record, c.t_env)
 
     # ----- learning, testing, logging, saving ------------------------------------------------------
     def learn(self) -> None:
@@ -214,8 +256,8 @@ class Run:
 
     def test(self) -> dict[str, Any]:
         c = self.counters
-        d = float(self.controller.best())
-        result = run_test_episodes(self.learner, self.test_env, self.cfg.test_episodes, d,
+        best = self.controller.best()
+        result = run_test_episodes(self.learner, self.test_env, self.cfg.test_episodes, self.eval_sight(),
                                    derive_seed(self.cfg.seed, TEST, c.tests))
         c.tests += 1
         c.last_test_step = c.t_env
@@ -223,8 +265,12 @@ class Run:
                   "test/ep_length_mean": result["ep_length_mean"]}
         if "win_rate" in result:
             record["test/win_rate"] = result["win_rate"]
-        record.update({"sight/eval_range": d, "train/episodes": c.episodes,
-                       "sight/stats": {f"{k:g}": [m if math.isfinite(m) else None, n]
+        if self.groups is None:
+            record["sight/eval_range"] = float(best)
+        else:
+            record.update({f"sight/eval_range_{g}": float(d) for g, d in zip(self.groups.groups, best)})
+        record.update({"train/episodes": c.episodes,
+                       "sight/stats": {stat_label(k): [m if math.isfinite(m) else None, n]
                                        for k, (m, n) in self.controller.stats().items()}})
         self.logger.test_point(c.t_env, record)
         self.last_test = record
@@ -244,9 +290,10 @@ class Run:
             log.scalar("train/steps_per_sec", elapsed_steps / elapsed_s, t)
         if s.sights:
             log.histogram("sight/range_hist", s.sights, t)
-        for d, (mean, count) in self.controller.stats().items():
-            log.scalar(f"sight/mean_d{d:g}", mean, t)
-            log.scalar(f"sight/count_d{d:g}", count, t)
+        for key, (mean, count) in self.controller.stats().items():
+            label = key if isinstance(key, str) else f"d{key:g}"
+            log.scalar(f"sight/mean_{label}", mean, t)
+            log.scalar(f"sight/count_{label}", count, t)
         if s.losses:
             for key in s.losses[0]:
                 log.scalar(f"losses/{key}", float(np.mean([x[key] for x in s.losses])), t)
@@ -271,7 +318,9 @@ class Run:
             head = f"test return {t['test/return_mean']:.3f}"
         else:
             head = "test -"
-        return f"{head} | d={self.sight[0]:g} | eps {self.learner.epsilon(self.counters.t_env):.2f}"
+        d = (f"d={self.sight[0]:g}" if self.groups is None else
+             "d=" + ",".join(f"{g}:{x:g}" for g, x in zip(self.groups.groups, self.choice[0])))
+        return f"{head} | {d} | eps {self.learner.epsilon(self.counters.t_env):.2f}"
 
     # ----- the loop --------------------------------------------------------------------------------
     def step(self, recording: np.ndarray | None = None) -> np.ndarray:
