@@ -352,8 +352,8 @@ def paper_column(s: Setting) -> tuple[str, float | None, str] | None:
         m = parse_method(s.method)
     except ValueError:
         return None
-    if m.mode == "schedule" or (m.mode == "dsr" and (m.ranges is not None or any(k.startswith("sight.")
-                                                                                for k in m.sets))):
+    if m.mode == "schedule" or (m.mode == "dsr" and (m.ranges is not None or m.per_type is not None or m.options
+                                                     or any(k.startswith("sight.") for k in m.sets))):
         return None
     d = m.sight
     if d is None:

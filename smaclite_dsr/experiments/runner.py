@@ -22,7 +22,7 @@ from multiprocessing import get_context
 from pathlib import Path
 from typing import Any, Iterable
 
-from smaclite_dsr.experiments.methods import parse_method
+from smaclite_dsr.experiments.methods import agent_unit_types, parse_method
 
 DONE_FILE = "done.json"
 
@@ -58,9 +58,11 @@ def build_config(spec: RunSpec):
     cfg = config_mod.resolve_config(spec.scenario, method.trainer, {**method.sets, **dict(spec.sets)},
                                     {"seed": spec.seed, "t_max": spec.t_max})
     scen = load_scenario(spec.scenario)
-    # the method owns mode and ranges; SW-UCB's constants come from the settings (+ucb_c=, --set sight.ucb_c=)
-    spec = dataclasses.replace(method.sight_spec(scen.kind, scen.sight_range), ucb_c=cfg.sight.ucb_c,
-                               ucb_window=cfg.sight.ucb_window)
+    # the method owns mode, ranges, groups, controller and cost; the bandits' constants come from the
+    # settings (+ucb_c=, --set sight.ucb_c=, sight.ducb_gamma, ...)
+    own = method.sight_spec(scen.kind, scen.sight_range, agent_unit_types(scen))
+    keep = ("ucb_c", "ucb_window", "ducb_gamma", "ts_sigma", "exp3_gamma", "halving_budget", "cost_table")
+    spec = dataclasses.replace(own, **{k: getattr(cfg.sight, k) for k in keep})
     cfg = config_mod.replace(cfg, sight=spec)
     return resolve_sight(cfg)
 

@@ -130,8 +130,6 @@ class SightSpec:
             missing = [d for d in self.ranges if d not in table]
             if missing:
                 raise ValueError(f"cost_table has no cost for range(s) {', '.join(f'{d:g}' for d in missing)}")
-        elif self.cost_table:
-            raise ValueError(f"cost_table is for cost: table, not cost: {self.cost}")
 
     @property
     def groups(self) -> dict[str, tuple[float, ...]]:
