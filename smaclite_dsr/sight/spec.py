@@ -34,7 +34,7 @@ CONTROLLERS = ("swucb", "ducb", "swts", "exp3", "halving")
 """The bandits of mode dsr: the paper's SW-UCB (default), D-UCB, SW Thompson sampling, EXP3, halving."""
 DEFAULT_UCB_C = 2.0
 DEFAULT_UCB_WINDOW = 5000
-DEFAULTS = {"ducb_gamma": 0.999, "ts_sigma": 0.3, "exp3_gamma": 0.1, "halving_budget": 1000}
+DEFAULTS = {"ducb_gamma": 0.999, "ts_sigma": 0.3, "exp3_gamma": 0.1, "exp3_alpha": 0.001, "halving_budget": 1000}
 PARAM_OF = {"ducb": "ducb_gamma", "swts": "ts_sigma", "exp3": "exp3_gamma", "halving": "halving_budget"}
 SHORT = {"ducb_gamma": "g", "ts_sigma": "s", "exp3_gamma": "g", "halving_budget": "b"}
 
@@ -57,6 +57,8 @@ class SightSpec:
     """SW Thompson sampling: assumed spread of one episode's scaled return."""
     exp3_gamma: float = DEFAULTS["exp3_gamma"]
     """EXP3's exploration share gamma."""
+    exp3_alpha: float = DEFAULTS["exp3_alpha"]
+    """EXP3.S's weight sharing alpha (0: plain EXP3, which does not follow a switch)."""
     halving_budget: int = DEFAULTS["halving_budget"]
     """Successive halving: episodes of one pass (then as many on its winner)."""
     per_type: tuple[tuple[str, tuple[float, ...]], ...] = ()
@@ -115,6 +117,8 @@ class SightSpec:
             raise ValueError(f"ts_sigma must be positive, got {self.ts_sigma}")
         if not 0 < self.exp3_gamma <= 1:
             raise ValueError(f"exp3_gamma must be in (0, 1], got {self.exp3_gamma}")
+        if not 0 <= self.exp3_alpha < 1:
+            raise ValueError(f"exp3_alpha must be in [0, 1), got {self.exp3_alpha}")
         if self.halving_budget < 1:
             raise ValueError(f"halving_budget must be a positive number of episodes, got {self.halving_budget}")
         if self.cost not in COSTS:
@@ -280,7 +284,8 @@ def build_controller(spec: SightSpec, return_scale: float, t_max: int, seed: int
     elif spec.controller == "swts":
         controller = SlidingWindowThompson(spec.ranges, sigma=spec.ts_sigma, window=w, return_scale=rs, seed=seed)
     elif spec.controller == "exp3":
-        controller = EXP3(spec.ranges, gamma=spec.exp3_gamma, return_scale=rs, seed=seed, window=w)
+        controller = EXP3(spec.ranges, gamma=spec.exp3_gamma, alpha=spec.exp3_alpha, return_scale=rs, seed=seed,
+                          window=w)
     else:
         controller = SuccessiveHalving(spec.ranges, budget=spec.halving_budget, return_scale=rs, window=w)
     if spec.cost != "none":
