@@ -10,7 +10,10 @@ folder (default RUNS_DIR/report) holds report.md, linking:
   (the fixed range d) and with DSR (the paper's set ending at d), the higher in bold;
 - results.md / results.csv: every method of every scenario (schedules, ablations, other sets too);
 - per scenario, learning curves (mean and std band over seeds) and the share of training episodes at
-  each sight range for the methods that vary it; per Table-1 setting, its learning curves.
+  each sight range for the methods that vary it (per unit type for per-type DSR); per Table-1 setting,
+  its learning curves;
+- per scenario that compares fixed ranges or sensing costs, the front of final performance against the
+  mean chosen range (<scenario>_front.png / .csv).
 A run that has not reached its t_max is partial; a setting a sweep asked for (RUNS_DIR/sweep_*.json)
 with no run, or with fewer seeds than asked, is marked as such. Nothing is dropped silently.
 """
@@ -25,6 +28,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("runs_dir", metavar="RUNS_DIR", help="folder of runs (<scenario>/<method>/seed<k>/)")
     parser.add_argument("--out", metavar="DIR", help="report folder (default: RUNS_DIR/report)")
     parser.add_argument("--title", help="the report's title (default: the folder's name)")
+    parser.add_argument("--metric", metavar="TAG", help="test metric of the results table and curves, e.g. "
+                                                        "test/return_mean (default: win rate on SMAC maps, else return)")
     parser.add_argument("--seeds", type=int, metavar="N",
                         help="seeds each setting should have, where no sweep plan says (default: the most found)")
 
@@ -37,7 +42,7 @@ def run(args: argparse.Namespace) -> int:
         print(f"smaclite-train report: error: {root}: no such folder", file=sys.stderr)
         return 2
     report = write_sweep_report(root, args.out, title=args.title or f"Runs under {root}",
-                                expected_seeds=args.seeds)
+                                expected_seeds=args.seeds, metric=args.metric)
     print(f"report: {report}")
     table = report.parent / "table1.md"
     print((table if table.is_file() else report.parent / "results.md").read_text())

@@ -21,7 +21,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, Mapping
 
 from smaclite_dsr.sight import SightSpec
 from smaclite_dsr.sight.cost import COSTS
@@ -53,12 +53,15 @@ class Method:
     options: tuple[tuple[str, Any], ...] = ()
     """Sight settings of the method: joint, controller, cost, cost_lambda."""
 
-    def sight_spec(self, kind: str, default_range: float, unit_types: tuple[str, ...] = ()) -> SightSpec:
-        """The method's sight spec on a scenario of this kind, default range and agents' unit types."""
+    def sight_spec(self, kind: str, default_range: float, unit_types: tuple[str, ...] = (),
+                   settings: Mapping[str, Any] | None = None) -> SightSpec:
+        """The method's sight spec on a scenario of this kind, default range and agents' unit types;
+        `settings`: the other sight fields (the bandits' constants, a cost table) from the run's config."""
         d = self.sight if self.sight is not None else default_range
+        base = dict(settings or {})
         if self.mode == "fixed":
-            return SightSpec("fixed", (d,))
-        opts = dict(self.options)
+            return SightSpec("fixed", (d,), **base)
+        opts = {**base, **dict(self.options)}
         if self.per_type is not None:
             groups = self.per_type
             if not groups:

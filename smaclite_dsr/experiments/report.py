@@ -3,7 +3,8 @@ tables of final results (mean +- std over seeds, and how many), as PNG, Markdown
 
 Runs are found under a folder as `<scenario>/<method...>/seed<k>/` (what `compare`, `sweep` and
 `smaclite-train` write); a run's test points come from its `metrics.jsonl`, the range of each training
-episode from its TensorBoard events (`sight/range`). A run that has not reached its t_max is reported
+episode from its TensorBoard events (`sight/range`, the mean over the agents; per-type DSR also logs
+`sight/range_<group>`). A run that has not reached its t_max is reported
 as partial, and a setting with missing seeds says how many it has: nothing is dropped silently.
 """
 from __future__ import annotations
@@ -33,6 +34,10 @@ class RunData:
     finished: bool
     sight_steps: np.ndarray = field(default_factory=lambda: np.zeros(0))
     sight_ranges: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    sight_groups: dict[str, tuple[np.ndarray, np.ndarray]] = field(default_factory=dict)
+    """Per-type DSR: group -> (env step, range) of every training episode."""
+    sight_area: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    """Mean squared range over the agents of every training episode (aligned with sight_steps)."""
     sight_set: tuple[float, ...] = ()
     """The run's configured ranges (config.yaml `sight.ranges`): its d is the largest."""
     scenario_ref: str = ""
@@ -66,24 +71,38 @@ def load_run(run_dir: str | Path, scenario: str, method: str, seed: int, with_si
     data = RunData(scenario, method, seed, run_dir, t_max, steps, metrics, bool(finished), sight_set=sight_set,
                    scenario_ref=scenario_ref)
     if with_sight:
-        data.sight_steps, data.sight_ranges = read_sight_choices(run_dir)
+        scalars = read_sight_scalars(run_dir)
+        data.sight_steps, data.sight_ranges = scalars.pop("sight/range", (np.zeros(0), np.zeros(0)))
+        data.sight_area = scalars.pop("sight/area", (None, np.zeros(0)))[1]
+        data.sight_groups = {tag[len("sight/range_"):]: v for tag, v in scalars.items()}
     return data
 
 
 def read_sight_choices(run_dir: str | Path) -> tuple[np.ndarray, np.ndarray]:
     """(env step, sight range) of every training episode, from the run's TensorBoard events."""
+    return read_sight_scalars(run_dir).get("sight/range", (np.zeros(0), np.zeros(0)))
+
+
+def read_sight_scalars(run_dir: str | Path) -> dict[str, tuple[np.ndarray, np.ndarray]]:
+    """Per-episode sight scalars of a run (`sight/range`, `sight/area`, `sight/range_<group>`) as
+    tag -> (env steps, values), in step order, from its TensorBoard events."""
     from tensorboard.backend.event_processing.event_accumulator import SCALARS, EventAccumulator
 
-    steps, ranges = [], []
+    found: dict[str, tuple[list, list]] = {}
     for events in sorted(Path(run_dir).glob("events.out.tfevents.*")):
         acc = EventAccumulator(str(events), size_guidance={SCALARS: 0})
         acc.Reload()
-        if "sight/range" in acc.Tags().get("scalars", []):
-            for ev in acc.Scalars("sight/range"):
-                steps.append(ev.step)
-                ranges.append(ev.value)
-    order = np.argsort(steps, kind="stable")
-    return np.asarray(steps)[order], np.asarray(ranges)[order]
+        for tag in acc.Tags().get("scalars", []):
+            if tag in ("sight/range", "sight/area") or tag.startswith("sight/range_"):
+                steps, values = found.setdefault(tag, ([], []))
+                for ev in acc.Scalars(tag):
+                    steps.append(ev.step)
+                    values.append(ev.value)
+    out = {}
+    for tag, (steps, values) in found.items():
+        order = np.argsort(steps, kind="stable")
+        out[tag] = (np.asarray(steps)[order], np.asarray(values)[order])
+    return out
 
 
 def discover(root: str | Path, with_sight: bool = True) -> list[RunData]:
@@ -244,19 +263,28 @@ def plot_curves(settings: Sequence[Setting], metric: str, path: Path, title: str
 
 def plot_sight_choices(settings: Sequence[Setting], path: Path, bins: int = 20) -> Path | None:
     """Per method that varied its range: the share of training episodes at each range over training,
-    pooled over seeds."""
-    varied = [s for s in settings if any(np.unique(r.sight_ranges).size > 1 for r in s.runs)]
-    if not varied:
+    pooled over seeds; per-type DSR gets one panel per group (unit type)."""
+    panels = []  # (title, steps, ranges)
+    for s in settings:
+        groups = list(dict.fromkeys(g for r in s.runs for g in r.sight_groups))
+        if groups:
+            for g in groups:
+                steps = np.concatenate([r.sight_groups[g][0] for r in s.runs if g in r.sight_groups])
+                ranges = np.concatenate([r.sight_groups[g][1] for r in s.runs if g in r.sight_groups])
+                panels.append((f"{s.scenario}: {g} ranges chosen by {s.method} ({len(s.runs)} seeds)", steps, ranges))
+        elif any(np.unique(r.sight_ranges).size > 1 for r in s.runs):
+            panels.append((f"{s.scenario}: ranges chosen by {s.method} ({len(s.runs)} seeds)",
+                           np.concatenate([r.sight_steps for r in s.runs]),
+                           np.concatenate([r.sight_ranges for r in s.runs])))
+    if not panels:
         return None
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, axes = plt.subplots(len(varied), 1, figsize=(6.4, 2.6 * len(varied)), dpi=120, squeeze=False)
-    for ax, s in zip(axes[:, 0], varied):
-        steps = np.concatenate([r.sight_steps for r in s.runs])
-        ranges = np.concatenate([r.sight_ranges for r in s.runs])
+    fig, axes = plt.subplots(len(panels), 1, figsize=(6.4, 2.6 * len(panels)), dpi=100, squeeze=False)
+    for ax, (title, steps, ranges) in zip(axes[:, 0], panels):
         values = np.unique(ranges)
         edges = np.linspace(0, max(steps.max(), 1), bins + 1)
         which = np.clip(np.searchsorted(edges, steps, side="right") - 1, 0, bins - 1)
@@ -268,7 +296,7 @@ def plot_sight_choices(settings: Sequence[Setting], path: Path, bins: int = 20) 
         ax.stackplot(centres, share, labels=[f"d={v:g}" for v in values], alpha=0.85)
         ax.set_ylim(0, 1)
         ax.set_ylabel("share of episodes")
-        ax.set_title(f"{s.scenario}: ranges chosen by {s.method} ({len(s.runs)} seeds)", fontsize=9)
+        ax.set_title(title, fontsize=9)
         ax.legend(fontsize=7, loc="upper right", ncol=len(values))
     axes[-1, 0].set_xlabel("env steps")
     fig.tight_layout()
@@ -279,10 +307,15 @@ def plot_sight_choices(settings: Sequence[Setting], path: Path, bins: int = 20) 
 
 
 def write_report(settings: Sequence[Setting], folder: str | Path, title: str,
-                 expected_seeds=None, notes: Sequence[str] = (), paper_table: bool = False) -> Path:
+                 expected_seeds=None, notes: Sequence[str] = (), paper_table: bool = False,
+                 metric: str | None = None) -> Path:
     """A report folder: learning curves and range choices per scenario, the results table, report.md;
     with `paper_table`, first the table in the form of the paper's Table 1 (see `paper_rows`), with a
-    learning-curve figure per setting."""
+    learning-curve figure per setting; where a scenario compares fixed ranges or sensing costs, the
+    front of final performance against mean chosen range (`experiments.front`). `metric`: the test
+    metric of tables and curves (default: win rate on combat maps, else return)."""
+    from smaclite_dsr.experiments.front import front_rows, front_section
+
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
     lines = [f"# {title}", ""] + [f"{n}" for n in notes] + ([""] if notes else [])
@@ -291,14 +324,17 @@ def write_report(settings: Sequence[Setting], folder: str | Path, title: str,
     all_rows = []
     for scenario in dict.fromkeys(s.scenario for s in settings):
         group_ = [s for s in settings if s.scenario == scenario]
-        metric = main_metric([r for s in group_ for r in s.runs])
-        rows = table_rows(group_, metric, expected_seeds)
+        scen_metric = metric or main_metric([r for s in group_ for r in s.runs])
+        rows = table_rows(group_, scen_metric, expected_seeds)
         all_rows += rows
-        curves = plot_curves(group_, metric, folder / f"{scenario}_curves.png")
+        curves = plot_curves(group_, scen_metric, folder / f"{scenario}_curves.png")
         choices = plot_sight_choices(group_, folder / f"{scenario}_sight_ranges.png")
         lines += [f"## {scenario}", "", f"![learning curves]({curves.name})", ""]
         if choices is not None:
             lines += [f"![sight ranges chosen]({choices.name})", ""]
+        front = front_rows(group_, scen_metric)
+        if front:
+            lines += front_section(front, folder, scenario)
     md_path, csv_path = write_table(all_rows, folder)
     lines += ["## Final results", "", md_path.read_text(), f"(also as [{csv_path.name}]({csv_path.name}))", ""]
     report = folder / "report.md"
@@ -457,7 +493,7 @@ def paper_section(settings: Sequence[Setting], folder: Path, expected=None) -> l
 
 
 def write_sweep_report(root: str | Path, folder: str | Path | None = None, title: str | None = None,
-                       notes: Sequence[str] = (), expected_seeds: int | None = None) -> Path:
+                       notes: Sequence[str] = (), expected_seeds: int | None = None, metric: str | None = None) -> Path:
     """The report of every run under `root`: settings a sweep asked for (its OUT/sweep_*.json) but that
     have no run are listed as missing; without a plan, `expected_seeds` (or the seeds found) is the
     count each setting should have."""
@@ -495,4 +531,4 @@ def write_sweep_report(root: str | Path, folder: str | Path | None = None, title
     head = [f"{n_runs} runs found under `{root}` ({n_done} finished) in {len(ordered)} settings; "
             f"{n_expected} runs expected."]
     return write_report(ordered, folder, title or f"Runs under {root}", expected_seeds=expected,
-                        notes=list(notes) + head, paper_table=True)
+                        notes=list(notes) + head, paper_table=True, metric=metric)

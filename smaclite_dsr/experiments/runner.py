@@ -60,9 +60,9 @@ def build_config(spec: RunSpec):
     scen = load_scenario(spec.scenario)
     # the method owns mode, ranges, groups, controller and cost; the bandits' constants come from the
     # settings (+ucb_c=, --set sight.ucb_c=, sight.ducb_gamma, ...)
-    own = method.sight_spec(scen.kind, scen.sight_range, agent_unit_types(scen))
     keep = ("ucb_c", "ucb_window", "ducb_gamma", "ts_sigma", "exp3_gamma", "exp3_alpha", "halving_budget", "cost_table")
-    spec = dataclasses.replace(own, **{k: getattr(cfg.sight, k) for k in keep})
+    spec = method.sight_spec(scen.kind, scen.sight_range, agent_unit_types(scen),
+                             {k: getattr(cfg.sight, k) for k in keep})
     cfg = config_mod.replace(cfg, sight=spec)
     return resolve_sight(cfg)
 

@@ -1,0 +1,115 @@
+"""The cost of seeing, as a front: final performance against the mean sight range chosen (or its
+cost, the mean squared range) across sensing-cost weights lambda and fixed ranges, per scenario.
+
+A point is a setting (scenario x method): x is the mean over its seeds of the mean range of the
+training episodes in the second half of training (where a controller has settled; the mean over
+agents for per-agent ranges), y the mean ± std over seeds of the final test value. A point is on the
+front when no other point has at least its performance at no more range (and is better in one).
+A scenario gets a front when it compares at least two fixed ranges or has a method with a cost.
+Numbers (`front_rows`) are kept apart from the figure (`plot_front`).
+"""
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any, Sequence
+
+import numpy as np
+
+
+def _late_mean(steps: np.ndarray, values: np.ndarray) -> float:
+    if not values.size:
+        return float("nan")
+    late = steps >= steps.max() / 2
+    return float(values[late].mean())
+
+
+def front_rows(settings: Sequence[Any], metric: str) -> list[dict]:
+    """The front's points of one scenario's settings (empty when it compares no ranges or costs)."""
+    from smaclite_dsr.experiments.methods import parse_method
+
+    parsed = {}
+    for s in settings:
+        try:
+            parsed[s.method] = parse_method(s.method)
+        except ValueError:
+            continue
+    fixed = {m.sight for m in parsed.values() if m.mode == "fixed" and m.sight is not None}
+    costly = any(dict(m.options).get("cost", "none") != "none" for m in parsed.values())
+    if len(fixed) < 2 and not costly:
+        return []
+    rows = []
+    for s in settings:
+        m = parsed.get(s.method)
+        finals = s.finals(metric)
+        if m is None or not finals.size:
+            continue
+        ranges, areas = [], []
+        for r in s.runs:
+            if r.sight_ranges.size:
+                ranges.append(_late_mean(r.sight_steps, r.sight_ranges))
+                area = r.sight_area if r.sight_area.size == r.sight_ranges.size else r.sight_ranges ** 2
+                areas.append(_late_mean(r.sight_steps, area))
+            elif m.mode == "fixed" and r.sight_set:
+                ranges.append(r.sight_set[0])
+                areas.append(r.sight_set[0] ** 2)
+        if not ranges:
+            continue
+        opts = dict(m.options)
+        rows.append({"scenario": s.scenario, "method": s.method, "kind": m.mode if m.per_type is None else "dsr_type",
+                     "cost": opts.get("cost", "none"), "lambda": float(opts.get("cost_lambda", 0.0)),
+                     "mean_range": float(np.mean(ranges)), "mean_area": float(np.mean(areas)),
+                     "metric": metric.split("/")[-1], "mean": float(finals.mean()), "std": float(finals.std()),
+                     "seeds": int(finals.size)})
+    for p in rows:
+        p["on_front"] = not any(q is not p and q["mean_range"] <= p["mean_range"] and q["mean"] >= p["mean"]
+                                and (q["mean_range"] < p["mean_range"] or q["mean"] > p["mean"]) for q in rows)
+    return rows
+
+
+def plot_front(rows: Sequence[dict], path: Path, title: str = "") -> Path:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(6.4, 4.0), dpi=100)
+    for kind, marker in (("fixed", "s"), ("dsr", "o"), ("dsr_type", "^"), ("schedule", "x")):
+        pts = sorted((r for r in rows if r["kind"] == kind), key=lambda r: r["mean_range"])
+        if not pts:
+            continue
+        x = [r["mean_range"] for r in pts]
+        ax.errorbar(x, [r["mean"] for r in pts], yerr=[r["std"] for r in pts], marker=marker, linestyle="-"
+                    if kind == "fixed" else "none", capsize=3, label=kind)
+        for r in pts:
+            label = f"λ={r['lambda']:g}" if r["cost"] != "none" else r["method"].split("+", 1)[-1]
+            ax.annotate(label, (r["mean_range"], r["mean"]), fontsize=7, xytext=(3, 3), textcoords="offset points")
+    front = sorted((r for r in rows if r["on_front"]), key=lambda r: r["mean_range"])
+    if len(front) > 1:
+        ax.step([r["mean_range"] for r in front], [r["mean"] for r in front], where="post", color="k", alpha=0.4,
+                linewidth=1, label="front")
+    ax.set_xlabel("mean sight range chosen (second half of training)")
+    ax.set_ylabel(f"final {rows[0]['metric'].replace('_', ' ')}" if rows else "")
+    ax.set_title(title, fontsize=9)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path)
+    plt.close(fig)
+    return path
+
+
+def front_section(rows: Sequence[dict], folder: Path, scenario: str) -> list[str]:
+    """Report lines: the front's figure and table (also as CSV)."""
+    from smaclite_dsr.experiments.report import write_csv
+
+    stem = f"{scenario}_front"
+    fig = plot_front(rows, folder / f"{stem}.png", title=f"{scenario}: performance against sight")
+    csv_path = write_csv(list(rows), folder / f"{stem}.csv", empty_header="scenario")
+    md = ["| method | cost | λ | mean range | mean d² | final " + rows[0]["metric"] + " | seeds | on front |",
+          "|---|---|--:|--:|--:|--:|--:|---|"]
+    for r in sorted(rows, key=lambda r: r["mean_range"]):
+        md.append(f"| {r['method']} | {r['cost']} | {r['lambda']:g} | {r['mean_range']:.2f} | {r['mean_area']:.1f} | "
+                  f"{r['mean']:.3f} ± {r['std']:.3f} | {r['seeds']} | {'yes' if r['on_front'] else ''} |")
+    return [f"### {scenario}: the cost of seeing", "", f"![front]({fig.name})", "", *md, "",
+            f"(also as [{csv_path.name}]({csv_path.name}))", ""]

@@ -1,0 +1,158 @@
+"""Per-type DSR, other bandits and the sensing cost through the loop, the CLI, experiment methods
+and reports, on tiny budgets, with every learner family."""
+import json
+
+import numpy as np
+import pytest
+import yaml
+
+from smaclite_dsr.cli import main
+from smaclite_dsr.experiments.front import front_rows, front_section
+from smaclite_dsr.experiments.methods import parse_method
+from smaclite_dsr.experiments.report import RunData, Setting, discover, group, plot_sight_choices
+from smaclite_dsr.experiments.runner import RunSpec, build_config, execute
+from smaclite_dsr.train import load_run_config
+from smaclite_dsr.train.logger import read_metrics
+
+TINY = ["--set", "batch_size=2", "buffer_size=20", "hidden_dim=8", "hypernet_embed=8", "mixing_embed_dim=8",
+        "test_episodes=2", "test_parallel_envs=2", "test_interval=150", "log_interval=100", "save_interval=300",
+        "--no-progress"]
+EXTRA = {"qmix": [], "im_qatten": ["--set", "attn_embed_dim=8", "training_iters=1"],
+         "mappo": ["--set", "batch_size=1", "buffer_size=1", "parallel_envs=2"]}
+TINY_SETS = (("hidden_dim", 8), ("batch_size", 2), ("buffer_size", 8), ("test_episodes", 2), ("test_interval", 100),
+             ("save_interval", 200), ("log_interval", 100), ("test_parallel_envs", 2))
+
+
+@pytest.mark.parametrize("scenario, trainer, groups", [
+    ("3s5z", "qmix", ["stalker=3,6", "zealot=6,9"]),
+    ("dt-MMM", "im_qatten", ["marine=3,6", "marauder=6", "medivac=6,9"]),
+    ("MMM2", "mappo", ["marine=3,9", "marauder=3,9", "medivac=9"]),
+])
+def test_per_type_dsr_runs_with_every_learner_family(tmp_path, scenario, trainer, groups):
+    tiny = [x for x in TINY if trainer != "mappo" or x.split("=")[0] not in ("batch_size", "buffer_size",
+                                                                             "hypernet_embed", "mixing_embed_dim")]
+    assert main([scenario, trainer, "--dsr-per-type", *groups, "--t-max", "300", "--out", str(tmp_path), *tiny,
+                 *EXTRA[trainer]]) == 0
+    variant = "dsrtype_" + "_".join(g.replace("=", "").replace(",", "-") for g in groups)
+    run = tmp_path / scenario / trainer / variant / "seed0"
+    cfg = load_run_config(run)
+    assert cfg.sight.groups == {g.split("=")[0]: tuple(float(x) for x in g.split("=")[1].split(",")) for g in groups}
+    rows = read_metrics(run)
+    names = [g.split("=")[0] for g in groups]
+    assert all(f"sight/eval_range_{n}" in rows[-1] for n in names)
+    assert all(rows[-1][f"sight/eval_range_{n}"] in cfg.sight.groups[n] for n in names)
+    runs = discover(tmp_path)
+    assert sorted(runs[0].sight_groups) == sorted(names)
+    for n in names:  # every training episode's choice per type, from the TensorBoard events
+        steps, ranges = runs[0].sight_groups[n]
+        assert steps.size == runs[0].sight_steps.size and set(ranges) <= set(cfg.sight.groups[n])
+    # a per-agent mean range: between the smallest and the largest of the groups' choices
+    assert np.all(runs[0].sight_ranges >= min(cfg.sight.ranges)) and np.all(runs[0].sight_ranges <= max(cfg.sight.ranges))
+    assert plot_sight_choices(group(runs), tmp_path / "choices.png").stat().st_size > 1000
+
+
+def test_per_type_eval_and_joint_cost_controller(tmp_path, capsys):
+    args = ["3s5z", "qmix", "--dsr-per-type", "stalker=3,9", "zealot=3,9", "--dsr-joint", "--sight-cost", "area",
+            "--cost-lambda", "0.001", "--t-max", "300", "--out", str(tmp_path), *TINY]
+    assert main(args) == 0
+    run = tmp_path / "3s5z" / "qmix" / "dsrtype_stalker3-9_zealot3-9_joint_cost-area0.001" / "seed0"
+    cfg = load_run_config(run)
+    assert cfg.sight.joint and cfg.sight.cost == "area" and cfg.sight.cost_lambda == 0.001
+    capsys.readouterr()
+    assert main(["eval", str(run), "--episodes", "2", "--envs", "2", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
+    assert set(out["sight_range"]) == {"stalker", "zealot"} and out["episodes"] == 2
+
+
+def test_per_type_errors_name_the_group(tmp_path, capsys):
+    assert main(["MMM2", "qmix", "--dsr-per-type", "zergling=3,6", "--out", str(tmp_path), "--no-progress"]) == 2
+    assert "per-type sight group 'zergling': MMM2 has no such unit type" in capsys.readouterr().err
+    assert main(["MMM2", "qmix", "--dsr-per-type", "marine=3,6", "--out", str(tmp_path), "--no-progress"]) == 2
+    assert "which no per-type sight group names" in capsys.readouterr().err
+    assert not any(tmp_path.rglob("config.yaml"))
+
+
+@pytest.mark.parametrize("controller", ["ducb", "swts", "exp3", "halving"])
+def test_other_controllers_train(tmp_path, controller):
+    assert main(["lbf-8x8-2p-2f-coop", "qmix", "--dsr", "2:8:2", "--controller", controller, "--t-max", "300",
+                 "--out", str(tmp_path), *TINY]) == 0
+    run = next(tmp_path.rglob("config.yaml")).parent
+    assert run.parent.name == f"dsr2-4-6-8_{controller}"
+    assert read_metrics(run)[-1]["sight/eval_range"] in (2, 4, 6, 8)
+
+
+def test_config_round_trip_of_mappings(tmp_path):
+    cfg = build_config(RunSpec("MMM2", "qmix+dsr_type+cost=table", 0, 100,
+                               (("sight.cost_table", {3: 0.1, 6: 0.2, 9: 0.4}),)))
+    assert cfg.sight.groups == {"marauder": (3, 6, 9), "marine": (3, 6, 9), "medivac": (3, 6, 9)}
+    assert dict(cfg.sight.cost_table) == {3.0: 0.1, 6.0: 0.2, 9.0: 0.4}
+    from smaclite_dsr.train.config import write_run_config
+
+    write_run_config(cfg, tmp_path)
+    saved = yaml.safe_load((tmp_path / "config.yaml").read_text())["sight"]
+    assert saved["per_type"] == {"marauder": [3.0, 6.0, 9.0], "marine": [3.0, 6.0, 9.0], "medivac": [3.0, 6.0, 9.0]}
+    assert load_run_config(tmp_path) == cfg
+    (tmp_path / "config.yaml").write_text((tmp_path / "config.yaml").read_text().replace(
+        "  per_type:\n    marauder:", "  per_type:\n    marauder: nine\n    other:"))
+    with pytest.raises(Exception, match="per_type.marauder"):
+        load_run_config(tmp_path)
+
+
+def test_method_modifiers():
+    m = parse_method("qmix+dsr_type=marine:3,6,9+dsr_type=medivac:6,9,12+joint")
+    assert m.per_type == (("marine", (3, 6, 9)), ("medivac", (6, 9, 12))) and dict(m.options) == {"joint": True}
+    spec = m.sight_spec("combat", 9)
+    assert spec.joint and spec.ranges == (3, 6, 9, 12)
+    auto = parse_method("mappo+dsr_type").sight_spec("dynamic_team", 9, ("marine", "marauder", "medivac"))
+    assert auto.groups == {"marine": (3, 6, 9), "marauder": (3, 6, 9), "medivac": (3, 6, 9)}
+    with pytest.raises(ValueError, match="needs unit types"):
+        parse_method("qmix+dsr_type").sight_spec("lbf", 8, ())
+    cost = parse_method("qmix+dsr+cost=range+lambda=0.01+controller=ducb").sight_spec("lbf", 8)
+    assert cost.cost == "range" and cost.cost_lambda == 0.01 and cost.controller == "ducb"
+    for bad, message in [("qmix+dsr+controller=ucb", "expected one of swucb"), ("qmix+dsr+lambda=x", "a number"),
+                         ("qmix+joint", "need \\+dsr"), ("qmix+dsr_type=marine", "GROUP:D1,D2")]:
+        with pytest.raises(ValueError, match=message):
+            parse_method(bad)
+
+
+def _run(method, seed, final, ranges, steps=None):
+    steps = np.arange(len(ranges)) * 10 if steps is None else steps
+    return RunData("lbf", method, seed, None, 100, np.array([50, 100]),
+                   {"test/return_mean": np.array([0.0, final])}, True, sight_steps=steps,
+                   sight_ranges=np.asarray(ranges, dtype=float))
+
+
+def test_front_on_known_numbers(tmp_path):
+    settings = [
+        Setting("lbf", "qmix+sight=2", [_run("qmix+sight=2", 0, 0.2, [2] * 4), _run("qmix+sight=2", 1, 0.4, [2] * 4)]),
+        Setting("lbf", "qmix+sight=8", [_run("qmix+sight=8", 0, 0.5, [8] * 4)]),
+        # the second half of training (steps >= 15) chose 4 and 6: mean range 5
+        Setting("lbf", "qmix+dsr+cost=range+lambda=0.01", [_run("qmix+dsr+cost=range+lambda=0.01", 0, 0.6,
+                                                                 [8, 8, 4, 6])]),
+        Setting("lbf", "qmix+dsr+cost=range+lambda=0.1", [_run("qmix+dsr+cost=range+lambda=0.1", 0, 0.1, [2, 2, 3, 3])]),
+    ]
+    rows = {r["method"]: r for r in front_rows(settings, "test/return_mean")}
+    assert rows["qmix+sight=2"]["mean"] == pytest.approx(0.3) and rows["qmix+sight=2"]["std"] == pytest.approx(0.1)
+    assert rows["qmix+dsr+cost=range+lambda=0.01"]["mean_range"] == 5.0
+    assert rows["qmix+dsr+cost=range+lambda=0.01"]["mean_area"] == pytest.approx((16 + 36) / 2)
+    assert rows["qmix+dsr+cost=range+lambda=0.1"]["lambda"] == 0.1
+    # sight=8 (0.5 at d 8) is dominated by lambda=0.01 (0.6 at d 5), lambda=0.1 (0.1 at d 3) by
+    # sight=2 (0.3 at d 2)
+    assert {m: r["on_front"] for m, r in rows.items()} == {
+        "qmix+sight=2": True, "qmix+sight=8": False, "qmix+dsr+cost=range+lambda=0.01": True,
+        "qmix+dsr+cost=range+lambda=0.1": False}
+    lines = front_section(list(rows.values()), tmp_path, "lbf")
+    assert (tmp_path / "lbf_front.png").stat().st_size > 1000 and (tmp_path / "lbf_front.csv").is_file()
+    assert any("| qmix+sight=8 | none | 0 | 8.00 | 64.0 | 0.500 ± 0.000 | 1 |  |" in x for x in lines)
+    assert front_rows(settings[2:3], "test/return_mean") != []  # a cost alone is enough for a front
+    assert front_rows(settings[:1], "test/return_mean") == []   # one fixed range: nothing to trade
+
+
+def test_report_draws_the_front_from_real_runs(tmp_path):
+    for method in ("qmix+sight=2", "qmix+sight=8", "qmix+dsr=2,8+cost=range+lambda=0.05"):
+        assert execute(RunSpec("lbf-8x8-2p-2f-coop", method, 0, 200, TINY_SETS), tmp_path)["state"] == "done"
+    assert main(["report", str(tmp_path), "--metric", "test/return_mean"]) == 0
+    text = (tmp_path / "report" / "report.md").read_text()
+    assert "the cost of seeing" in text and (tmp_path / "report" / "lbf-8x8-2p-2f-coop_front.png").is_file()
+    front = (tmp_path / "report" / "lbf-8x8-2p-2f-coop_front.csv").read_text()
+    assert "qmix+sight=8" in front and ",range,0.05," in front
