@@ -6,7 +6,7 @@
 
 Returns are divided by the scenario's `return_scale` before any controller sees them (combat maps:
 SMAC's reward normalised to 20, so a won battle scores about 1; LBF: returns already in [0, 1];
-RWARE: deliveries / return_scale), so lambda is "scaled return given up per unit of cost": on a
+RWARE: deliveries per episode, return_scale 1), so lambda is "scaled return given up per unit of cost": on a
 combat map with cost "range", lambda = 0.01 trades d = 9 against d = 3 for 0.06 of a win's return.
 With one range per agent the cost is the mean over agents, cost(d) = sum_g share_g cost(d_g), where
 share_g is the share of the team's agents in group g (averaged over the first episodes' rosters on
