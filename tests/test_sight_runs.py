@@ -156,3 +156,10 @@ def test_report_draws_the_front_from_real_runs(tmp_path):
     assert "the cost of seeing" in text and (tmp_path / "report" / "lbf-8x8-2p-2f-coop_front.png").is_file()
     front = (tmp_path / "report" / "lbf-8x8-2p-2f-coop_front.csv").read_text()
     assert "qmix+sight=8" in front and ",range,0.05," in front
+
+
+def test_per_type_dsr_is_compared_with_shared_dsr():
+    from smaclite_dsr.experiments.report import improvement_pairs
+
+    assert improvement_pairs(["mappo+dsr", "mappo+dsr_type", "mappo+sight=9"]) == [
+        ("mappo+dsr", "mappo+sight=9"), ("mappo+dsr_type", "mappo+sight=9"), ("mappo+dsr_type", "mappo+dsr")]

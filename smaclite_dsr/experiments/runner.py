@@ -22,6 +22,7 @@ from multiprocessing import get_context
 from pathlib import Path
 from typing import Any, Iterable
 
+from smaclite_dsr.envs import kernels
 from smaclite_dsr.experiments.methods import agent_unit_types, parse_method
 
 DONE_FILE = "done.json"
@@ -42,6 +43,15 @@ class RunSpec:
 
     def run_dir(self, out: str | Path) -> Path:
         return Path(out) / scenario_name(self.scenario) / self.method / f"seed{self.seed}"
+
+
+def _kind(scenario: str) -> str:
+    from smaclite_dsr.scenario import load_scenario
+
+    try:
+        return load_scenario(scenario).kind
+    except ValueError:  # a bad scenario: its run reports the error
+        return ""
 
 
 def scenario_name(scenario: str) -> str:
@@ -111,16 +121,41 @@ def _execute_dict(spec: dict, out: str) -> dict[str, Any]:
     return execute(RunSpec(**{**spec, "sets": tuple(tuple(p) for p in spec["sets"])}), out)
 
 
-class Progress:
-    """One line per run as it starts and ends, with the state, the run's time and an ETA."""
+def live_status(run_dir: Path, t_max: int) -> str:
+    """'40,000/100,000 test return 0.412' from a running run's metrics.jsonl (its last whole line)."""
+    path = run_dir / "metrics.jsonl"
+    last = None
+    if path.is_file():
+        for line in reversed(path.read_text().splitlines()):
+            try:
+                last = json.loads(line)
+                break
+            except json.JSONDecodeError:  # a line being written
+                continue
+    if last is None:
+        return "starting"
+    value = (f"win {last['test/win_rate']:.2f}" if "test/win_rate" in last
+             else f"return {last.get('test/return_mean', float('nan')):.3f}")
+    return f"{int(last['step']):,}/{t_max:,} test {value}"
 
-    def __init__(self, specs: list[RunSpec], out: str | Path, stream=sys.stderr, labels: dict[str, str] | None = None):
+
+class Progress:
+    """One line per run as it starts and ends, with the state, the run's time and an ETA; while runs are
+    going, every `every_s` seconds a line with each running run's last test point."""
+
+    def __init__(self, specs: list[RunSpec], out: str | Path, stream=sys.stderr, labels: dict[str, str] | None = None,
+                 every_s: float = 20.0):
         self.labels = dict(labels or {})
         """run name -> a label printed before it (a sweep's '#12': the run's index in its grid)"""
         self.total = len(specs)
         self.steps_left = sum(s.t_max for s in specs)
         self.stream, self.t0, self.done_steps, self.finished = stream, time.time(), 0, 0
         self.out = out
+        self.every_s = every_s
+
+    def running(self, specs: list[RunSpec]) -> None:
+        parts = [f"{self.label(s)}{s.name} {live_status(s.run_dir(self.out), s.t_max)}" for s in specs]
+        print(f"[{self.finished}/{self.total}] running: " + " | ".join(parts), file=self.stream, flush=True)
 
     def label(self, spec: RunSpec) -> str:
         return f"{self.labels[spec.name]} " if spec.name in self.labels else ""
@@ -155,6 +190,8 @@ def run_all(specs: Iterable[RunSpec], out: str | Path, workers: int | None = Non
     if backend not in ("local", "ray"):
         raise ValueError(f"backend must be 'local' or 'ray', got {backend!r}")
     progress = Progress(specs, out, stream, labels)
+    if backend == "local" and any(_kind(s.scenario) in kernels.KINDS for s in specs):
+        kernels.compile_with_notice(stream)  # once here, so the workers load the cache rather than each compile
     records: dict[int, dict[str, Any]] = {}
     for i, spec in enumerate(specs):  # finished runs are skipped here, without starting a worker
         if run_state(spec, out) == "done":
@@ -202,7 +239,9 @@ def _run_pool(specs: list[RunSpec], pending: list[tuple[int, RunSpec]], records:
 
         submit()
         while running:
-            finished, _ = wait(running, return_when=FIRST_COMPLETED)
+            finished, _ = wait(running, timeout=progress.every_s, return_when=FIRST_COMPLETED)
+            if not finished:
+                progress.running([specs[i] for i in running.values()])
             for fut in finished:
                 i = running.pop(fut)
                 try:
