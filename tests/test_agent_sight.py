@@ -64,6 +64,14 @@ def test_one_env_rows_and_episode_info():
     assert ended[1]["sight_ranges"] == [3] * 3 + [9] * 5 and ended[1]["sight_range"] == 9
 
 
+def test_single_env_takes_ranges_per_agent():
+    env = smaclite_dsr.make_env("3s5z", seed=0)
+    env.reset()
+    env.set_agent_sight_ranges([3, 3, 3, 9, 9, 9, 9, 9])
+    assert env.sight_ranges.tolist() == [3] * 3 + [9] * 5 and env.sight_range == 9
+    assert env.get_obs().shape == (8, env.get_obs_size())
+
+
 def test_bad_per_agent_ranges_are_rejected_by_shape():
     env = smaclite_dsr.make_vec_env("3s5z", 2, seed=0)
     with pytest.raises(ValueError, match=r"expected 8 ranges \(one per agent\) or an array of shape \(2, 8\), got "

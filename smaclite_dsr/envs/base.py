@@ -358,6 +358,15 @@ class SingleEnv:
     def set_sight_range(self, d: float) -> None:
         self.vec.set_sight_range(d)
 
+    @property
+    def sight_ranges(self) -> np.ndarray:
+        """Each agent's sight range, shape (n_agents,)."""
+        return self.vec.sight_ranges[0]
+
+    def set_agent_sight_ranges(self, d: Sequence[float]) -> None:
+        """One sight range per agent."""
+        self.vec.set_agent_sight_ranges(d)
+
     def render(self) -> np.ndarray:
         return self.vec.render(0)
 
