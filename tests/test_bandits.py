@@ -169,15 +169,29 @@ def test_state_dict_continues_identically(name):
 def test_factored_tells_every_group_the_team_return():
     f = FactoredSWUCB({"marine": (3, 6), "medivac": (6, 9, 12)}, c=1.0, window=10, return_scale=2.0)
     assert f.groups == ("marine", "medivac") and f.ranges == (3, 6, 9, 12)
-    assert [f.select() for _ in range(3)] == [(3, 6), (6, 9), (3, 12)]
-    for choice, r in zip([(3, 6), (6, 9), (3, 12)], [2.0, 0.0, 1.0]):
+    # group 1 lists its set rotated by one place: (9, 12, 6)
+    assert [f.select() for _ in range(3)] == [(3, 9), (6, 12), (3, 6)]
+    for choice, r in zip([(3, 9), (6, 12), (3, 6)], [2.0, 0.0, 1.0]):
         f.update(choice, r)
-    # marine: 3 -> (1.0, 0.5), 6 -> 0; medivac: 6 -> 1, 9 -> 0, 12 -> 0.5 (returns halved)
-    assert f.stats() == {"marine_d3": (0.75, 2), "marine_d6": (0.0, 1), "medivac_d6": (1.0, 1),
-                         "medivac_d9": (0.0, 1), "medivac_d12": (0.5, 1)}
-    assert f.best() == (3, 6)
+    # marine: 3 -> (1.0, 0.5), 6 -> 0; medivac: 9 -> 1, 12 -> 0, 6 -> 0.5 (returns halved)
+    assert f.stats() == {"marine_d3": (0.75, 2), "marine_d6": (0.0, 1), "medivac_d9": (1.0, 1),
+                         "medivac_d12": (0.0, 1), "medivac_d6": (0.5, 1)}
+    assert f.best() == (3, 9)
     with pytest.raises(ValueError, match="one range per group"):
         f.update((3,), 1.0)
+
+
+def test_factored_groups_with_one_set_are_not_shared_dsr():
+    # without the rotation, two SW-UCBs with one set told one return would choose alike for ever
+    f = FactoredSWUCB({"stalker": RANGES, "zealot": RANGES}, c=0.5, window=300)
+    rng = np.random.default_rng(0)
+    picks = []
+    for _ in range(300):
+        choice = f.select()
+        picks.append(choice)
+        f.update(choice, 0.1 * choice[0] / 9 + 0.5 * choice[1] / 9 + 0.05 * rng.standard_normal())
+    assert picks[:3] == [(3, 6), (6, 9), (9, 3)]
+    assert np.mean([a != b for a, b in picks]) > 0.2 and f.best()[1] == 9
 
 
 def test_joint_is_swucb_over_the_product():

@@ -5,6 +5,12 @@ scaled return, the only reward there is). The groups' choices interact through t
 each bandit faces a non-stationary problem made by the others; the joint controller
 (`JointSWUCB`) avoids that at the price of a product-sized set. A choice is a tuple of ranges, one
 per group in `groups` order. Evaluation: each group's best window mean.
+
+Symmetry: SW-UCB is deterministic, so bandits with the same set told the same returns make the same
+choices for ever: with one set for every group, a plain factored controller *is* shared DSR, episode
+for episode. Group g's bandit therefore lists its set rotated by g places (SW-UCB tries untried
+ranges, and breaks ties, in the order given): from the first episodes the groups try different
+combinations, and their statistics, and so their choices, part ways.
 """
 from __future__ import annotations
 
@@ -13,13 +19,21 @@ from typing import Any, Mapping, Sequence
 from smaclite_dsr.sight.swucb import SlidingWindowUCB
 
 
+def rotated(ranges: Sequence[float], k: int) -> tuple[float, ...]:
+    """The set with its first k mod len places moved to the end: (3, 6, 9) rotated by 1 is (6, 9, 3)."""
+    r = tuple(ranges)
+    k %= len(r)
+    return r[k:] + r[:k]
+
+
 class FactoredSWUCB:
     def __init__(self, groups: Mapping[str, Sequence[float]], c: float = 2.0, window: int = 5000,
                  return_scale: float = 1.0):
         if not groups:
             raise ValueError("per-type DSR needs at least one group")
         self.groups = tuple(groups)
-        self.bandits = [SlidingWindowUCB(r, c=c, window=window, return_scale=return_scale) for r in groups.values()]
+        self.bandits = [SlidingWindowUCB(rotated(r, g), c=c, window=window, return_scale=return_scale)
+                        for g, r in enumerate(groups.values())]
         self.ranges = tuple(sorted({d for b in self.bandits for d in b.ranges}))
 
     def select(self, t_env: int = 0) -> tuple[float, ...]:
