@@ -163,3 +163,10 @@ def test_per_type_dsr_is_compared_with_shared_dsr():
 
     assert improvement_pairs(["mappo+dsr", "mappo+dsr_type", "mappo+sight=9"]) == [
         ("mappo+dsr", "mappo+sight=9"), ("mappo+dsr_type", "mappo+sight=9"), ("mappo+dsr_type", "mappo+dsr")]
+
+
+def test_compare_splits_methods_around_range_sets():
+    from smaclite_dsr.cli.compare import split_methods
+
+    assert split_methods("mappo, mappo+dsr=3,6,9,mappo+dsr_type=marine:3,6+dsr_type=medivac:6,9+joint") == [
+        "mappo", "mappo+dsr=3,6,9", "mappo+dsr_type=marine:3,6+dsr_type=medivac:6,9+joint"]

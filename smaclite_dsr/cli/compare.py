@@ -13,6 +13,7 @@ written at the end, from whatever runs exist.
 from __future__ import annotations
 
 import argparse
+import re
 import sys
 from pathlib import Path
 
@@ -30,13 +31,18 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--report-only", action="store_true", help="write the report from existing runs")
 
 
+def split_methods(text: str) -> list[str]:
+    """'qmix,qmix+dsr=3,6,9' -> ['qmix', 'qmix+dsr=3,6,9']: a comma before a digit belongs to a set."""
+    return [m.strip() for m in re.split(r",(?=\s*[A-Za-z_])", text) if m.strip()]
+
+
 def run(args: argparse.Namespace) -> int:
     from smaclite_dsr.experiments.methods import parse_method
     from smaclite_dsr.experiments.report import discover, group, write_report
     from smaclite_dsr.experiments.runner import RunSpec, build_config, run_all, scenario_name, summary_line
     from smaclite_dsr.train.config import parse_set
 
-    methods = [m.strip() for m in args.methods.split(",") if m.strip()]
+    methods = split_methods(args.methods)
     if not methods:
         raise SystemExit("--methods: give at least one method")
     if args.seeds < 1 or args.t_max < 1:
