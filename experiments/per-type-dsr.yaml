@@ -5,7 +5,7 @@
 # marines, marauders and medivacs).
 #   shared:    mappo+dsr       one SW-UCB over {3, 6, 9}, one range for the whole team
 #   per type:  mappo+dsr_type  one SW-UCB per unit type of the team, each over {3, 6, 9} (factored)
-# 18 runs, about 7 CPU-minutes. 15k steps is two orders of magnitude short of where MAPPO wins these
+# 18 runs, about 4 CPU-minutes (measured). 15k steps is two orders of magnitude short of where MAPPO wins these
 # battles (about 1.3M on 3s5z): this shows the controllers at work and the first learning only.
 # The seeds are the outer loop (one group per seed), so a sweep cut short still has every setting.
 #
