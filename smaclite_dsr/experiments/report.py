@@ -355,7 +355,7 @@ def write_report(settings: Sequence[Setting], folder: str | Path, title: str,
         lines += stat_lines
         stat_rows += methods
         poi_rows += pairs
-        gen = GENERALISATION.get(metric)
+        gen = GENERALISATION.get(scen_metric)
         if gen and any(gen in r.metrics for s in group_ for r in s.runs):  # CAMA's test on larger teams
             all_rows += table_rows(group_, gen, expected_seeds)
             gen_curves = plot_curves(group_, gen, folder / f"{scenario}_gen_curves.png",
