@@ -103,6 +103,8 @@ class CombatVecEnv(VecEnv):
     def _seed(self, seed: int | None) -> None:
         root = np.random.SeedSequence(seed)
         self._rngs = [np.random.default_rng(s) for s in root.spawn(self.n_envs)]
+        # a reseeded env must play as a fresh one: the pymunk spaces' contact caches would carry over
+        self.world.fresh_physics()
 
     def _reset_envs(self, env_ids: np.ndarray) -> None:
         types, present, pos, attack_point = self.roster.draw(self._rngs, env_ids)

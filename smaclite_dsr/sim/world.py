@@ -58,6 +58,19 @@ class BattleWorld:
         self.attack_point = np.zeros((n_envs, 2))
         self.loops = np.zeros(n_envs, dtype=np.int64)
         self.physics = PhysicsWorld(n_envs, n_units, playable)
+        self._physics_used = False
+
+    def fresh_physics(self) -> None:
+        """New pymunk spaces, so that what follows cannot depend on what these envs played before.
+
+        A space carries history that the unit arrays do not: cached contact arbiters with their
+        accumulated impulses (the solver's warm start), the spatial index's tree (which orders the
+        collision pairs) and the contact graph. Battles started after this equal a fresh env's
+        exactly; a seeded reset calls it (`CombatVecEnv._seed`). A few milliseconds, once per seed.
+        """
+        if self._physics_used:
+            self.physics = PhysicsWorld(self.n_envs, self.n_units, self.playable)
+            self._physics_used = False
 
     def reset_envs(self, env_ids: np.ndarray, type_id: np.ndarray, pos: np.ndarray, present: np.ndarray,
                    attack_point: np.ndarray) -> None:
@@ -87,6 +100,7 @@ class BattleWorld:
                     self.physics.kill(int(e), int(u))
                 self.killed[:] = False
             self.physics.step(self.vel, dt, self.pos, self.vel)
+        self._physics_used = True
         self.loops += n_loops
 
 
