@@ -21,7 +21,9 @@ from pathlib import Path
 
 from smaclite_dsr.scenario import known_scenarios
 from smaclite_dsr.sight import spec_from_cli
+from smaclite_dsr.train import checkpoint
 from smaclite_dsr.train import config as config_mod
+from smaclite_dsr.train.run_lock import RunLockedError, check_free
 from smaclite_dsr.validate import ConfigError
 
 
@@ -79,6 +81,10 @@ def run(args: argparse.Namespace) -> int:
         except (ConfigError, ValueError) as exc:
             return _error(str(exc))
         run_dir = run_dir_for(cfg, args.out, args.variant)
+        try:
+            check_free(run_dir)  # a live writer is named, whatever else the folder holds
+        except RunLockedError as exc:
+            return _error(str(exc))
         if (run_dir / "config.yaml").exists():
             if not args.overwrite:
                 return _error(f"{run_dir} already holds a run: continue it with --resume {run_dir}, "
@@ -121,8 +127,8 @@ def _resume_config(args: argparse.Namespace):
                           "(only --t-max, --device, --threads and --no-progress may change)")
     run_dir = Path(args.resume)
     cfg = config_mod.load_run_config(run_dir)
-    if not (run_dir / "checkpoints" / "resume.pt").is_file():
-        raise ConfigError(f"{run_dir}: no checkpoint to resume from (checkpoints/resume.pt)")
+    if not checkpoint.has_resume(run_dir):
+        raise ConfigError(f"{run_dir}: no checkpoint to resume from (checkpoints/resume_<step>.pt)")
     changes = {k: v for k, v in (("t_max", args.t_max), ("device", args.device), ("torch_threads", args.threads))
                if v is not None}
     return config_mod.replace(cfg, **changes), run_dir

@@ -1,21 +1,38 @@
 """Checkpoints of a run, under `<run>/checkpoints/`:
 
 - `model_<t_env>.pt` every `save_interval`: the networks and the sight controller (what `eval` needs);
-- `resume.pt`, replaced atomically each time: everything a run needs to continue exactly (learner
-  with optimiser and target networks, controller, RNG states, counters, running summaries, and the
-  replay buffer when `save_buffer`).
+  the newest `keep_checkpoints` of them are kept (0 keeps all);
+- `resume_<t_env>.pt`: everything a run needs to continue exactly (learner with optimiser and target
+  networks, controller, RNG states, counters, running summaries, and the replay buffer when
+  `save_buffer`); the two newest are kept, the older one being the fallback.
+
+Every file is written atomically (a temporary file, flushed to disk, then renamed) and gets a
+`<file>.sha256` beside it, written the same way once the file is complete. Loading verifies the
+checksum, that torch can read the file, and that every weight and buffer value is finite; a file that
+fails is rejected with a `CheckpointError` naming it, and resuming falls back to the newest intact
+resume file with a message on stderr.
 """
 from __future__ import annotations
 
+import hashlib
+import io
 import os
 import re
+import sys
 from pathlib import Path
-from typing import Any
+from typing import Any, Iterator
 
 import numpy as np
 import torch
 
 MODEL_RE = re.compile(r"model_(\d+)\.pt$")
+RESUME_RE = re.compile(r"resume_(\d+)\.pt$")
+RESUME_KEPT = 2
+"""Resume files kept: the newest, and one to fall back to if it is damaged."""
+
+
+class CheckpointError(ValueError):
+    """A checkpoint file is missing its checksum, damaged, unreadable or holds non-finite values."""
 
 
 def checkpoint_dir(run_dir: str | Path) -> Path:
@@ -37,47 +54,147 @@ def set_rng_state(rng: np.random.Generator, state: dict[str, Any]) -> None:
         torch.cuda.set_rng_state_all(state["cuda"])
 
 
-def _atomic_save(obj: Any, path: Path) -> None:
+# ----- writing ---------------------------------------------------------------------------------------
+def _write_atomic(path: Path, data: bytes) -> None:
     tmp = path.with_name(path.name + ".tmp")
-    torch.save(obj, tmp)
+    with open(tmp, "wb") as fh:
+        fh.write(data)
+        fh.flush()
+        os.fsync(fh.fileno())
     os.replace(tmp, path)
+
+
+def _checksum_path(path: Path) -> Path:
+    return path.with_name(path.name + ".sha256")
+
+
+def _save(obj: Any, path: Path) -> None:
+    """The file, then its checksum: a file without a matching checksum is one whose write did not finish."""
+    buf = io.BytesIO()
+    torch.save(obj, buf)
+    data = buf.getvalue()
+    _checksum_path(path).unlink(missing_ok=True)
+    _write_atomic(path, data)
+    _write_atomic(_checksum_path(path), f"{hashlib.sha256(data).hexdigest()}  {path.name}\n".encode())
 
 
 def _tensors(arrays: dict[str, np.ndarray]) -> dict[str, torch.Tensor]:
     return {k: torch.from_numpy(np.ascontiguousarray(v)) for k, v in arrays.items()}
 
 
+def _numbered(folder: Path, pattern: re.Pattern) -> list[tuple[int, Path]]:
+    """(t_env, path) of the files matching `pattern`, oldest first."""
+    return sorted((int(m.group(1)), p) for p in folder.glob("*.pt") if (m := pattern.fullmatch(p.name)))
+
+
+def _prune(folder: Path, pattern: re.Pattern, keep: int) -> None:
+    if keep <= 0:
+        return
+    for _, path in _numbered(folder, pattern)[:-keep]:
+        _checksum_path(path).unlink(missing_ok=True)
+        path.unlink(missing_ok=True)
+
+
 def save(run_dir: str | Path, t_env: int, model: dict[str, Any], resume: dict[str, Any],
-         buffer: dict[str, Any] | None) -> Path:
-    """Write model_<t_env>.pt, then resume.pt (buffer arrays as tensors). Returns the model file."""
+         buffer: dict[str, Any] | None, keep_checkpoints: int = 0) -> Path:
+    """Write model_<t_env>.pt, then resume_<t_env>.pt (buffer arrays as tensors), then prune old files.
+    Returns the model file."""
     folder = checkpoint_dir(run_dir)
     folder.mkdir(parents=True, exist_ok=True)
     model_path = folder / f"model_{t_env}.pt"
-    _atomic_save({"t_env": t_env, **model}, model_path)
+    _save({"t_env": t_env, **model}, model_path)
     payload = {"t_env": t_env, **resume}
     if buffer is not None:
         payload["buffer"] = {**buffer, "arrays": _tensors(buffer["arrays"])}
-    _atomic_save(payload, folder / "resume.pt")
+    _save(payload, folder / f"resume_{t_env}.pt")
+    _prune(folder, MODEL_RE, keep_checkpoints)
+    _prune(folder, RESUME_RE, RESUME_KEPT)
     return model_path
 
 
-def load_resume(run_dir: str | Path, device: str | torch.device = "cpu") -> dict[str, Any]:
-    path = checkpoint_dir(run_dir) / "resume.pt"
+# ----- reading ---------------------------------------------------------------------------------------
+def _non_finite(obj: Any, where: str = "") -> Iterator[str]:
+    """Where (dotted keys) `obj` holds a NaN or an infinity: tensors, arrays and floats, nested."""
+    if isinstance(obj, torch.Tensor):
+        if obj.is_floating_point() and not bool(torch.isfinite(obj).all()):
+            yield f"{where} ({int((~torch.isfinite(obj)).sum())} of {obj.numel()} values)"
+    elif isinstance(obj, np.ndarray):
+        if obj.dtype.kind == "f" and not np.isfinite(obj).all():
+            yield f"{where} ({int((~np.isfinite(obj)).sum())} of {obj.size} values)"
+    elif isinstance(obj, dict):
+        for k, v in obj.items():
+            yield from _non_finite(v, f"{where}.{k}" if where else str(k))
+    elif isinstance(obj, (list, tuple)) and len(obj) and isinstance(obj[0], (torch.Tensor, np.ndarray, dict)):
+        for i, v in enumerate(obj):
+            yield from _non_finite(v, f"{where}[{i}]")
+
+
+_FINITE_PARTS = ("learner", "buffer")
+"""The parts of a checkpoint that must be finite (weights, optimiser moments, stored episodes); the
+controller's statistics may hold infinities by design (an untried range's UCB)."""
+
+
+def verify(path: str | Path, device: str | torch.device = "cpu") -> dict[str, Any]:
+    """Load one checkpoint file after checking its checksum; reject non-finite weights and buffers."""
+    path = Path(path)
     if not path.is_file():
-        raise FileNotFoundError(f"{run_dir}: no checkpoint to resume from ({path} does not exist)")
-    state = torch.load(path, map_location=device, weights_only=False)
-    if "buffer" in state:
-        state["buffer"]["arrays"] = {k: v.cpu().numpy() for k, v in state["buffer"]["arrays"].items()}
+        raise CheckpointError(f"{path}: no such checkpoint file")
+    sums = _checksum_path(path)
+    if not sums.is_file():
+        raise CheckpointError(f"{path}: no checksum file {sums.name} (the write did not finish)")
+    words = sums.read_text().split()
+    expected = words[0] if words else ""
+    actual = hashlib.sha256(path.read_bytes()).hexdigest()
+    if actual != expected:
+        raise CheckpointError(f"{path}: damaged (its sha256 {actual[:12]}... does not match {sums.name}'s "
+                              f"{expected[:12] or 'empty'}...)")
+    try:
+        state = torch.load(path, map_location=device, weights_only=False)
+    except Exception as exc:  # noqa: BLE001 - any failure to unpickle means the file is unusable
+        raise CheckpointError(f"{path}: unreadable ({type(exc).__name__}: {exc})") from None
+    if not isinstance(state, dict) or "t_env" not in state:
+        raise CheckpointError(f"{path}: not a checkpoint of this package (no t_env)")
+    bad = [w for part in _FINITE_PARTS if part in state for w in _non_finite(state[part], part)]
+    if bad:
+        raise CheckpointError(f"{path}: non-finite values in {', '.join(bad[:5])}"
+                              + (f" and {len(bad) - 5} more" if len(bad) > 5 else ""))
     return state
+
+
+def has_resume(run_dir: str | Path) -> bool:
+    """Whether the run has a resume file to continue from (intact or not: loading tells)."""
+    return bool(_numbered(checkpoint_dir(run_dir), RESUME_RE))
+
+
+def load_resume(run_dir: str | Path, device: str | torch.device = "cpu", stream=None) -> dict[str, Any]:
+    """The newest intact resume file's state; a damaged newer one is skipped with a message."""
+    folder = checkpoint_dir(run_dir)
+    found = _numbered(folder, RESUME_RE)
+    if not found:
+        raise FileNotFoundError(f"{run_dir}: no checkpoint to resume from (no {folder}/resume_<step>.pt)")
+    problems = []
+    for t_env, path in reversed(found):
+        try:
+            state = verify(path, device)
+        except CheckpointError as exc:
+            problems.append(str(exc))
+            continue
+        if problems:
+            print(f"checkpoint: skipped {len(problems)} damaged file(s): {'; '.join(problems)}; "
+                  f"resuming from {path.name} (step {t_env:,})", file=stream or sys.stderr, flush=True)
+        if "buffer" in state:
+            state["buffer"]["arrays"] = {k: v.cpu().numpy() for k, v in state["buffer"]["arrays"].items()}
+        return state
+    raise CheckpointError(f"{run_dir}: no intact checkpoint to resume from: {'; '.join(problems)}")
 
 
 def latest_model(run_dir: str | Path) -> Path:
     folder = checkpoint_dir(run_dir)
-    found = sorted(((int(m.group(1)), p) for p in folder.glob("model_*.pt") if (m := MODEL_RE.search(p.name))))
+    found = _numbered(folder, MODEL_RE)
     if not found:
         raise FileNotFoundError(f"{run_dir}: no model checkpoint (no {folder}/model_<step>.pt)")
     return found[-1][1]
 
 
 def load_model(path: str | Path, device: str | torch.device = "cpu") -> dict[str, Any]:
-    return torch.load(path, map_location=device, weights_only=False)
+    return verify(path, device)

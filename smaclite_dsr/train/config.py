@@ -72,6 +72,8 @@ class TrainConfig:
     """Env steps between train/, losses/ and sight/ summaries."""
     save_interval: int = 50_000
     """Env steps between checkpoints (a killed run loses at most this much)."""
+    keep_checkpoints: int = 0
+    """Model files (checkpoints/model_<step>.pt) kept, the newest; 0 keeps every one (EPyMARL's behaviour)."""
     save_buffer: bool = True
     """Put the replay buffer in the resume checkpoint, so a resumed run continues exactly."""
     env_args: Mapping[str, Any] = field(default_factory=dict)
@@ -187,6 +189,8 @@ def _check(cfg: TrainConfig, source: str) -> None:
                  "save_interval", "torch_threads"):
         if getattr(cfg, name) < 1:
             fail(name, "a positive integer")
+    if cfg.keep_checkpoints < 0:
+        fail("keep_checkpoints", "an integer >= 0 (0 keeps every model file)")
     if cfg.seed < 0:
         fail("seed", "an integer >= 0")
     if cfg.device not in ("cpu", "cuda") and not cfg.device.startswith("cuda:"):

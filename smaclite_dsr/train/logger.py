@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import json
 import math
+import warnings
 from pathlib import Path
 from typing import Any, Mapping
 
@@ -31,8 +32,7 @@ class RunLogger:
     def _truncate_metrics(self, step: int) -> None:
         if not self.metrics_path.exists():
             return
-        kept = [line for line in self.metrics_path.read_text().splitlines()
-                if line.strip() and json.loads(line)["step"] <= step]
+        kept = [json.dumps(row) for row in read_metrics(self.run_dir) if row["step"] <= step]
         self.metrics_path.write_text("".join(line + "\n" for line in kept))
 
     @staticmethod
@@ -74,8 +74,23 @@ class RunLogger:
 
 
 def read_metrics(run_dir: str | Path) -> list[dict]:
-    """The test points of a run, in order."""
+    """The test points of a run, in order. A torn last line (a run killed while writing it) is dropped
+    with a warning; a damaged line before it is an error naming the file and the line."""
     path = Path(run_dir) / "metrics.jsonl"
     if not path.exists():
         return []
-    return [json.loads(line) for line in path.read_text().splitlines() if line.strip()]
+    lines = [(i + 1, line) for i, line in enumerate(path.read_text().splitlines()) if line.strip()]
+    rows = []
+    for k, (number, line) in enumerate(lines):
+        try:
+            row = json.loads(line)
+            if not isinstance(row, dict) or not isinstance(row.get("step"), int):
+                raise ValueError("no integer 'step'")
+        except ValueError as exc:
+            if k == len(lines) - 1:
+                warnings.warn(f"{path}: dropped its torn last line {number} ({line[:60]!r}): the run was "
+                              "stopped while writing it", stacklevel=2)
+                break
+            raise ValueError(f"{path}: line {number} is not a test point ({exc}): {line[:80]!r}") from None
+        rows.append(row)
+    return rows

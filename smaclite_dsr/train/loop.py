@@ -39,6 +39,7 @@ from smaclite_dsr.train.config import TrainConfig, write_run_config
 from smaclite_dsr.train.evaluation import run_test_episodes, step_values
 from smaclite_dsr.train.logger import RunLogger
 from smaclite_dsr.train.progress import Progress
+from smaclite_dsr.train.run_lock import RunLock
 
 SEGMENT, TEST, EXPLORE = 1, 2, 3
 """Stream ids of the seeds derived from the run seed."""
@@ -117,6 +118,15 @@ class Run:
         if cfg.device.startswith("cuda") and not torch.cuda.is_available():
             raise ValueError(f"device {cfg.device!r} asked for, but torch sees no CUDA device")
         self.device = torch.device(cfg.device)
+        self.lock = RunLock(self.run_dir).acquire()  # one writer per run folder
+        try:
+            self._setup(resume, tensorboard)
+        except BaseException:
+            self.lock.release()
+            raise
+
+    def _setup(self, resume: bool, tensorboard: bool) -> None:
+        cfg = self.cfg
 
         # ----- seeding: the only place randomness is set up -----
         torch.manual_seed(cfg.seed)
@@ -259,7 +269,7 @@ class Run:
         resume = {**model, "counters": dataclasses.asdict(c), "summaries": dataclasses.asdict(self.summaries),
                   "last_test": self.last_test, "rng": checkpoint.rng_state(self.rng)}
         buffer = self.buffer.state_dict() if self.cfg.save_buffer else None
-        path = checkpoint.save(self.run_dir, c.t_env, model, resume, buffer)
+        path = checkpoint.save(self.run_dir, c.t_env, model, resume, buffer, self.cfg.keep_checkpoints)
         self.logger.flush()
         return path
 
@@ -345,6 +355,7 @@ class Run:
         self.logger.close()
         self.env.close()
         self.test_env.close()
+        self.lock.release()
 
 
 def train(cfg: TrainConfig, run_dir: str | Path, resume: bool = False, progress: bool = True,
