@@ -1,6 +1,7 @@
 """Experiment sweeps: grid expansion, selection and scaling; resuming a killed run and skipping finished
 ones on the local pool; failures that do not stop a sweep; the Ray backend; the Table-1 report on
 runs with known numbers. (tests/test_experiments.py covers methods, `execute` and `compare`.)"""
+import io
 import json
 import os
 import re
@@ -137,14 +138,13 @@ def test_a_killed_run_continues_from_its_checkpoint_and_a_finished_one_is_skippe
             f"execute(RunSpec({LBF!r}, 'qmix+dsr', 0, 1200, {tuple(TINY.items())!r}), sys.argv[1])")
     proc = subprocess.Popen([sys.executable, "-c", code, str(tmp_path)], stdout=subprocess.DEVNULL,
                             stderr=subprocess.PIPE)
-    resume = spec.run_dir(tmp_path) / "checkpoints" / "resume.pt"
+    folder = spec.run_dir(tmp_path) / "checkpoints"
     deadline = time.time() + 240
-    while not resume.is_file() and proc.poll() is None and time.time() < deadline:
-        time.sleep(0.05)
-    time.sleep(0.3)  # let the checkpoint's write complete (it is atomic: written, then renamed)
+    while not list(folder.glob("resume_*.pt.sha256")) and proc.poll() is None and time.time() < deadline:
+        time.sleep(0.05)  # a checksum appears once its checkpoint is complete
     os.kill(proc.pid, signal.SIGKILL)
     proc.wait()
-    assert resume.is_file(), proc.stderr.read().decode()[-2000:]
+    assert list(folder.glob("resume_*.pt.sha256")), proc.stderr.read().decode()[-2000:]
     if run_state(spec, tmp_path) == "done":
         pytest.skip("the run finished before it could be killed")
     assert run_state(spec, tmp_path) == "partial"
@@ -161,6 +161,29 @@ def test_a_killed_run_continues_from_its_checkpoint_and_a_finished_one_is_skippe
     changed = RunSpec(LBF, "qmix", 1, 200, tuple({**TINY, "lr": 0.1}.items()))
     assert sweep.config_drift(other, tmp_path) == []
     assert [d for d in sweep.config_drift(changed, tmp_path) if d.startswith("lr:")] == ["lr: 0.0003 there, 0.1 asked"]
+
+
+def test_killing_one_worker_fails_only_its_own_run(tmp_path):
+    import threading
+
+    victim, healthy = (RunSpec(LBF, "qmix+sight=4", seed, t, tuple(TINY.items())) for seed, t in ((0, 1500), (1, 800)))
+    out = io.StringIO()
+    result = {}
+    thread = threading.Thread(target=lambda: result.update(records=run_all([victim, healthy], tmp_path, workers=2,
+                                                                          stream=out)))
+    thread.start()
+    lock = victim.run_dir(tmp_path) / "run.lock"
+    deadline = time.time() + 240
+    while not (lock.is_file() and (healthy.run_dir(tmp_path) / "run.lock").is_file()) and time.time() < deadline:
+        time.sleep(0.05)  # both runs are training, each in its own worker, which its lock file names
+    os.kill(json.loads(lock.read_text())["pid"], signal.SIGKILL)
+    thread.join(timeout=300)
+    killed, ok = result["records"]
+    assert killed["state"] == "failed" and killed["error"] == "worker died: killed by SIGKILL"
+    assert ok["state"] == "done" and (healthy.run_dir(tmp_path) / "done.json").is_file()
+    assert re.search(r"failed +lbf-8x8-2p-2f-coop/qmix\+sight=4/seed0 .*killed by SIGKILL", out.getvalue())
+    again = run_all([victim, healthy], tmp_path, workers=2, stream=out)  # the next sweep takes the run up again
+    assert [r["state"] for r in again] in (["resumed", "skipped"], ["done", "skipped"])
 
 
 def test_sweep_command_goes_on_past_a_failing_run_and_resumes(tmp_path):

@@ -2,10 +2,11 @@
 and lives in OUT/<scenario>/<method>/seed<k>/.
 
 - a finished run (its `done.json` records a t_max at least the one asked for) is skipped;
-- a run killed mid-way (a `checkpoints/resume.pt`) continues from its last checkpoint;
+- a run killed mid-way (a `checkpoints/resume_<step>.pt`) continues from its last intact checkpoint;
 - a run that raises is reported with its error, and the others go on.
-The default backend is a local process pool (`spawn`ed workers, one torch thread each); `ray` runs
-one training run per Ray task against a shared output folder (`pip install smaclite-dsr[ray]`).
+The default backend is local processes (one `spawn`ed process per run, one torch thread each; a
+worker killed from outside fails only its own run); `ray` runs one training run per Ray task against
+a shared output folder (`pip install smaclite-dsr[ray]`).
 """
 from __future__ import annotations
 
@@ -13,12 +14,13 @@ import dataclasses
 import json
 import os
 import shutil
+import signal
 import sys
 import time
 import traceback
-from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from dataclasses import asdict, dataclass
 from multiprocessing import get_context
+from multiprocessing.connection import wait as connection_wait
 from pathlib import Path
 from typing import Any, Iterable
 
@@ -67,11 +69,13 @@ def build_config(spec: RunSpec):
 
 def run_state(spec: RunSpec, out: str | Path) -> str:
     """'done', 'partial' (a checkpoint to continue from) or 'new'."""
+    from smaclite_dsr.train.checkpoint import has_resume
+
     run_dir = spec.run_dir(out)
     done = run_dir / DONE_FILE
     if done.is_file() and json.loads(done.read_text()).get("t_max", -1) >= spec.t_max:
         return "done"
-    if (run_dir / "checkpoints" / "resume.pt").is_file() and (run_dir / "config.yaml").is_file():
+    if has_resume(run_dir) and (run_dir / "config.yaml").is_file():
         return "partial"
     return "new"
 
@@ -164,54 +168,71 @@ def run_all(specs: Iterable[RunSpec], out: str | Path, workers: int | None = Non
 
         for (i, _), rec in zip(pending, run_on_ray([spec for _, spec in pending], out, address, progress)):
             records[i] = rec
-    workers = max(1, workers or os.cpu_count() or 1)
-    while pending and backend == "local":
-        # a worker killed from outside (out of memory, kill -9) breaks the pool: the runs it held are
-        # reported as failed (their checkpoints stay: the next sweep continues them) and a new pool
-        # takes the rest
-        before = len(records)
-        _run_pool(specs, pending, records, out, workers, progress)
-        if len(records) == before and pending:  # a pool that cannot start a single run
-            i, spec = pending.pop(0)
-            records[i] = {"run": spec.name, "run_dir": str(spec.run_dir(out)), "state": "failed",
-                          "error": "the process pool could not start the run", "seconds": 0.0}
-            progress.end(spec, records[i])
+    if backend == "local" and pending:
+        _run_local(specs, pending, records, out, max(1, workers or os.cpu_count() or 1), progress)
     return [records[i] for i in range(len(specs))]
 
 
-def _run_pool(specs: list[RunSpec], pending: list[tuple[int, RunSpec]], records: dict[int, dict[str, Any]],
-              out: str | Path, workers: int, progress: Progress) -> None:
-    from concurrent.futures.process import BrokenProcessPool
+def _worker(spec: dict, out: str, conn) -> None:
+    """A run in its own process: its record goes back through `conn` (a pipe only it writes)."""
+    conn.send(_execute_dict(spec, out))
+    conn.close()
 
-    with ProcessPoolExecutor(max_workers=workers, mp_context=get_context("spawn")) as pool:
-        running: dict[Any, int] = {}
-        broken = False
 
-        def submit() -> None:
-            while pending and len(running) < workers and not broken:
-                i, spec = pending[0]
-                try:
-                    fut = pool.submit(_execute_dict, asdict(spec), str(out))
-                except BrokenProcessPool:
-                    return
-                pending.pop(0)
+def _died(code: int | None) -> str:
+    if code is not None and code < 0:
+        try:
+            name = signal.Signals(-code).name
+        except ValueError:
+            name = f"signal {-code}"
+        return f"worker died: killed by {name}"
+    return f"worker died: exit code {code} without a result"
+
+
+def _run_local(specs: list[RunSpec], pending: list[tuple[int, RunSpec]], records: dict[int, dict[str, Any]],
+               out: str | Path, workers: int, progress: Progress) -> None:
+    """At most `workers` runs at a time, each in its own `spawn`ed process with its own pipe. A process
+    that dies without a record (kill -9, out of memory) fails only its own run (its checkpoints stay:
+    the next sweep continues it); the others run on. (A `ProcessPoolExecutor` breaks as a whole and
+    fails every run it holds.)"""
+    ctx = get_context("spawn")
+    running: dict[int, tuple[Any, Any, int]] = {}  # sentinel -> (process, reading end, spec index)
+    results: dict[int, dict[str, Any]] = {}
+    try:
+        while pending or running:
+            while pending and len(running) < workers:
+                i, spec = pending.pop(0)
+                reader, writer = ctx.Pipe(duplex=False)
+                proc = ctx.Process(target=_worker, args=(asdict(spec), str(out), writer), daemon=False)
                 progress.start(spec)
-                running[fut] = i
-
-        submit()
-        while running:
-            finished, _ = wait(running, return_when=FIRST_COMPLETED)
-            for fut in finished:
-                i = running.pop(fut)
-                try:
-                    rec = fut.result()
-                except BaseException as exc:  # noqa: BLE001 - a worker that died (killed, out of memory)
-                    broken = broken or isinstance(exc, BrokenProcessPool)
-                    rec = {"run": specs[i].name, "run_dir": str(specs[i].run_dir(out)), "state": "failed",
-                           "error": f"worker died: {exc!r}", "seconds": 0.0}
+                proc.start()
+                writer.close()  # the child holds the writing end: EOF on the reader when it dies
+                running[proc.sentinel] = (proc, reader, i)
+            readers = {reader: i for _, reader, i in running.values() if i not in results}
+            for ready in connection_wait([*running, *readers]):
+                if ready in readers:  # read a record as soon as it comes (a large one would block the child)
+                    try:
+                        results[readers[ready]] = ready.recv()
+                    except (EOFError, OSError):
+                        pass
+                    continue
+                proc, reader, i = running.pop(ready)
+                proc.join()
+                if i not in results and reader.poll():
+                    try:
+                        results[i] = reader.recv()
+                    except (EOFError, OSError):
+                        pass
+                reader.close()
+                rec = results.pop(i, None) or {"run": specs[i].name, "run_dir": str(specs[i].run_dir(out)),
+                                                "state": "failed", "error": _died(proc.exitcode), "seconds": 0.0}
                 records[i] = rec
                 progress.end(specs[i], rec)
-            submit()
+    finally:
+        for proc, reader, _ in running.values():  # interrupted: stop the runs still going
+            proc.terminate()
+            proc.join()
+            reader.close()
 
 
 def summary_line(records: list[dict[str, Any]]) -> str:
