@@ -18,18 +18,58 @@ class ConfigError(ValueError):
     """A YAML file (or an override of one) is malformed; the message says where and why."""
 
 
+def is_number(value: Any) -> bool:
+    """A finite int or float, not a bool (an int too large for a float is not finite)."""
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        return False
+    try:
+        return math.isfinite(value)
+    except OverflowError:
+        return False
+
+
 _REQUIRED = object()
 
 
+class _UniqueKeyLoader(yaml.SafeLoader):
+    """PyYAML's safe loader, except that a key given twice in one mapping is an error (PyYAML keeps
+    the last silently; YAML 1.2 requires keys to be unique)."""
+
+    def construct_mapping(self, node, deep=False):
+        seen: dict[Any, Any] = {}
+        for key_node, _ in node.value:
+            key = self.construct_object(key_node, deep=deep)
+            try:
+                hash(key)
+            except TypeError:
+                raise yaml.constructor.ConstructorError(
+                    "while constructing a mapping", node.start_mark, f"found an unhashable key {key!r}",
+                    key_node.start_mark) from None
+            if key in seen:
+                raise ConfigError(f"duplicate key {key!r} on line {key_node.start_mark.line + 1} (first given "
+                                  f"on line {seen[key].line + 1})")
+            seen[key] = key_node.start_mark
+        return super().construct_mapping(node, deep=deep)
+
+
+def parse_yaml(text: str) -> Any:
+    """YAML text -> data, rejecting duplicate keys (errors are `yaml.YAMLError` or `ConfigError`)."""
+    return yaml.load(text, Loader=_UniqueKeyLoader)  # noqa: S506 - a SafeLoader subclass
+
+
 def load_yaml(path: str | Path) -> dict:
-    """Read a YAML mapping, turning parse errors into `ConfigError`s that name the file."""
+    """Read a YAML mapping, turning parse errors and duplicate keys into `ConfigError`s that name the file."""
     path = Path(path)
     try:
         text = path.read_text()
     except OSError as exc:
         raise ConfigError(f"{path}: cannot read file ({exc.strerror})") from None
+    except UnicodeDecodeError:
+        raise ConfigError(f"{path}: not a text file (not UTF-8)") from None
     try:
-        data = yaml.safe_load(text)
+        data = parse_yaml(text)
+    except ConfigError as exc:
+        raise ConfigError(f"{path}: {exc}") from None
     except yaml.YAMLError as exc:
         raise ConfigError(f"{path}: not valid YAML: {exc}") from None
     if data is None:
@@ -40,7 +80,11 @@ def load_yaml(path: str | Path) -> dict:
 
 
 def describe(value: Any) -> str:
+    if isinstance(value, int) and not isinstance(value, bool) and value.bit_length() > 64:
+        return f"an integer of {value.bit_length()} bits (int)"
     text = repr(value)
+    if isinstance(value, str) and len(text) > 80:
+        return f"{text[:60]}... (str of {len(value)} characters)"
     if isinstance(value, (dict, list)):
         return text if len(text) <= 80 else f"a {type(value).__name__} of {len(value)} items"
     return f"{text} ({type(value).__name__})"
@@ -104,30 +148,37 @@ class Fields:
             self.fail(name, "true or false", value)
         return value
 
-    def int(self, name: str, default: Any = _REQUIRED, min: int | None = None) -> int:
+    def int(self, name: str, default: Any = _REQUIRED, min: int | None = None, max: int | None = None) -> int:
         value = self.raw(name, default)
         if isinstance(value, bool) or not isinstance(value, int):
             self.fail(name, "an integer", value)
         if min is not None and value < min:
             self.fail(name, f"an integer >= {min}" if min != 1 else "a positive integer", value)
+        if max is not None and value > max:
+            self.fail(name, f"an integer <= {max}", value)
         return value
 
-    def float(self, name: str, default: Any = _REQUIRED, min: float | None = None, positive: bool = False) -> float:
+    def float(self, name: str, default: Any = _REQUIRED, min: float | None = None, positive: bool = False,
+              max: float | None = None) -> float:
         value = self.raw(name, default)
-        if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
-            self.fail(name, "a number", value)
+        if not is_number(value):
+            self.fail(name, "a finite number", value)
         if positive and value <= 0:
             self.fail(name, "a positive number", value)
         if min is not None and value < min:
-            self.fail(name, f"a number >= {min}", value)
+            self.fail(name, f"a number >= {min:g}", value)
+        if max is not None and value > max:
+            self.fail(name, f"a number <= {max:g}", value)
         return float(value)
 
-    def vec(self, name: str, n: int, default: Any = _REQUIRED) -> tuple[float, ...]:
+    def vec(self, name: str, n: int, default: Any = _REQUIRED, bound: float | None = None) -> tuple[float, ...]:
+        """n finite numbers; with `bound`, each within [-bound, bound]."""
         value = self.raw(name, default)
-        ok = isinstance(value, (list, tuple)) and len(value) == n and all(
-            isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) for v in value)
+        ok = isinstance(value, (list, tuple)) and len(value) == n and all(is_number(v) for v in value)
         if not ok:
             self.fail(name, f"a list of {n} numbers", value)
+        if bound is not None and any(abs(v) > bound for v in value):
+            self.fail(name, f"a list of {n} numbers within [-{bound:g}, {bound:g}]", value)
         return tuple(float(v) for v in value)
 
     def str_list(self, name: str, default: Any = _REQUIRED) -> tuple[str, ...]:

@@ -29,6 +29,14 @@ from smaclite_dsr.validate import Fields
 
 SPAWN_GAP = 0.05
 """Gap between neighbouring units of a spawn grid (SMAClite's GROUP_BUFFER)."""
+MAX_UNITS = 64
+"""Most units a side (SMAC's largest map, 27m_vs_30m, has 30): arrays and observations grow with it."""
+MAX_MAP_SIZE = 1024.0
+"""Largest map side (SC2's maps are at most 256): beyond it float32 observations lose the unit scale."""
+MAX_EPISODE_LIMIT = 100_000
+"""Longest episode, in env steps (SMAC's longest limit is 400)."""
+LIMITS = {"spawn_jitter": 10.0, "return_scale": 1e9, "sight_range": MAX_MAP_SIZE}
+"""Largest accepted values of the scenario-level numbers shared by combat and dynamic-team files."""
 
 
 @dataclass(frozen=True)
@@ -103,7 +111,8 @@ def parse_map(f: Fields) -> tuple[tuple[float, float], tuple[float, float, float
     """The `map` block of a combat or dynamic-team file: its size and playable area (x0, y0, x1, y1)."""
     m = f.sub("map")
     size = m.vec("size", 2)
-    m.check(size[0] > 0 and size[1] > 0, "size", "positive width and height", list(size))
+    m.check(0 < size[0] <= MAX_MAP_SIZE and 0 < size[1] <= MAX_MAP_SIZE, "size",
+            f"a positive width and height of at most {MAX_MAP_SIZE:g}", list(size))
     playable = m.vec("playable", 4, [0.0, 0.0, size[0], size[1]])
     x0, y0, x1, y1 = playable
     m.check(0 <= x0 < x1 <= size[0] and 0 <= y0 < y1 <= size[1], "playable",
@@ -116,14 +125,19 @@ def _parse_groups(f: Fields, name: str, table: Mapping[str, UnitType]) -> tuple[
     groups = []
     items = f.items(name)
     f.check(len(items) > 0, name, "a non-empty list of unit groups", [])
+    total = 0
     for g in items:
-        at = g.vec("at", 2)
+        at = g.vec("at", 2, bound=MAX_MAP_SIZE)
         units_f = g.sub("units")
         units = []
         for unit in list(units_f.data):
-            if unit not in table:
+            if not isinstance(unit, str) or unit not in table:
                 units_f.fail(str(unit), f"a known unit type ({', '.join(sorted(table))})", unit)
-            units.append((unit, units_f.int(unit, min=1)))
+            units.append((unit, units_f.int(unit, min=1, max=MAX_UNITS)))
+            total += units[-1][1]
+            if total > MAX_UNITS:
+                units_f.fail(unit, f"at most {MAX_UNITS} units in all the {name} (got {total} so far)",
+                             units[-1][1])
         units_f.done()
         g.check(len(units) > 0, "units", "at least one unit type with a count", {})
         g.done()
@@ -131,11 +145,18 @@ def _parse_groups(f: Fields, name: str, table: Mapping[str, UnitType]) -> tuple[
     return tuple(groups)
 
 
+def parse_common(f: Fields) -> dict:
+    """The scenario-level numbers that combat and dynamic-team files share, bounded."""
+    return dict(return_scale=f.float("return_scale", 20.0, positive=True, max=LIMITS["return_scale"]),
+                sight_range=f.float("sight_range", 9.0, positive=True, max=LIMITS["sight_range"]),
+                description=f.str("description", ""))
+
+
 def parse_combat(data: dict, source: str) -> CombatScenario:
     f = Fields(data, source)
     f.str("kind", "combat", choices=("combat",))
     name = f.str("name")
-    episode_limit = f.int("episode_limit", min=1)
+    episode_limit = f.int("episode_limit", min=1, max=MAX_EPISODE_LIMIT)
     size, playable = parse_map(f)
     x0, y0, x1, y1 = playable
     table = load_unit_table(f.sub("units") if f.has("units") else None)
@@ -156,9 +177,8 @@ def parse_combat(data: dict, source: str) -> CombatScenario:
     scenario = CombatScenario(
         name=name, source=source, episode_limit=episode_limit, map_size=size, playable=playable,
         allies=allies, enemies=enemies, attack_point=attack_point, unit_types=tuple(unit_types),
-        spawn_jitter=f.float("spawn_jitter", 0.0, min=0.0), units=table,
-        return_scale=f.float("return_scale", 20.0, positive=True),
-        sight_range=f.float("sight_range", 9.0, positive=True), description=f.str("description", ""),
+        spawn_jitter=f.float("spawn_jitter", 0.0, min=0.0, max=LIMITS["spawn_jitter"]), units=table,
+        **parse_common(f),
     )
     f.done()
     for side, groups in (("allies", allies), ("enemies", enemies)):

@@ -19,13 +19,29 @@ with CAMA's `constrain_num`); arrays are padded to the largest allowed team.
 from __future__ import annotations
 
 import itertools
+import math
 from dataclasses import dataclass
 from typing import Mapping
 
-from smaclite_dsr.scenario.combat import parse_map
+from smaclite_dsr.scenario.combat import MAX_EPISODE_LIMIT, MAX_MAP_SIZE, parse_common, parse_map
 from smaclite_dsr.scenario.units import load_unit_table
 from smaclite_dsr.sim.units import UnitType
 from smaclite_dsr.validate import Fields
+
+
+MAX_TEAM = 32
+"""Largest team (units a side) of a dynamic-team map (REFIL's and CAMA's largest is 8)."""
+MAX_COMPOSITIONS = 100_000
+"""Most compositions a split may allow (they are enumerated when the env is built)."""
+
+
+def _count_compositions(groups: list["CompositionGroup"]) -> int:
+    """How many compositions the groups make before the team-size filter (no enumeration)."""
+    total = 1
+    for g in groups:
+        k = len(g.types)
+        total *= sum(math.comb(n + k - 1, k - 1) for n in range(g.size[0], g.size[1] + 1))
+    return total
 
 
 @dataclass(frozen=True)
@@ -86,7 +102,7 @@ def parse_dynamic(data: dict, source: str) -> DynamicTeamScenario:
     f = Fields(data, source)
     f.str("kind", choices=("dynamic_team",))
     name = f.str("name")
-    episode_limit = f.int("episode_limit", min=1)
+    episode_limit = f.int("episode_limit", min=1, max=MAX_EPISODE_LIMIT)
     size, playable = parse_map(f)
     table = load_unit_table(f.sub("units") if f.has("units") else None)
     unit_types = f.str_list("unit_types")
@@ -100,34 +116,38 @@ def parse_dynamic(data: dict, source: str) -> DynamicTeamScenario:
             g.check(t in unit_types, "types", f"unit types listed in unit_types {list(unit_types)}", t)
         lo_hi = g.raw("size")
         ok = (isinstance(lo_hi, list) and len(lo_hi) == 2 and all(isinstance(v, int) and not isinstance(v, bool)
-                                                                  for v in lo_hi) and 0 <= lo_hi[0] <= lo_hi[1])
-        g.check(ok, "size", "[min, max] integers with 0 <= min <= max", lo_hi)
+                                                                  for v in lo_hi) and 0 <= lo_hi[0] <= lo_hi[1] <= MAX_TEAM)
+        g.check(ok, "size", f"[min, max] integers with 0 <= min <= max <= {MAX_TEAM}", lo_hi)
         g.done()
         groups.append(CompositionGroup(tuple(types), (lo_hi[0], lo_hi[1])))
     f.check(len(groups) > 0, "groups", "at least one group", [])
+    f.check(_count_compositions(groups) <= MAX_COMPOSITIONS, "groups",
+            f"groups that make at most {MAX_COMPOSITIONS:,} compositions (got {_count_compositions(groups):,})",
+            [{"types": list(g.types), "size": list(g.size)} for g in groups])
 
     def sizes(key):
         v = f.raw(key)
-        f.check(isinstance(v, list) and v and all(isinstance(x, int) and not isinstance(x, bool) and x >= 1
-                                                  for x in v), key, "a non-empty list of positive team sizes", v)
+        f.check(isinstance(v, list) and v and all(isinstance(x, int) and not isinstance(x, bool) and 1 <= x <= MAX_TEAM
+                                                  for x in v), key, f"a non-empty list of team sizes in 1..{MAX_TEAM}", v)
         return tuple(sorted(set(v)))
 
     train, test = sizes("train_sizes"), sizes("test_sizes")
     sp = f.sub("spawn", {})
-    separation = sp.float("separation", 14.0, positive=True)
-    jitter = sp.float("jitter", 1.0, min=0.0)
+    separation = sp.float("separation", 14.0, positive=True, max=MAX_MAP_SIZE)
+    jitter = sp.float("jitter", 1.0, min=0.0, max=10.0)
     sp.done()
     scen = DynamicTeamScenario(
         name=name, source=source, episode_limit=episode_limit, map_size=size, playable=playable,
         groups=tuple(groups), train_sizes=train, test_sizes=test, separation=separation, jitter=jitter,
-        unit_types=tuple(unit_types), units=table, return_scale=f.float("return_scale", 20.0, positive=True),
-        sight_range=f.float("sight_range", 9.0, positive=True), description=f.str("description", ""))
+        unit_types=tuple(unit_types), units=table, **parse_common(f))
     f.done()
     for split, key in (("train", "train_sizes"), ("test", "test_sizes")):
         comps = scen.compositions(split)
-        if not comps:
-            f.fail(key, f"team sizes that the groups can make (group sizes "
-                   f"{[list(g.size) for g in groups]})", list(getattr(scen, key)))
+        made = {len(c) for c in comps}
+        unmade = [n for n in getattr(scen, key) if n not in made]
+        if unmade:
+            f.fail(key, f"team sizes that the groups can make (group sizes {[list(g.size) for g in groups]} "
+                   f"make no team of {', '.join(map(str, unmade))})", list(getattr(scen, key)))
         if all(all(table[u].healer for u in c) for c in comps):
             f.fail("groups", "compositions with at least one unit that can attack")
     x0, y0, x1, y1 = playable

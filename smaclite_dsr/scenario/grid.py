@@ -39,10 +39,17 @@ from typing import Any
 
 from smaclite_dsr.validate import Fields
 
+MAX_SIDE = 128
+"""Largest grid side (LBF field, RWARE warehouse), in cells: far beyond the papers' tasks (at most 20)."""
+MAX_AGENTS = 64
+"""Most agents of a grid task."""
+MAX_EPISODE_LIMIT = 100_000
+MAX_LEVEL = 1000
+
 
 def _sight(f: Fields, default: int, largest: int | None = None) -> int:
     """A sight range in whole grid cells (a number like 6 or 6.0), at most `largest`."""
-    value = f.float("sight_range", default, positive=True)
+    value = f.float("sight_range", default, positive=True, max=MAX_SIDE)
     f.check(value == int(value), "sight_range", "a whole number of grid cells", f.raw("sight_range", default))
     if largest is not None:
         f.check(value <= largest, "sight_range", f"at most {largest} (the largest side of the field; "
@@ -90,7 +97,7 @@ def parse_lbf(data: dict, source: str) -> LBFScenario:
     f = Fields(data, source)
     f.str("kind", "lbf", choices=("lbf",))
     name = f.str("name")
-    episode_limit = f.int("episode_limit", 50, min=1)
+    episode_limit = f.int("episode_limit", 50, min=1, max=MAX_EPISODE_LIMIT)
     raw_size = f.raw("field_size")
     if isinstance(raw_size, int) and not isinstance(raw_size, bool):
         size = (raw_size, raw_size)
@@ -100,26 +107,26 @@ def parse_lbf(data: dict, source: str) -> LBFScenario:
     else:
         f.fail("field_size", "an integer or a list [rows, cols] of integers", raw_size)
     # lbforaging places food in rows and columns 1..side-2, away from the border.
-    f.check(min(size) >= 3, "field_size", "sides of at least 3 cells", raw_size)
-    players = f.int("players", min=1)
-    max_num_food = f.int("max_num_food", min=1)
+    f.check(3 <= min(size) and max(size) <= MAX_SIDE, "field_size", f"sides of 3 to {MAX_SIDE} cells", raw_size)
+    players = f.int("players", min=1, max=MAX_AGENTS)
+    max_num_food = f.int("max_num_food", min=1, max=size[0] * size[1])
     f.check(players + max_num_food <= size[0] * size[1] // 2, "players",
             f"at most {size[0] * size[1] // 2 - max_num_food} players (with {max_num_food} food on a "
             f"{size[0]}x{size[1]} field)", players)
     force_coop = f.bool("force_coop", False)
-    min_pl = f.int("min_player_level", 1, min=1)
-    max_pl = f.int("max_player_level", 2, min=1)
+    min_pl = f.int("min_player_level", 1, min=1, max=MAX_LEVEL)
+    max_pl = f.int("max_player_level", 2, min=1, max=MAX_LEVEL)
     f.check(min_pl <= max_pl, "max_player_level", f"an integer >= min_player_level ({min_pl})", max_pl)
-    min_fl = f.int("min_food_level", 1, min=1)
+    min_fl = f.int("min_food_level", 1, min=1, max=MAX_LEVEL)
     max_fl = f.raw("max_food_level", None)
     if max_fl is not None:
-        max_fl = f.int("max_food_level", min=min_fl)
+        max_fl = f.int("max_food_level", min=min_fl, max=MAX_LEVEL)
     scenario = LBFScenario(
         name=name, source=source, episode_limit=episode_limit, field_size=size, players=players,
         max_num_food=max_num_food, force_coop=force_coop, min_player_level=min_pl, max_player_level=max_pl,
-        min_food_level=min_fl, max_food_level=max_fl, penalty=f.float("penalty", 0.0, min=0.0),
+        min_food_level=min_fl, max_food_level=max_fl, penalty=f.float("penalty", 0.0, min=0.0, max=1e6),
         sight_range=float(_sight(f, max(size), largest=max(size))),
-        return_scale=f.float("return_scale", 1.0, positive=True), description=f.str("description", ""),
+        return_scale=f.float("return_scale", 1.0, positive=True, max=1e9), description=f.str("description", ""),
     )
     f.done()
     return scenario
@@ -169,16 +176,19 @@ def parse_rware(data: dict, source: str) -> RWAREScenario:
     f = Fields(data, source)
     f.str("kind", "rware", choices=("rware",))
     name = f.str("name")
-    episode_limit = f.int("episode_limit", 500, min=1)
-    shelf_columns = f.int("shelf_columns", min=1)
+    episode_limit = f.int("episode_limit", 500, min=1, max=MAX_EPISODE_LIMIT)
+    shelf_columns = f.int("shelf_columns", min=1, max=(MAX_SIDE - 1) // 3)
     f.check(shelf_columns % 2 == 1, "shelf_columns", "an odd number (rware supports only odd counts)",
             shelf_columns)
-    shelf_rows = f.int("shelf_rows", min=1)
-    column_height = f.int("column_height", min=1)
+    shelf_rows = f.int("shelf_rows", min=1, max=MAX_SIDE // 2)
+    column_height = f.int("column_height", min=1, max=MAX_SIDE)
+    f.check((column_height + 1) * shelf_rows + 2 <= MAX_SIDE, "column_height",
+            f"a warehouse of at most {MAX_SIDE} rows ((column_height + 1) * shelf_rows + 2)", column_height)
     rows, cols = (column_height + 1) * shelf_rows + 2, 3 * shelf_columns + 1
     n_agents = f.int("n_agents", min=1)
     f.check(n_agents <= rows * cols, "n_agents", f"at most {rows * cols} agents (cells of the "
             f"{rows}x{cols} warehouse)", n_agents)
+    f.check(n_agents <= MAX_AGENTS, "n_agents", f"at most {MAX_AGENTS} agents", n_agents)
     # Two cells per shelf column and row; the middle column of the bottom row is the goal queue.
     n_shelves = 2 * shelf_columns * column_height * shelf_rows - 2 * column_height
     f.check(n_shelves > 0, "shelf_columns", "a layout with shelves (one shelf column and row leave none "
@@ -187,12 +197,13 @@ def parse_rware(data: dict, source: str) -> RWAREScenario:
     f.check(queue <= n_shelves, "request_queue_size", f"at most {n_shelves} (the number of shelves)", queue)
     inactivity = f.raw("max_inactivity_steps", None)
     if inactivity is not None:
-        inactivity = f.int("max_inactivity_steps", min=1)
+        inactivity = f.int("max_inactivity_steps", min=1, max=MAX_EPISODE_LIMIT)
     scenario = RWAREScenario(
         name=name, source=source, episode_limit=episode_limit, shelf_columns=shelf_columns,
         shelf_rows=shelf_rows, column_height=column_height, n_agents=n_agents, request_queue_size=queue,
         max_inactivity_steps=inactivity, reward_type=f.str("reward_type", "individual", choices=RWARE_REWARD_TYPES),
-        sight_range=float(_sight(f, 1)), return_scale=f.float("return_scale", 1.0, positive=True),
+        sight_range=float(_sight(f, 1, largest=MAX_SIDE)), return_scale=f.float("return_scale", 1.0, positive=True,
+                                                                                  max=1e9),
         description=f.str("description", ""),
     )
     f.done()

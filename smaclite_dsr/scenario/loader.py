@@ -39,7 +39,7 @@ def load_scenario(name_or_path: str | Path, **overrides: Any):
     path = scenario_path(name_or_path)
     data = load_yaml(path)
     kind = data.get("kind", "combat")
-    if kind not in PARSERS:
+    if not isinstance(kind, str) or kind not in PARSERS:
         raise ConfigError(f"{path}: field 'kind': expected one of {sorted(PARSERS)}, got {kind!r}")
     source = str(path) if not overrides else f"{path} (with overrides {sorted(overrides)})"
     return apply_overrides(data, overrides, lambda d: PARSERS[kind](d, source))

@@ -12,6 +12,17 @@ _FIELDS = ("hp", "shield", "armor", "damage", "attacks", "bonus", "cooldown", "r
            "scan_range", "cooldown_norm")
 
 
+LIMITS = {"hp": 1e6, "shield": 1e6, "armor": 1e3, "damage": 1e5, "cooldown": 1e3, "range": 100.0, "speed": 100.0,
+          "radius": 10.0, "heal_rate": 1e5, "energy": 1e5, "start_energy": 1e5, "beam_width": 100.0,
+          "beam_depth": 100.0, "scan_range": 100.0, "cooldown_norm": 1e3, "bonus": 1e5}
+"""Largest accepted value of each numeric unit field: far beyond any SC2 unit (the largest hp is about
+1e4), small enough that sums over a battle stay exact in float64 and rewards stay finite."""
+MIN_RADIUS = 0.05
+"""Smallest unit radius (pymunk's collision solver fails on vanishing circles; SC2's smallest is 0.375)."""
+MAX_ATTACKS = 16
+"""Most attacks per volley (SC2's most is 2, the zealot's)."""
+
+
 def parse_unit(name: str, f: Fields, base: UnitType | None = None) -> UnitType:
     """One unit type from its YAML fields; with `base`, fields not given keep the base's values."""
 
@@ -19,7 +30,8 @@ def parse_unit(name: str, f: Fields, base: UnitType | None = None) -> UnitType:
         fallback = getattr(base, key) if base is not None else default
         if fallback is None and not f.has(key):
             f.fail(key, "missing required field")
-        return f.float(key, fallback, min=None if positive else 0.0, positive=positive)
+        low = MIN_RADIUS if key == "radius" else None if positive else 0.0
+        return f.float(key, fallback, min=low, positive=positive, max=LIMITS[key])
 
     hp = num("hp", positive=True)
     attributes = f.str_list("attributes", list(base.attributes) if base else [])
@@ -29,7 +41,7 @@ def parse_unit(name: str, f: Fields, base: UnitType | None = None) -> UnitType:
     bonus = {}
     for attr in list(bonus_f.data):
         bonus_f.check(attr in ATTRIBUTES, attr, f"an attribute among {list(ATTRIBUTES)}", attr)
-        bonus[attr] = bonus_f.float(attr, min=0.0)
+        bonus[attr] = bonus_f.float(attr, min=0.0, max=LIMITS["bonus"])
     bonus_f.done()
     default_hits = ([h for h, ok in (("ground", base.hits_ground), ("air", base.hits_air)) if ok]
                     if base else ["ground"])
@@ -38,7 +50,7 @@ def parse_unit(name: str, f: Fields, base: UnitType | None = None) -> UnitType:
         f.check(h in ("ground", "air"), "hits", "a list of 'ground' and/or 'air'", hits)
     unit = UnitType(
         name=name, hp=hp, shield=num("shield", 0.0), armor=num("armor", 0.0), damage=num("damage"),
-        attacks=f.int("attacks", base.attacks if base else 1, min=1), bonus=bonus, cooldown=num("cooldown"),
+        attacks=f.int("attacks", base.attacks if base else 1, min=1, max=MAX_ATTACKS), bonus=bonus, cooldown=num("cooldown"),
         range=num("range"), speed=num("speed"), radius=num("radius", positive=True),
         attributes=tuple(attributes), air=f.bool("air", base.air if base else False),
         hits_ground="ground" in hits, hits_air="air" in hits, heal_rate=num("heal_rate", 0.0),
@@ -59,10 +71,11 @@ def load_unit_table(overrides: Fields | None = None) -> dict[str, UnitType]:
     root = Fields(load_yaml(path), str(path))
     table = {}
     for name in list(root.data):
-        table[name] = parse_unit(name, root.sub(name))
+        table[name] = parse_unit(name, root.sub(str(name)))
     root.done()
     if overrides is not None:
         for name in list(overrides.data):
+            overrides.check(isinstance(name, str), str(name), "a unit type name (a string)", name)
             sub = overrides.sub(name)
             table[name] = parse_unit(name, sub, table.get(name))
         overrides.done()

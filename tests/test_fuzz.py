@@ -1,0 +1,191 @@
+"""Property tests (hypothesis): a scenario file with fuzzed fields either loads and plays a step with
+finite values, or is refused with a `ConfigError` naming the file; fuzzed actions either step the
+env or are refused with a `ValueError` naming what is wrong. Never another exception, never a hang.
+Then the cases of issue 12, each with the field its error must name."""
+import copy
+import tempfile
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+from hypothesis import HealthCheck, event, given, settings
+from hypothesis import strategies as st
+
+import smaclite_dsr
+from smaclite_dsr.scenario import load_scenario, scenario_path
+from smaclite_dsr.validate import ConfigError, load_yaml
+
+BASES = {name: load_yaml(scenario_path(name)) for name in
+         ("3m", "3s5z", "MMM2", "dt-sz", "dt-MMM", "lbf-8x8-2p-2f-coop", "rware-tiny-2ag")}
+FOLDER = Path(tempfile.mkdtemp(prefix="smaclite-fuzz-"))
+VALUES = st.one_of(
+    st.none(), st.booleans(), st.integers(-3, 40), st.integers(-2 ** 70, 2 ** 70),
+    st.floats(allow_nan=True, allow_infinity=True), st.floats(1e-300, 1e-30),
+    st.sampled_from([1e308, -1e308, 1e17, 1e30, 0, 0.0, -1, 1000, 10 ** 9, 10 ** 30, "combat", "marine", []]),
+    st.text(max_size=6), st.lists(st.one_of(st.integers(-2, 12), st.floats(-1e3, 1e3)), max_size=5),
+    st.dictionaries(st.sampled_from(["marine", "zealot", "hp", "x", "size"]), st.integers(-2, 2000), max_size=2),
+)
+
+
+def _paths(node, prefix=()):
+    """Every place in a YAML tree a value can be put: each leaf and each container."""
+    yield prefix
+    if isinstance(node, dict):
+        for k, v in node.items():
+            yield from _paths(v, prefix + (k,))
+    elif isinstance(node, list):
+        for i, v in enumerate(node):
+            yield from _paths(v, prefix + (i,))
+
+
+def _get(tree, path):
+    for key in path:
+        tree = tree[key]
+    return tree
+
+
+def _value_for(original):
+    """Anything, or (mostly, for a number) the original scaled: near-valid files reach the env."""
+    if isinstance(original, (int, float)) and not isinstance(original, bool):
+        scaled = st.sampled_from([0, 0.5, 0.9, 1.5, 2, 10, -1, 1e6]).map(
+            lambda k: type(original)(original * k) if isinstance(original, float) else int(original * k))
+        return st.one_of(scaled, scaled, scaled, VALUES)
+    return VALUES
+
+
+def _put(tree, path, value):
+    node = tree
+    for key in path[:-1]:
+        node = node[key]
+    node[path[-1]] = value
+
+
+def _write(data, name="fuzzed.yaml"):
+    path = FOLDER / name
+    path.write_text(yaml.safe_dump(data, allow_unicode=True))
+    return path
+
+
+def _one_step(path):
+    env = smaclite_dsr.make_vec_env(str(path), 2, seed=0)
+    obs, state = env.reset()
+    avail = env.get_avail_actions()
+    assert avail.any(axis=-1).all(), "an agent with no available action"
+    actions = (np.random.default_rng(0).random(avail.shape) * avail).argmax(-1)
+    rewards, terminated, infos = env.step(actions)
+    for name, x in (("obs", obs), ("state", state), ("rewards", rewards), ("next obs", env.get_obs())):
+        assert np.isfinite(x).all(), f"{path.name}: non-finite {name}"
+    env.close()
+
+
+@settings(max_examples=300, deadline=10_000, suppress_health_check=[HealthCheck.too_slow], derandomize=True)
+@given(base=st.sampled_from(sorted(BASES)), data=st.data())
+def test_fuzzed_scenario_files_load_and_step_or_fail_clearly(base, data):
+    tree = copy.deepcopy(BASES[base])
+    for _ in range(data.draw(st.integers(1, 2), label="edits")):
+        paths = [p for p in _paths(tree) if p]
+        where = data.draw(st.sampled_from(paths), label="field")
+        if data.draw(st.booleans(), label="delete") and len(where) == 1:
+            del tree[where[0]]
+        else:
+            _put(tree, where, data.draw(_value_for(_get(tree, where)), label="value"))
+    path = _write(tree)
+    try:
+        load_scenario(path)
+    except ConfigError as exc:
+        assert str(path) in str(exc)
+        event("refused")
+        return
+    event("loaded")
+    _one_step(path)
+
+
+@pytest.fixture(scope="module")
+def env3m():
+    env = smaclite_dsr.make_vec_env("3m", 2, seed=0)
+    env.reset()
+    return env
+
+
+ACTIONS = st.one_of(
+    st.lists(st.lists(st.integers(-2 ** 66, 2 ** 66), min_size=0, max_size=4), min_size=0, max_size=3),
+    st.lists(st.lists(st.integers(-1, 10), min_size=3, max_size=3), min_size=2, max_size=2),
+    st.lists(st.lists(st.one_of(st.floats(allow_nan=True), st.booleans(), st.text(max_size=2), st.none()),
+                      min_size=3, max_size=3), min_size=2, max_size=2),
+    st.integers(), st.text(max_size=3), st.none(), st.floats(),
+)
+
+
+@settings(max_examples=150, deadline=2_000, suppress_health_check=[HealthCheck.function_scoped_fixture],
+          derandomize=True)
+@given(actions=ACTIONS)
+def test_fuzzed_actions_step_or_are_refused_clearly(env3m, actions):
+    avail = env3m.get_avail_actions()
+    try:
+        arr = np.asarray(actions)
+        valid = (arr.shape == (2, 3) and arr.dtype.kind in "iu"
+                 and bool(np.all((arr >= 0) & (arr < env3m.n_actions)))
+                 and bool(np.take_along_axis(avail, np.clip(arr, 0, env3m.n_actions - 1)[..., None], -1).all()))
+    except (ValueError, OverflowError):
+        valid = False
+    try:
+        env3m.step(actions)
+    except ValueError as exc:
+        assert not valid, f"valid actions {actions} refused: {exc}"
+        assert "action" in str(exc)
+        return
+    assert valid, f"invalid actions {actions!r} accepted"
+
+
+# ----- the cases of issue 12 ------------------------------------------------------------------------
+def _edited(base, changes):
+    tree = copy.deepcopy(BASES[base])
+    for path, value in changes.items():
+        _put(tree, path, value)
+    return _write(tree, f"{base}-case.yaml")
+
+
+@pytest.mark.parametrize("base,changes,message", [
+    ("3m", {("kind",): ["combat"]}, r"field 'kind': expected one of .*got \['combat'\]"),
+    ("3m", {("allies", 0, "units", "marine"): 1_000_000_000}, r"field 'allies\[0\]\.units\.marine': expected an "
+                                                              r"integer <= 64"),
+    ("3m", {("enemies",): [{"at": [23, 16], "units": {"marine": 40}}, {"at": [20, 16], "units": {"marine": 40}}]},
+     r"field 'enemies\[1\]\.units\.marine': expected at most 64 units in all the enemies"),
+    ("dt-sz", {("groups", 0, "size"): [3, 1000]}, r"field 'groups\[0\]\.size': expected \[min, max\] integers .*<= 32"),
+    ("dt-sz", {("train_sizes",): [3, 1000]}, r"field 'train_sizes': expected a non-empty list of team sizes in 1\.\.32"),
+    ("3m", {("units",): {"marine": {"attacks": 10 ** 30}}}, r"field 'units\.marine\.attacks': expected an integer <= 16"),
+    ("3m", {("units",): {"marine": {"hp": 1e308}}}, r"field 'units\.marine\.hp': expected a number <= 1e\+06"),
+    ("3m", {("units",): {"marine": {"radius": 1e-200}}}, r"field 'units\.marine\.radius': expected a number >= 0\.05"),
+    ("3m", {("units",): {"marine": {"damage": 10 ** 400}}}, r"field 'units\.marine\.damage': expected a finite number, "
+                                                            r"got an integer of 1329 bits"),
+    ("3m", {("map", "size"): [1e17, 1e17]}, r"field 'map\.size': expected a positive width and height of at most 1024"),
+    ("3m", {("episode_limit",): 10 ** 12}, r"field 'episode_limit': expected an integer <= 100000"),
+    ("dt-sz", {("test_sizes",): [3, 4, 9]}, r"field 'test_sizes': expected team sizes that the groups can make .*make "
+                                           r"no team of 9\)"),
+    ("lbf-8x8-2p-2f-coop", {("field_size",): 10 ** 6}, r"field 'field_size': expected sides of 3 to 128 cells"),
+    ("rware-tiny-2ag", {("column_height",): 10 ** 5}, r"field 'column_height': expected an integer <= 128"),
+])
+def test_issue_cases_name_the_file_and_the_field(base, changes, message):
+    path = _edited(base, changes)
+    with pytest.raises(ConfigError, match=message) as err:
+        load_scenario(path)
+    assert str(err.value).startswith(str(path))
+
+
+def test_duplicate_yaml_keys_are_rejected_with_both_lines(tmp_path):
+    path = tmp_path / "dup.yaml"
+    path.write_text(scenario_path("3m").read_text().replace("episode_limit: 60", "episode_limit: 60\nepisode_limit: 70"))
+    with pytest.raises(ConfigError, match=r"dup.yaml: duplicate key 'episode_limit' on line \d+ \(first given on "
+                                          r"line \d+\)"):
+        load_scenario(path)
+    nested = tmp_path / "nested.yaml"
+    nested.write_text(scenario_path("3m").read_text().replace("units: {marine: 3}", "units: {marine: 3, marine: 4}"))
+    with pytest.raises(ConfigError, match="duplicate key 'marine'"):
+        load_scenario(nested)
+    trainer = tmp_path / "t.yaml"
+    trainer.write_text("lr: 0.1\nlr: 0.2\n")
+    from smaclite_dsr.train import resolve_config
+
+    with pytest.raises(ConfigError, match=r"t.yaml: duplicate key 'lr' on line 2 \(first given on line 1\)"):
+        resolve_config("3m", str(trainer))
