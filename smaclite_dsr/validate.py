@@ -15,7 +15,12 @@ import yaml
 
 
 class ConfigError(ValueError):
-    """A YAML file (or an override of one) is malformed; the message says where and why."""
+    """A YAML file (or an override of one) is malformed; the message says where and why. `field` is the
+    dotted name of the offending field when one is to blame (for errors that re-attribute a layer)."""
+
+    def __init__(self, message: str, field: str | None = None):
+        super().__init__(message)
+        self.field = field
 
 
 def is_number(value: Any) -> bool:
@@ -110,8 +115,8 @@ class Fields:
         field = self.where(name)
         head = f"{self.source}: field '{field}'" if field else f"{self.source}"
         if got is _REQUIRED:
-            raise ConfigError(f"{head}: {expected}")
-        raise ConfigError(f"{head}: expected {expected}, got {describe(got)}")
+            raise ConfigError(f"{head}: {expected}", field or None)
+        raise ConfigError(f"{head}: expected {expected}, got {describe(got)}", field or None)
 
     def has(self, name: str) -> bool:
         return name in self.data

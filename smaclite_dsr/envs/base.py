@@ -14,14 +14,47 @@ from typing import Any, Sequence
 import numpy as np
 
 
-def check_sight_range(d: Any, max_sight_range: float, who: str = "sight range") -> np.ndarray:
-    """Validate one or many sight ranges: positive, finite, and no larger than the env can serve."""
-    arr = np.asarray(d, dtype=np.float64)
+def check_sight_range(d: Any, max_sight_range: float, who: str = "sight range", n: int | None = None) -> np.ndarray:
+    """Validate one or many sight ranges: numbers (not strings or bools), positive, finite, no larger
+    than the env can serve, and, with `n`, either one value or exactly `n` (one per env addressed).
+
+    The one place sight input is checked: every entry point (constructor, reset, set_sight_range)
+    calls it, so a new form of sight (per agent) extends this function only.
+    """
+    if d is None or isinstance(d, (str, bytes, bool, np.bool_)):
+        raise ValueError(f"{who} must be a number or a list of numbers, got {d!r}")
+    if isinstance(d, (list, tuple)) and any(isinstance(x, (bool, np.bool_)) for x in d):
+        raise ValueError(f"{who} must be numbers (not bool values), got {d!r}")
+    try:
+        arr = np.asarray(d)
+    except ValueError:  # ragged nested lists
+        raise ValueError(f"{who} must be a number or a flat list of numbers, got {d!r}") from None
+    if arr.dtype.kind not in "iuf":
+        raise ValueError(f"{who} must be numbers (not {arr.dtype.name} values), got {d!r}")
+    if arr.ndim > 1 or (n is not None and arr.ndim == 1 and arr.shape[0] != n):
+        count = f"one value or {n} (one per env)" if n is not None else "one value or a flat list"
+        raise ValueError(f"{who}: expected {count}, got {arr.shape[0] if arr.ndim == 1 else arr.shape} values: {d!r}")
+    arr = arr.astype(np.float64)
     if arr.size == 0 or not np.all(np.isfinite(arr)) or np.any(arr <= 0):
         raise ValueError(f"{who} must be positive and finite, got {d!r}")
     if np.any(arr > max_sight_range + 1e-9):
         raise ValueError(f"{who} {d!r} is above this environment's maximum sight range {max_sight_range:g}")
     return arr
+
+
+def check_n_envs(n_envs: Any) -> int:
+    if isinstance(n_envs, (bool, np.bool_)) or not isinstance(n_envs, (int, np.integer)) or n_envs < 1:
+        raise ValueError(f"n_envs must be a positive integer, got {n_envs!r}")
+    return int(n_envs)
+
+
+def check_seed(seed: Any, who: str = "seed") -> int | None:
+    """None, or a non-negative integer (numpy's SeedSequence takes any size; a float is refused, not cut)."""
+    if seed is None:
+        return None
+    if isinstance(seed, (bool, np.bool_)) or not isinstance(seed, (int, np.integer)) or seed < 0:
+        raise ValueError(f"{who} must be None or a non-negative integer, got {seed!r}")
+    return int(seed)
 
 
 class VecEnv(ABC):
@@ -47,11 +80,11 @@ class VecEnv(ABC):
     """Values (`get_<name>()`) an ended episode's info carries as `final_<name>`."""
 
     def __init__(self, n_envs: int, sight_range: Any, autoreset: bool):
-        if isinstance(n_envs, bool) or not isinstance(n_envs, (int, np.integer)) or n_envs < 1:
-            raise ValueError(f"n_envs must be a positive integer, got {n_envs!r}")
-        self.n_envs = int(n_envs)
+        self.n_envs = check_n_envs(n_envs)
         self.autoreset = autoreset
-        self._sight = np.broadcast_to(check_sight_range(sight_range, self.max_sight_range), (self.n_envs,)).copy()
+        self._closed = False
+        self._sight = np.broadcast_to(check_sight_range(sight_range, self.max_sight_range, n=self.n_envs),
+                                      (self.n_envs,)).copy()
         self._ep_return = np.zeros(self.n_envs)
         self._ep_length = np.zeros(self.n_envs, dtype=np.int64)
         self._ep_sight = self._sight.copy()
@@ -91,7 +124,13 @@ class VecEnv(ABC):
         raise NotImplementedError(f"{type(self).__name__} has no renderer")
 
     def close(self) -> None:
-        """Release resources; the env cannot be used afterwards."""
+        """Release resources; the env cannot be used afterwards (subclasses call this last)."""
+        self._closed = True
+        self._invalidate()  # nothing cached is served after close
+
+    def _check_open(self) -> None:
+        if self._closed:
+            raise RuntimeError(f"{self.name}: this env is closed; make a new one")
 
     def extra_env_info(self) -> dict:
         return {}
@@ -102,10 +141,12 @@ class VecEnv(ABC):
 
     def reset(self, seed: int | None = None, sight_range: Any = None) -> tuple[np.ndarray, np.ndarray]:
         """Reset every env; optionally reseed (reproducible episodes) and set the sight range first."""
-        if seed is not None:
-            self._seed(int(seed))
+        self._check_open()
+        seed = check_seed(seed)
         if sight_range is not None:
-            self._sight[:] = check_sight_range(sight_range, self.max_sight_range)
+            self._sight[:] = check_sight_range(sight_range, self.max_sight_range, n=self.n_envs)
+        if seed is not None:
+            self._seed(seed)
         ids = np.arange(self.n_envs)
         self._reset_envs(ids)
         self._begin_episodes(ids)
@@ -120,6 +161,7 @@ class VecEnv(ABC):
         self._invalidate()
 
     def step(self, actions: Any) -> tuple[np.ndarray, np.ndarray, list[dict]]:
+        self._check_open()
         if self._needs_reset:
             raise RuntimeError("call reset() before step()")
         if not self.autoreset and self._finished.any():
@@ -203,16 +245,19 @@ class VecEnv(ABC):
 
     def get_obs(self) -> np.ndarray:
         if self._obs is None:
+            self._check_open()
             self._obs = self._compute_obs()
         return self._obs
 
     def get_state(self) -> np.ndarray:
         if self._state is None:
+            self._check_open()
             self._state = self._compute_state()
         return self._state
 
     def get_avail_actions(self) -> np.ndarray:
         if self._avail is None:
+            self._check_open()
             self._avail = self._compute_avail()
         return self._avail
 
@@ -227,12 +272,22 @@ class VecEnv(ABC):
         Called at an episode boundary (for an env that just reset itself, before its first action),
         it also sets the range that the new episode reports in its `episode` info.
         """
-        arr = check_sight_range(d, self.max_sight_range)
-        ids = np.arange(self.n_envs) if env_ids is None else np.asarray(env_ids, dtype=np.int64).reshape(-1)
+        ids = np.arange(self.n_envs) if env_ids is None else self._check_env_ids(env_ids)
+        arr = check_sight_range(d, self.max_sight_range, n=len(ids))
         self._sight[ids] = np.broadcast_to(arr, ids.shape)
         fresh = ids[self._ep_length[ids] == 0]
         self._ep_sight[fresh] = self._sight[fresh]
         self._invalidate()  # observations, and anything derived from them (a concat_obs state), change
+
+    def _check_env_ids(self, env_ids: Any) -> np.ndarray:
+        """Env indices in 0..n_envs-1 (a negative index would silently address an env from the end)."""
+        try:
+            ids = np.asarray(env_ids).reshape(-1)
+        except ValueError:
+            raise ValueError(f"env_ids must be a list of env indices, got {env_ids!r}") from None
+        if ids.size and (ids.dtype.kind not in "iu" or ids.min() < 0 or ids.max() >= self.n_envs):
+            raise ValueError(f"env_ids must be integers in 0..{self.n_envs - 1}, got {env_ids!r}")
+        return ids.astype(np.int64)
 
     def get_env_info(self) -> dict:
         return {

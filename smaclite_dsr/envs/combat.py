@@ -19,7 +19,7 @@ from typing import Any
 
 import numpy as np
 
-from smaclite_dsr.envs.base import VecEnv
+from smaclite_dsr.envs.base import VecEnv, check_n_envs, check_seed
 from smaclite_dsr.envs.combat_features import (
     N_FIXED_ACTIONS,
     FeatureLayout,
@@ -56,6 +56,7 @@ class CombatVecEnv(VecEnv):
             raise ValueError(f"state must be one of {STATES}, got {state!r}")
         if split not in ("train", "test"):
             raise ValueError(f"split must be 'train' or 'test', got {split!r}")
+        n_envs, seed = check_n_envs(n_envs), check_seed(seed)
         self.scenario = scenario
         self.name = scenario.name
         self.state_kind = state
@@ -165,6 +166,7 @@ class CombatVecEnv(VecEnv):
     def get_entities(self) -> np.ndarray:
         """(n_envs, n_entities, entity_dim) float32 entity features; `entity_layout.names()` names them."""
         if self._entities is None:
+            self._check_open()
             w, t, lay = self.world, self.table, self.entity_layout
             out = np.zeros((self.n_envs, lay.n_entities, lay.entity_dim), dtype=np.float32)
             compute_entities(w.pos, w.alive, self._present, w.type_id, w.hp, w.shield, w.energy, w.cooldown,
@@ -177,6 +179,7 @@ class CombatVecEnv(VecEnv):
     def get_obs_mask(self) -> np.ndarray:
         """(n_envs, n_agents, n_entities) int8: 1 where the entity is hidden from the agent under d."""
         if self._obs_mask is None:
+            self._check_open()
             w = self.world
             out = np.zeros((self.n_envs, self.n_agents, self.n_agents + self.n_enemies), dtype=np.int8)
             compute_obs_mask(w.pos, w.alive, self._present, self._sight, self.n_agents, out)
@@ -204,3 +207,4 @@ class CombatVecEnv(VecEnv):
 
     def close(self) -> None:
         self.world = None
+        super().close()

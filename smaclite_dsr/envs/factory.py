@@ -9,7 +9,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Callable
 
-from smaclite_dsr.envs.base import SingleEnv, VecEnv
+from smaclite_dsr.envs.base import SingleEnv, VecEnv, check_n_envs, check_seed
 from smaclite_dsr.scenario import load_scenario
 
 
@@ -28,6 +28,9 @@ def register_env_kind(kind: str, factory: Callable[..., VecEnv], options: tuple[
 
 
 def _split(scenario: Any, kwargs: dict[str, Any]) -> tuple[Any, EnvKind, dict[str, Any]]:
+    if not isinstance(scenario, (str, Path)) and getattr(type(scenario), "kind", None) not in ENV_KINDS:
+        raise ValueError(f"scenario must be a scenario name (see `smaclite-train scenarios`), a YAML path or a "
+                         f"loaded scenario, got {scenario!r}")
     if isinstance(scenario, (str, Path)):
         probe = load_scenario(scenario)
         kind = ENV_KINDS[probe.kind]
@@ -49,6 +52,7 @@ def make_vec_env(scenario: str | Path | Any, n_envs: int, sight_range: Any = Non
     `sight_range` is one d or one per env (default: the scenario's); `seed` makes the episodes
     reproducible; other keywords are env options (e.g. `state="global"`) or scenario field overrides
     (e.g. `episode_limit=50`)."""
+    n_envs, seed = check_n_envs(n_envs), check_seed(seed)
     scen, kind, options = _split(scenario, kwargs)
     d = scen.sight_range if sight_range is None else sight_range
     return kind.factory(scen, n_envs=n_envs, sight_range=d, seed=seed, autoreset=autoreset, **options)

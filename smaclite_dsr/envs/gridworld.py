@@ -86,6 +86,7 @@ class GridVecEnv(VecEnv):
     def close(self) -> None:
         for env in self.envs:
             env.close()
+        super().close()
 
     def extra_env_info(self) -> dict:
         return {"kind": self.scenario.kind}

@@ -32,6 +32,7 @@ from typing import Any
 import numpy as np
 from lbforaging.foraging.environment import Action, ForagingEnv
 
+from smaclite_dsr.envs.base import check_sight_range
 from smaclite_dsr.envs.gridworld import GridVecEnv
 from smaclite_dsr.scenario.grid import LBFScenario
 
@@ -58,7 +59,7 @@ class LBFVecEnv(GridVecEnv):
         self.max_sight_range = float(max(scenario.field_size))
         self.return_scale = scenario.return_scale
         d = scenario.sight_range if sight_range is None else sight_range
-        kwargs = scenario.package_kwargs(sight=int(np.max(d)))
+        kwargs = scenario.package_kwargs(sight=int(np.max(check_sight_range(d, self.max_sight_range))))
         self.envs = [ForagingEnv(**kwargs) for _ in range(n_envs)]
         self._init_grid(n_envs, d, seed, autoreset)
         self._raw = np.zeros((self.n_envs, self.n_agents, self.obs_dim), dtype=np.float32)

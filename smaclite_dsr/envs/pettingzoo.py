@@ -56,11 +56,7 @@ class PettingZooEnv(ParallelEnv):
         return self._observations(), {a: {} for a in self.agents}
 
     def step(self, actions: dict):
-        missing = [a for a in self.agents if a not in actions]
-        if missing:
-            raise ValueError(f"missing actions for {missing}")
-        acts = np.array([int(actions[a]) for a in self.possible_agents], dtype=np.int64)
-        reward, terminated, info = self.env.step(acts)
+        reward, terminated, info = self.env.step(self._check_actions(actions))
         obs = self._observations()
         timeout = bool(info.get("episode_limit", False))
         agents = self.agents
@@ -71,6 +67,29 @@ class PettingZooEnv(ParallelEnv):
         if terminated:
             self.agents = []
         return obs, rewards, terms, truncs, infos
+
+    def _check_actions(self, actions: dict) -> np.ndarray:
+        """One integer action per live agent, keyed by agent name; nothing else is accepted (a float or
+        a string is refused, not cut or parsed; availability is checked by the env)."""
+        if not self.agents:
+            raise RuntimeError("no agent is live: call reset() (the episode is over or has not started)")
+        if not isinstance(actions, dict):
+            raise ValueError(f"actions must be a dict of agent name -> action, got {type(actions).__name__}")
+        extra = [a for a in actions if a not in self.agents]
+        if extra:
+            raise ValueError(f"actions for unknown or inactive agents {extra}; agents: {self.agents}")
+        missing = [a for a in self.agents if a not in actions]
+        if missing:
+            raise ValueError(f"missing actions for {missing}")
+        acts = np.zeros(len(self.possible_agents), dtype=np.int64)
+        for i, agent in enumerate(self.possible_agents):
+            a = actions[agent]
+            if isinstance(a, np.ndarray) and a.shape == ():
+                a = a[()]
+            if isinstance(a, (bool, np.bool_)) or not isinstance(a, (int, np.integer)) or not 0 <= a < self._act_space.n:
+                raise ValueError(f"{agent}: an action is an integer in 0..{self._act_space.n - 1}, got {a!r}")
+            acts[i] = a
+        return acts
 
     def state(self) -> np.ndarray:
         return self.env.get_state()

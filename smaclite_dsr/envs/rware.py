@@ -27,6 +27,7 @@ from typing import Any
 import numpy as np
 from rware.warehouse import Action, Warehouse
 
+from smaclite_dsr.envs.base import check_sight_range
 from smaclite_dsr.envs.gridworld import GridVecEnv
 from smaclite_dsr.scenario.grid import RWAREScenario
 
@@ -61,7 +62,7 @@ class RWAREVecEnv(GridVecEnv):
         self.name = scenario.name
         d = scenario.sight_range if sight_range is None else sight_range
         if max_sight_range is None:
-            max_sight_range = max(scenario.sight_range, float(np.max(d)))
+            max_sight_range = max(scenario.sight_range, float(np.max(check_sight_range(d, float("inf")))))
         if (isinstance(max_sight_range, bool) or not isinstance(max_sight_range, (int, float, np.number))
                 or max_sight_range < 1 or max_sight_range != int(max_sight_range)):
             raise ValueError(f"{self.name}: max_sight_range must be a whole number of grid cells >= 1, "

@@ -34,6 +34,8 @@ from smaclite_dsr.validate import _REQUIRED, ConfigError, Fields, load_yaml
 
 ENV_KINDS = ("combat", "dynamic_team", "lbf", "rware")
 """Keys allowed under a trainer file's `env_overrides`."""
+MAX_SEED = 2 ** 64 - 1
+"""The largest run seed (torch.manual_seed takes unsigned 64-bit integers)."""
 RUNNERS = ("episode", "parallel")
 """How the training envs' episodes are scheduled (`runner`)."""
 
@@ -183,7 +185,7 @@ def parse_config(data: Mapping[str, Any], source: str) -> TrainConfig:
 def _check(cfg: TrainConfig, source: str) -> None:
     def fail(name: str, expected: str) -> None:
         value = getattr(cfg, name) if hasattr(cfg, name) else getattr(cfg.algo, name)
-        raise ConfigError(f"{source}: field '{name}': expected {expected}, got {value!r}")
+        raise ConfigError(f"{source}: field '{name}': expected {expected}, got {value!r}", name)
 
     for name in ("t_max", "parallel_envs", "test_interval", "test_episodes", "test_parallel_envs", "log_interval",
                  "save_interval", "torch_threads"):
@@ -191,8 +193,8 @@ def _check(cfg: TrainConfig, source: str) -> None:
             fail(name, "a positive integer")
     if cfg.keep_checkpoints < 0:
         fail("keep_checkpoints", "an integer >= 0 (0 keeps every model file)")
-    if cfg.seed < 0:
-        fail("seed", "an integer >= 0")
+    if not 0 <= cfg.seed <= MAX_SEED:
+        fail("seed", f"an integer in 0..{MAX_SEED} (2^64 - 1, torch's largest seed)")
     if cfg.device not in ("cpu", "cuda") and not cfg.device.startswith("cuda:"):
         fail("device", "cpu or cuda")
     if cfg.runner not in RUNNERS:
@@ -274,8 +276,9 @@ def parse_set(items: list[str]) -> dict[str, Any]:
 
 
 def resolve_config(scenario: str, trainer: str, set_items: Mapping[str, Any] | None = None,
-                   flags: Mapping[str, Any] | None = None) -> TrainConfig:
-    """Layer defaults < trainer file < its env-kind override < --set < flags, then validate."""
+                   flags: Mapping[str, Any] | None = None, flags_source: str = "command line") -> TrainConfig:
+    """Layer defaults < trainer file < its env-kind override < --set < flags, then validate. A bad
+    value is blamed on the layer that gave it (`flags_source` names where the flags came from)."""
     path = trainer_path(trainer)
     data = load_yaml(path)
     overrides = data.pop("env_overrides", {}) or {}
@@ -301,11 +304,20 @@ def resolve_config(scenario: str, trainer: str, set_items: Mapping[str, Any] | N
         _set_dotted(data, key, value)
     if set_items:
         layers.append("--set " + ", ".join(set_items))
+    origin = {key: f"{path} (env_overrides.{kind})" for key in overrides.get(kind, {})}
+    origin.update({key.split(".")[0]: f"--set {key}" for key in (set_items or {})})
     for key, value in (flags or {}).items():
         if value is not None:
             _set_dotted(data, key, value)
+            origin[key] = flags_source
     source = " + ".join(x for x in layers if x)
-    return parse_config(data, source)
+    try:
+        return parse_config(data, source)
+    except ConfigError as exc:
+        top = (exc.field or "").split(".")[0].split("[")[0]
+        if top in origin and str(exc).startswith(f"{source}: "):
+            raise ConfigError(f"{origin[top]}: {str(exc)[len(source) + 2:]}", exc.field) from None
+        raise
 
 
 def load_run_config(run_dir: str | Path) -> TrainConfig:
