@@ -167,7 +167,8 @@ class Fields:
               max: float | None = None) -> float:
         value = self.raw(name, default)
         if not is_number(value):
-            self.fail(name, "a finite number", value)
+            numeric = isinstance(value, (int, float)) and not isinstance(value, bool)
+            self.fail(name, "a finite number" if numeric else "a number", value)
         if positive and value <= 0:
             self.fail(name, "a positive number", value)
         if min is not None and value < min:
