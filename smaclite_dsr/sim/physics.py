@@ -123,6 +123,14 @@ def _batch(fields: pb.BodyFields, buf: pb.Buffer):
     return data
 
 
+def _clear_bias(body: pymunk.Body) -> None:
+    """Drop the body's pending position correction. Chipmunk moves a body at the start of a step by
+    its velocity plus the contact "bias" velocity of the previous solve; a unit that has just died
+    or been respawned must not be pushed by contacts of its previous life (pymunk hides the field:
+    a position update over dt = 0 applies nothing and clears it)."""
+    lib.cpBodyUpdatePosition(body._body, 0.0)
+
+
 _SET_FN = ffi.addressof(lib, "pmSpaceBodySetIteratorFuncBatched")
 _GET_FN = ffi.addressof(lib, "pmSpaceBodyGetIteratorFuncBatched")
 
@@ -152,6 +160,8 @@ class PhysicsWorld:
             base = e * self.n_units
             sp = self.spaces[e // ENVS_PER_SPACE]
             touched.add(e // ENVS_PER_SPACE)
+            for body in self.bodies[base:base + self.n_units]:
+                _clear_bias(body)
             for u in np.flatnonzero(self._radius[e] != radius[k]):
                 self.shapes[base + u].unsafe_set_radius(float(radius[k, u]))
                 self.bodies[base + u].mass = float(radius[k, u]) ** 2 * 4.0
@@ -166,6 +176,7 @@ class PhysicsWorld:
 
     def kill(self, env: int, unit: int) -> None:
         self.shapes[env * self.n_units + unit].filter = _LAYER_FILTERS[_DEAD]
+        _clear_bias(self.bodies[env * self.n_units + unit])
         self._layer[env, unit] = _DEAD
 
     def step(self, vel: np.ndarray, dt: float, out_pos: np.ndarray, out_vel: np.ndarray) -> None:
