@@ -186,6 +186,22 @@ def test_killing_one_worker_fails_only_its_own_run(tmp_path):
     assert [r["state"] for r in again] in (["resumed", "skipped"], ["done", "skipped"])
 
 
+def test_a_run_another_process_writes_is_neither_deleted_nor_joined(tmp_path):
+    from smaclite_dsr.experiments.runner import execute
+    from smaclite_dsr.train.run_lock import RunLock
+
+    spec = RunSpec(LBF, "qmix+sight=4", 0, 200, tuple(TINY.items()))
+    (spec.run_dir(tmp_path) / "keep.txt").parent.mkdir(parents=True)
+    (spec.run_dir(tmp_path) / "keep.txt").write_text("a live run's file")
+    lock = RunLock(spec.run_dir(tmp_path)).acquire()
+    try:
+        rec = execute(spec, tmp_path)
+    finally:
+        lock.release()
+    assert rec["state"] == "failed" and f"is being written by pid {os.getpid()}" in rec["error"]
+    assert (spec.run_dir(tmp_path) / "keep.txt").is_file()
+
+
 def test_sweep_command_goes_on_past_a_failing_run_and_resumes(tmp_path):
     sets = "{" + ", ".join(f"{k}: {v}" for k, v in TINY.items()) + "}"
     path = write_file(tmp_path, f"""

@@ -84,11 +84,13 @@ def execute(spec: RunSpec, out: str | Path) -> dict[str, Any]:
     """Run (or continue, or skip) one training run; never raises: failures come back as a record."""
     from smaclite_dsr.train import config as config_mod
     from smaclite_dsr.train.loop import train
+    from smaclite_dsr.train.run_lock import check_free
 
     t0 = time.time()
     run_dir = spec.run_dir(out)
     record: dict[str, Any] = {"run": spec.name, "run_dir": str(run_dir)}
     try:
+        check_free(run_dir)  # another sweep writing this run: neither delete nor join it
         state = run_state(spec, out)
         if state == "done":
             return {**record, "state": "skipped", "seconds": 0.0}
