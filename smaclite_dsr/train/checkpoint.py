@@ -144,12 +144,13 @@ def verify(path: str | Path, device: str | torch.device = "cpu") -> dict[str, An
         raise CheckpointError(f"{path}: no checksum file {sums.name} (the write did not finish)")
     words = sums.read_text().split()
     expected = words[0] if words else ""
-    actual = hashlib.sha256(path.read_bytes()).hexdigest()
+    data = path.read_bytes()
+    actual = hashlib.sha256(data).hexdigest()
     if actual != expected:
         raise CheckpointError(f"{path}: damaged (its sha256 {actual[:12]}... does not match {sums.name}'s "
                               f"{expected[:12] or 'empty'}...)")
-    try:
-        state = torch.load(path, map_location=device, weights_only=False)
+    try:  # the bytes just verified, not the file again
+        state = torch.load(io.BytesIO(data), map_location=device, weights_only=False)
     except Exception as exc:  # noqa: BLE001 - any failure to unpickle means the file is unusable
         raise CheckpointError(f"{path}: unreadable ({type(exc).__name__}: {exc})") from None
     if not isinstance(state, dict) or "t_env" not in state:
