@@ -28,7 +28,8 @@ def register_env_kind(kind: str, factory: Callable[..., VecEnv], options: tuple[
 
 
 def _split(scenario: Any, kwargs: dict[str, Any]) -> tuple[Any, EnvKind, dict[str, Any]]:
-    if not isinstance(scenario, (str, Path)) and getattr(type(scenario), "kind", None) not in ENV_KINDS:
+    kind = scenario.kind if hasattr(scenario, "kind") else None  # a loaded scenario record names its kind
+    if not isinstance(scenario, (str, Path)) and not (isinstance(kind, str) and kind in ENV_KINDS):
         raise ValueError(f"scenario must be a scenario name (see `smaclite-train scenarios`), a YAML path or a "
                          f"loaded scenario, got {scenario!r}")
     if isinstance(scenario, (str, Path)):

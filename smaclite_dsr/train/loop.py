@@ -15,7 +15,7 @@ steps all its envs), but those steps are neither recorded nor counted.
                     checkpoint index ("segment"), so a resumed run continues exactly as an
                     uninterrupted one (episodes still in flight in other envs are dropped)
 
-Randomness (one seeding block, `Run.__init__`): torch from the seed; one numpy generator for
+Randomness (one seeding block, `Run._setup`): torch from the seed; one numpy generator for
 exploration and buffer sampling; env episodes from (seed, segment); test points from (seed, test index).
 """
 from __future__ import annotations
