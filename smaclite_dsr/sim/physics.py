@@ -124,10 +124,11 @@ def _batch(fields: pb.BodyFields, buf: pb.Buffer):
 
 
 def _clear_bias(body: pymunk.Body) -> None:
-    """Drop the body's pending position correction. Chipmunk moves a body at the start of a step by
-    its velocity plus the contact "bias" velocity of the previous solve; a unit that has just died
-    or been respawned must not be pushed by contacts of its previous life (pymunk hides the field:
-    a position update over dt = 0 applies nothing and clears it)."""
+    """Drop the body's pending position correction, so that a dead unit is inert. Chipmunk moves a
+    body at the start of a step by its velocity plus the contact "bias" velocity of the previous
+    solve, so a unit that has just died, or a padding slot whose body was a live unit last episode,
+    would be pushed once by contacts it no longer has (pymunk hides the field: a position update
+    over dt = 0 applies nothing and clears it). Live units keep chipmunk's behaviour as it is."""
     lib.cpBodyUpdatePosition(body._body, 0.0)
 
 
@@ -160,8 +161,8 @@ class PhysicsWorld:
             base = e * self.n_units
             sp = self.spaces[e // ENVS_PER_SPACE]
             touched.add(e // ENVS_PER_SPACE)
-            for body in self.bodies[base:base + self.n_units]:
-                _clear_bias(body)
+            for u in np.flatnonzero(~alive[k]):  # slots dead from the start (padding) stay where placed
+                _clear_bias(self.bodies[base + u])
             for u in np.flatnonzero(self._radius[e] != radius[k]):
                 self.shapes[base + u].unsafe_set_radius(float(radius[k, u]))
                 self.bodies[base + u].mass = float(radius[k, u]) ** 2 * 4.0
