@@ -179,3 +179,18 @@ def test_simulation_is_deterministic(battle):
         runs.append((b.world.pos.copy(), b.world.hp.copy(), b.world.shield.copy()))
     for x, y in zip(*runs):
         np.testing.assert_array_equal(x, y)
+
+
+def test_a_unit_killed_in_a_contact_is_not_pushed_after_death(battle):
+    # two overlapping marines: the solver pushes them apart; once one dies, its body must stay put
+    # (chipmunk would move it once more by the contact correction of its last solve)
+    b = battle([("marine", (10, 10))], [("marine", (10.5, 10))])
+    w = b.world
+    for u in (0, 1):
+        b.order(u, Order.STOP)
+    b.loops(2)
+    w.alive[0, 1], w.hp[0, 1] = False, 0.0
+    w.physics.kill(0, 1)
+    at_death = w.pos[0, 1].copy()
+    b.loops(16)
+    np.testing.assert_array_equal(w.pos[0, 1], at_death)
