@@ -23,27 +23,61 @@ def sight_matrix(d: Any, n_rows: int, n_agents: int, max_sight_range: float, per
     """Validate sight ranges and broadcast them to an (n_rows, n_agents) array: the one place an env
     reads ranges. Shared (`per_agent=False`): one value, or one per row (env). Per agent: one per agent
     (the same for every row), or an (n_rows, n_agents) array."""
-    arr = check_sight_range(d, max_sight_range, who)
     if per_agent:
+        arr = check_sight_range(d, max_sight_range, who, max_ndim=2)
         if arr.shape not in ((n_agents,), (n_rows, n_agents)):
             raise ValueError(f"{who}: expected {n_agents} ranges (one per agent) or an array of shape "
                              f"({n_rows}, {n_agents}), got shape {arr.shape}")
         return np.broadcast_to(arr, (n_rows, n_agents)).copy()
-    if arr.ndim > 1 or arr.size not in (1, n_rows):
-        raise ValueError(f"{who}: expected one range or {n_rows} (one per env), got shape {arr.shape}; "
-                         "use set_agent_sight_ranges for one range per agent")
+    arr = check_sight_range(d, max_sight_range, who, n=n_rows)
     return np.repeat(arr.reshape(-1, 1), n_agents, axis=1) if arr.size == n_rows else np.full((n_rows, n_agents),
                                                                                                 float(arr.reshape(-1)[0]))
 
 
-def check_sight_range(d: Any, max_sight_range: float, who: str = "sight range") -> np.ndarray:
-    """Validate one or many sight ranges: positive, finite, and no larger than the env can serve."""
-    arr = np.asarray(d, dtype=np.float64)
+def check_sight_range(d: Any, max_sight_range: float, who: str = "sight range", n: int | None = None,
+                      max_ndim: int = 1) -> np.ndarray:
+    """Validate one or many sight ranges: numbers (not strings or bools), positive, finite, no larger
+    than the env can serve, and, with `n`, either one value or exactly `n` (one per env addressed);
+    `max_ndim` 2 admits an (envs, agents) array (per-agent ranges, shaped by `sight_matrix`).
+
+    The one place sight input is checked: every entry point (constructor, reset, set_sight_range,
+    set_agent_sight_ranges) reaches it through `sight_matrix`.
+    """
+    if d is None or isinstance(d, (str, bytes, bool, np.bool_)):
+        raise ValueError(f"{who} must be a number or a list of numbers, got {d!r}")
+    if isinstance(d, (list, tuple)) and any(isinstance(x, (bool, np.bool_)) for x in np.ravel(np.asarray(d, dtype=object))):
+        raise ValueError(f"{who} must be numbers (not bool values), got {d!r}")
+    try:
+        arr = np.asarray(d)
+    except ValueError:  # ragged nested lists
+        raise ValueError(f"{who} must be a number or a flat list of numbers, got {d!r}") from None
+    if arr.dtype.kind not in "iuf":
+        raise ValueError(f"{who} must be numbers (not {arr.dtype.name} values), got {d!r}")
+    if arr.ndim > max_ndim or (n is not None and arr.ndim == 1 and arr.shape[0] != n):
+        count = f"one value or {n} (one per env)" if n is not None else "one value or a flat list"
+        raise ValueError(f"{who}: expected {count}, got {arr.shape[0] if arr.ndim == 1 else arr.shape} values: {d!r}"
+                         + ("; use set_agent_sight_ranges for one range per agent" if arr.ndim > 1 else ""))
+    arr = arr.astype(np.float64)
     if arr.size == 0 or not np.all(np.isfinite(arr)) or np.any(arr <= 0):
         raise ValueError(f"{who} must be positive and finite, got {d!r}")
     if np.any(arr > max_sight_range + 1e-9):
         raise ValueError(f"{who} {d!r} is above this environment's maximum sight range {max_sight_range:g}")
     return arr
+
+
+def check_n_envs(n_envs: Any) -> int:
+    if isinstance(n_envs, (bool, np.bool_)) or not isinstance(n_envs, (int, np.integer)) or n_envs < 1:
+        raise ValueError(f"n_envs must be a positive integer, got {n_envs!r}")
+    return int(n_envs)
+
+
+def check_seed(seed: Any, who: str = "seed") -> int | None:
+    """None, or a non-negative integer (numpy's SeedSequence takes any size; a float is refused, not cut)."""
+    if seed is None:
+        return None
+    if isinstance(seed, (bool, np.bool_)) or not isinstance(seed, (int, np.integer)) or seed < 0:
+        raise ValueError(f"{who} must be None or a non-negative integer, got {seed!r}")
+    return int(seed)
 
 
 class VecEnv(ABC):
@@ -69,10 +103,9 @@ class VecEnv(ABC):
     """Values (`get_<name>()`) an ended episode's info carries as `final_<name>`."""
 
     def __init__(self, n_envs: int, sight_range: Any, autoreset: bool):
-        if isinstance(n_envs, bool) or not isinstance(n_envs, (int, np.integer)) or n_envs < 1:
-            raise ValueError(f"n_envs must be a positive integer, got {n_envs!r}")
-        self.n_envs = int(n_envs)
+        self.n_envs = check_n_envs(n_envs)
         self.autoreset = autoreset
+        self._closed = False
         self._sight = sight_matrix(sight_range, self.n_envs, self.n_agents, self.max_sight_range)
         """(n_envs, n_agents): each agent's current sight range."""
         self._ep_return = np.zeros(self.n_envs)
@@ -114,7 +147,13 @@ class VecEnv(ABC):
         raise NotImplementedError(f"{type(self).__name__} has no renderer")
 
     def close(self) -> None:
-        """Release resources; the env cannot be used afterwards."""
+        """Release resources; the env cannot be used afterwards (subclasses call this last)."""
+        self._closed = True
+        self._invalidate()  # nothing cached is served after close
+
+    def _check_open(self) -> None:
+        if self._closed:
+            raise RuntimeError(f"{self.name}: this env is closed; make a new one")
 
     def extra_env_info(self) -> dict:
         return {}
@@ -133,10 +172,12 @@ class VecEnv(ABC):
 
     def reset(self, seed: int | None = None, sight_range: Any = None) -> tuple[np.ndarray, np.ndarray]:
         """Reset every env; optionally reseed (reproducible episodes) and set the sight range first."""
-        if seed is not None:
-            self._seed(int(seed))
+        self._check_open()
+        seed = check_seed(seed)
         if sight_range is not None:
             self._sight[:] = sight_matrix(sight_range, self.n_envs, self.n_agents, self.max_sight_range)
+        if seed is not None:
+            self._seed(seed)
         ids = np.arange(self.n_envs)
         self._reset_envs(ids)
         self._begin_episodes(ids)
@@ -151,6 +192,7 @@ class VecEnv(ABC):
         self._invalidate()
 
     def step(self, actions: Any) -> tuple[np.ndarray, np.ndarray, list[dict]]:
+        self._check_open()
         if self._needs_reset:
             raise RuntimeError("call reset() before step()")
         if not self.autoreset and self._finished.any():
@@ -235,16 +277,19 @@ class VecEnv(ABC):
 
     def get_obs(self) -> np.ndarray:
         if self._obs is None:
+            self._check_open()
             self._obs = self._compute_obs()
         return self._obs
 
     def get_state(self) -> np.ndarray:
         if self._state is None:
+            self._check_open()
             self._state = self._compute_state()
         return self._state
 
     def get_avail_actions(self) -> np.ndarray:
         if self._avail is None:
+            self._check_open()
             self._avail = self._compute_avail()
         return self._avail
 
@@ -274,11 +319,21 @@ class VecEnv(ABC):
         self._set_sight(d, env_ids, per_agent=True)
 
     def _set_sight(self, d: Any, env_ids: Sequence[int] | np.ndarray | None, per_agent: bool) -> None:
-        ids = np.arange(self.n_envs) if env_ids is None else np.asarray(env_ids, dtype=np.int64).reshape(-1)
+        ids = np.arange(self.n_envs) if env_ids is None else self._check_env_ids(env_ids)
         self._sight[ids] = sight_matrix(d, len(ids), self.n_agents, self.max_sight_range, per_agent)
         fresh = ids[self._ep_length[ids] == 0]
         self._ep_sight[fresh] = self._sight[fresh]
         self._invalidate()  # observations, and anything derived from them (a concat_obs state), change
+
+    def _check_env_ids(self, env_ids: Any) -> np.ndarray:
+        """Env indices in 0..n_envs-1 (a negative index would silently address an env from the end)."""
+        try:
+            ids = np.asarray(env_ids).reshape(-1)
+        except ValueError:
+            raise ValueError(f"env_ids must be a list of env indices, got {env_ids!r}") from None
+        if ids.size and (ids.dtype.kind not in "iu" or ids.min() < 0 or ids.max() >= self.n_envs):
+            raise ValueError(f"env_ids must be integers in 0..{self.n_envs - 1}, got {env_ids!r}")
+        return ids.astype(np.int64)
 
     def get_env_info(self) -> dict:
         return {

@@ -15,7 +15,7 @@ steps all its envs), but those steps are neither recorded nor counted.
                     checkpoint index ("segment"), so a resumed run continues exactly as an
                     uninterrupted one (episodes still in flight in other envs are dropped)
 
-Randomness (one seeding block, `Run.__init__`): torch from the seed; one numpy generator for
+Randomness (one seeding block, `Run._setup`): torch from the seed; one numpy generator for
 exploration and buffer sampling; env episodes from (seed, segment); test points from (seed, test index).
 """
 from __future__ import annotations
@@ -39,6 +39,7 @@ from smaclite_dsr.train.config import TrainConfig, write_run_config
 from smaclite_dsr.train.evaluation import run_test_episodes, step_values
 from smaclite_dsr.train.logger import RunLogger, read_metrics
 from smaclite_dsr.train.progress import Progress
+from smaclite_dsr.train.run_lock import RunLock
 
 SEGMENT, TEST, EXPLORE, SIGHT, TEST_GEN = 1, 2, 3, 4, 5
 """Stream ids of the seeds derived from the run seed."""
@@ -128,6 +129,15 @@ class Run:
         if cfg.device.startswith("cuda") and not torch.cuda.is_available():
             raise ValueError(f"device {cfg.device!r} asked for, but torch sees no CUDA device")
         self.device = torch.device(cfg.device)
+        self.lock = RunLock(self.run_dir).acquire()  # one writer per run folder
+        try:
+            self._setup(resume, tensorboard)
+        except BaseException:
+            self.lock.release()
+            raise
+
+    def _setup(self, resume: bool, tensorboard: bool) -> None:
+        cfg = self.cfg
 
         # ----- seeding: the only place randomness is set up -----
         torch.manual_seed(cfg.seed)
@@ -320,7 +330,7 @@ class Run:
         resume = {**model, "counters": dataclasses.asdict(c), "summaries": dataclasses.asdict(self.summaries),
                   "last_test": self.last_test, "rng": checkpoint.rng_state(self.rng)}
         buffer = self.buffer.state_dict() if self.cfg.save_buffer else None
-        path = checkpoint.save(self.run_dir, c.t_env, model, resume, buffer)
+        path = checkpoint.save(self.run_dir, c.t_env, model, resume, buffer, self.cfg.keep_checkpoints)
         self.logger.flush()
         return path
 
@@ -413,6 +423,7 @@ class Run:
         self.test_env.close()
         if self.gen_env is not None:
             self.gen_env.close()
+        self.lock.release()
 
 
 def finished_step(run_dir: str | Path, t_max: int) -> int | None:
