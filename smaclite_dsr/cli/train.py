@@ -64,8 +64,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                                                                  "its constants: --set sight.KEY=VALUE")
     sight.add_argument("--sight-cost", choices=COSTS, help="sensing cost in the DSR objective: range (d), area (d^2) "
                                                            "or table (--set sight.cost_table={3: 0.1, ...})")
-    sight.add_argument("--cost-lambda", type=float, metavar="L", help="weight of the sensing cost: objective = "
-                                                                      "scaled return - L * cost(d)")
+    sight.add_argument("--cost-lambda", type=float, metavar="L", help="weight of the sensing cost: the controller "
+                                                                      "maximises scaled return - L * cost(d)")
     parser.add_argument("--t-max", type=int, metavar="N", help="training env steps (also extends a resumed run)")
     parser.add_argument("--seed", type=int, metavar="K", help="run seed (default 0)")
     parser.add_argument("--out", default="runs", metavar="DIR", help="folder of runs (default: runs)")

@@ -237,14 +237,16 @@ def write_csv(rows: list[dict], path: Path, empty_header: str) -> Path:
 def write_table(rows: list[dict], folder: Path, stem: str = "results") -> tuple[Path, Path]:
     csv_path = write_csv(rows, folder / f"{stem}.csv", empty_header="scenario")
     metrics = list(dict.fromkeys(r["metric"] for r in rows))
-    if len(metrics) > 1:  # e.g. the win rate and the win rate on the test sizes: a column says which
+    per_scenario = {(r["scenario"], r["metric"]) for r in rows}
+    several = len(per_scenario) > len({r["scenario"] for r in rows})
+    if several:  # a scenario with two metrics (the win rate and that on the test sizes): a column says which
         md = ["| scenario | method | metric | final (mean ± std) | seeds | status |", "|---|---|---|---|---|---|"]
     else:
         md = ["| scenario | method | final " + (metrics[0] if metrics else "") + " (mean ± std) | seeds | status |",
               "|---|---|---|---|---|"]
     for r in rows:
         cell = "-" if r["seeds"] == 0 else f"{r['mean']:.3f} ± {r['std']:.3f}"
-        metric = f" {r['metric']} |" if len(metrics) > 1 else ""
+        metric = f" {r['metric']} |" if several else ""
         md.append(f"| {r['scenario']} | {r['method']} |{metric} {cell} | {r['seeds']} | {r['status']} |")
     md_path = folder / f"{stem}.md"
     md_path.write_text("\n".join(md) + "\n")

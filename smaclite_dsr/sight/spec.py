@@ -68,7 +68,7 @@ class SightSpec:
     cost: str = "none"
     """Sensing cost of the DSR objective: none, range (d), area (d^2) or table (cost_table)."""
     cost_lambda: float = 0.0
-    """Weight lambda of the sensing cost: objective = scaled return - lambda * cost(d)."""
+    """Weight lambda of the sensing cost: the controller maximises scaled return - lambda * cost(d)."""
     cost_table: tuple[tuple[float, float], ...] = ()
     """Cost per range for cost: table, as (range, cost) pairs; YAML: a mapping."""
 
