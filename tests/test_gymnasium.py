@@ -8,7 +8,6 @@ import gymnasium
 import numpy as np
 import pytest
 from gymnasium.spaces import flatdim, flatten
-from gymnasium.utils import env_checker as ec
 from gymnasium.utils.env_checker import check_env
 from gymnasium.wrappers import TimeLimit
 
@@ -67,20 +66,9 @@ def test_gymnasium_checker_passes(name):
 
 @pytest.mark.parametrize("name", ["5m_vs_6m", "dt-sz"])
 def test_gymnasium_checker_on_combat_maps(name):
-    # All of check_env's checks but check_step_determinism, which steps one env instance after a second
-    # reset(seed): the combat simulator's pymunk spaces keep state across resets, so the first steps of
-    # that episode can differ slightly from a fresh env's (a sim-layer issue, reported). What holds, two
-    # fresh envs with the same seed and actions playing the same episode, is checked after.
-    env = gymnasium.make(f"smaclite_dsr/{name}-v0").unwrapped
-    for check in (ec.check_action_space, ec.check_observation_space):
-        check(env.action_space if check is ec.check_action_space else env.observation_space)
-    ec.check_space_limit(env.action_space, "action")
-    ec.check_space_limit(env.observation_space, "observation")
-    for check in (ec.check_seed_deprecation, ec.check_reset_return_info_deprecation, ec.check_reset_return_type,
-                  ec.check_reset_seed_determinism, ec.check_reset_options, ec.env_reset_passive_checker,
-                  ec.check_returned_data_not_reused):
-        check(env)
-    ec.env_step_passive_checker(env, env.action_space.sample())
+    # the whole checker, step determinism after a second reset(seed) of one instance included (a seeded
+    # reset starts from fresh pymunk spaces); then two fresh envs with one seed play the same episode
+    check_env(gymnasium.make(f"smaclite_dsr/{name}-v0").unwrapped, skip_render_check=True)
     runs = []
     for _ in range(2):
         fresh = gymnasium.make(f"smaclite_dsr/{name}-v0").unwrapped
