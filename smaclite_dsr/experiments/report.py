@@ -409,7 +409,7 @@ def statistics_section(settings: Sequence[Setting], metric: str, folder: Path,
     file names end in `suffix`)."""
     from smaclite_dsr.experiments import figures, stats
 
-    scores = {s.method: s.finals(metric) for s in settings if s.finals(metric).size}
+    scores = {m: v for m, v in ((s.method, s.finals(metric)) for s in settings) if v.size}
     if not scores:
         return [], [], []
     scenario = settings[0].scenario
@@ -436,7 +436,7 @@ def statistics_section(settings: Sequence[Setting], metric: str, folder: Path,
         lines += [f"| {r['x']} | {r['y']} | {stats.Interval(r['p'], r['p_low'], r['p_high'], r['seeds']).text()} |"
                   for r in pairs]
         lines += ["", f"![probability of improvement]({poi_png.name})", ""]
-    early = {s.method: s.means_over_training(metric) for s in settings if s.means_over_training(metric).size}
+    early = {m: v for m, v in ((s.method, s.means_over_training(metric)) for s in settings) if v.size}
     early_rows = stats.method_rows(early)
     lines += [f"Mean {name} over training (each seed's test points after the first, averaged: the area under "
               "its learning curve; high for a method that learns early), IQM with 95% intervals:", "",

@@ -196,7 +196,7 @@ def run_all(specs: Iterable[RunSpec], out: str | Path, workers: int | None = Non
     if backend not in ("local", "ray"):
         raise ValueError(f"backend must be 'local' or 'ray', got {backend!r}")
     progress = Progress(specs, out, stream, labels)
-    if backend == "local" and any(_kind(s.scenario) in kernels.KINDS for s in specs):
+    if backend == "local" and any(_kind(scenario) in kernels.KINDS for scenario in {s.scenario for s in specs}):
         kernels.compile_with_notice(stream)  # once here, so the workers load the cache rather than each compile
     records: dict[int, dict[str, Any]] = {}
     for i, spec in enumerate(specs):  # finished runs are skipped here, without starting a worker
