@@ -13,6 +13,8 @@ Read top to bottom: hyperparameters, acting, then one training step on a batch o
                     transitions of present agents
     loss            L_TD + inverse_model_weight x L_IM
 
+With `skip_padding` (the default) an update drops the entity slots no episode of the batch fills
+and runs the GRU on packed sequences (`padding`): the same loss and gradients, less work.
 The learner knows nothing of sight ranges: the observability mask in the batch already encodes the
 range each episode ran under.
 """
@@ -31,6 +33,7 @@ from smaclite_dsr.learners.action_selection import LinearSchedule, epsilon_greed
 from smaclite_dsr.learners.batch import EpisodeBatch
 from smaclite_dsr.learners.double_q import bootstrap_values
 from smaclite_dsr.learners.optim import gradient_step, make_optimiser
+from smaclite_dsr.learners.padding import drop_absent_slots
 from smaclite_dsr.learners.running_stats import RunningMeanStd
 from smaclite_dsr.nets.attention_mixers import AttentionQMixer, QattenMixer
 from smaclite_dsr.nets.entity_agent import EntityAttentionAgent, InverseModel
@@ -94,6 +97,9 @@ class ImQattenConfig:
     """Env steps of linear annealing (DSR's table C.2; CAMA's own config: 500,000)."""
     evaluation_epsilon: float = 0.0
     """Epsilon of test episodes (greedy)."""
+    skip_padding: bool = True
+    """Skip padded steps and absent entity slots in updates (exact; false runs the plain padded
+    computation, kept to check that). Qatten's mixer reads the padded state, so it keeps every slot."""
 
     def check(self) -> list[tuple[str, str]]:
         bad = []
@@ -203,13 +209,15 @@ class ImQattenLearner:
 
     # ----- training --------------------------------------------------------------------------------
     def _unroll(self, agent: EntityAttentionAgent, batch: EpisodeBatch) -> tuple[torch.Tensor, torch.Tensor]:
-        """Q [B, T+1, A, n_actions] and attention features f [B, T+1, A, embed] over whole episodes."""
+        """Q [B, T+1, A, n_actions] and attention features f [B, T+1, A, embed] over whole episodes
+        (A: the batch's agent slots)."""
         b, t1 = batch.entities.shape[:2]
-        last = torch.full((b, t1, self.n_agents), -1, dtype=torch.long, device=self.device)
+        n = batch.actions.shape[2]
+        last = torch.full((b, t1, n), -1, dtype=torch.long, device=self.device)
         last[:, 1:] = batch.actions
         valid = torch.cat([torch.ones_like(batch.filled[:, :1]), batch.filled], dim=1)  # steps 0..length
-        return agent(batch.entities, self._one_hot_last(last), batch.obs_mask, batch.entity_mask[:, :self.n_agents],
-                     valid, self._top_k(batch.entity_mask))
+        return agent(batch.entities, self._one_hot_last(last), batch.obs_mask, batch.entity_mask[:, :n],
+                     valid, self._top_k(batch.entity_mask), packed=self.cfg.skip_padding)
 
     def _mix(self, mixer: nn.Module, qs: torch.Tensor, entities: torch.Tensor, emask: torch.Tensor,
              filled: torch.Tensor) -> torch.Tensor:
@@ -222,6 +230,9 @@ class ImQattenLearner:
         return out.view(b, t)
 
     def train(self, batch: EpisodeBatch, episode: int) -> dict[str, float]:
+        n = self.n_agents
+        if self.cfg.skip_padding and self.cfg.mixer == "attention_qmix":
+            batch, n = drop_absent_slots(batch, self.n_agents)
         rewards = batch.reward
         if self.cfg.standardise_rewards:
             self.reward_stats.update(rewards)
@@ -240,7 +251,7 @@ class ImQattenLearner:
         td_loss = td_error.square().sum() / mask.sum()
 
         logits = self.inverse_model(f[:, :-1], f[:, 1:])  # [B, T, A, n_actions]
-        present = (batch.entity_mask[:, :self.n_agents] < 0.5).float()
+        present = (batch.entity_mask[:, :n] < 0.5).float()
         im_mask = mask.unsqueeze(-1) * present.unsqueeze(1)
         ce = F.cross_entropy(logits.reshape(-1, self.n_actions), batch.actions.reshape(-1), reduction="none")
         im_loss = (ce * im_mask.reshape(-1)).sum() / im_mask.sum().clamp_min(1.0)

@@ -53,8 +53,10 @@ class AttentionQMixer(nn.Module):
         return torch.softmax(w, dim=-1) if self.softmax_weights else torch.abs(w)
 
     def forward(self, agent_qs: torch.Tensor, entities: torch.Tensor, entity_mask: torch.Tensor) -> torch.Tensor:
-        """agent_qs [B, n_agents], entities [B, n_ent, d], entity_mask [B, n_ent] (1 = absent) -> Q_tot [B]."""
-        n = self.n_agents
+        """agent_qs [B, n_agents], entities [B, n_ent, d], entity_mask [B, n_ent] (1 = absent) -> Q_tot [B].
+        The agents are the first agent_qs.shape[1] entities (a batch may carry fewer slots than the
+        mixer was built for: any number works, the weights are per entity)."""
+        n = agent_qs.shape[1]
         agent_present = (entity_mask[:, :n] < 0.5).float()
         count = agent_present.sum(dim=1, keepdim=True).clamp(min=1.0)
 

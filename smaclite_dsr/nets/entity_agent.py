@@ -1,7 +1,8 @@
 """The entity-attention agent of IM-Qatten (CAMA's `EntityAttentionRNNICMAgent`, coach branch off),
 and its inverse model.
 
-Per agent i (parameters shared by all agents; agents are the first n_agents entities):
+Per agent i (parameters shared by all agents; agents are the first entities, as many as rows of
+`last_actions`: a batch may carry fewer slots than the network was built for, see `padding`):
     e_j  = ReLU(W1 x_j) for every entity j          x_j: entity features (+ previous action for agents)
     f_i  = EntityAttention(e, observability mask)   f_i in R^attn_embed_dim: what agent i attends to
     h_i  = GRU(ReLU(W2 f_i), h_i)                   Q_i = W3 h_i
@@ -14,6 +15,7 @@ import torch
 from torch import nn
 from torch.nn import functional as F
 
+from smaclite_dsr.nets.bucketed_gru import bucketed_gru
 from smaclite_dsr.nets.entity_attention import EntityAttention
 
 
@@ -37,40 +39,45 @@ class EntityAttentionAgent(nn.Module):
                  top_k: torch.Tensor | None = None) -> torch.Tensor:
         """entities [N, n_ent, d], last_actions [N, n_agents, n_actions] one-hot, obs_mask [N, n_agents,
         n_ent], top_k [N] or None -> attention features f [N, n_agents, attn_embed_dim]."""
-        pad = entities.new_zeros(entities.shape[0], entities.shape[1] - self.n_agents, self.n_actions)
+        n_agents = last_actions.shape[1]
+        pad = entities.new_zeros(entities.shape[0], entities.shape[1] - n_agents, self.n_actions)
         x = torch.cat([entities, torch.cat([last_actions, pad], dim=1)], dim=-1)
-        return self.attention(F.relu(self.fc1(x)), obs_mask, self.n_agents, top_k)
+        return self.attention(F.relu(self.fc1(x)), obs_mask, n_agents, top_k)
 
     def step(self, entities, last_actions, obs_mask, hidden, agent_mask, top_k=None):
         """One timestep for a batch (acting): -> (Q [B, n_agents, n_actions], new hidden, features f).
         `agent_mask` [B, n_agents] (1 = absent) zeroes the Q-values of padded agent slots."""
         f = self.features(entities, last_actions, obs_mask, top_k)
-        b = f.shape[0]
+        b, n = f.shape[:2]
         rnn = self.rnn
-        h = torch.gru_cell(F.relu(self.fc2(f)).reshape(b * self.n_agents, -1), hidden.reshape(b * self.n_agents, -1),
+        h = torch.gru_cell(F.relu(self.fc2(f)).reshape(b * n, -1), hidden.reshape(b * n, -1),
                            rnn.weight_ih_l0, rnn.weight_hh_l0, rnn.bias_ih_l0, rnn.bias_hh_l0)
-        h = h.view(b, self.n_agents, -1)
+        h = h.view(b, n, -1)
         q = self.fc3(h).masked_fill(agent_mask.bool().unsqueeze(-1), 0.0)
         return q, h, f
 
-    def forward(self, entities, last_actions, obs_mask, agent_mask, valid, top_k=None):
+    def forward(self, entities, last_actions, obs_mask, agent_mask, valid, top_k=None, packed=True):
         """Whole episodes (training): entities [B, T, n_ent, d], last_actions [B, T, n_agents, n_actions],
-        obs_mask [B, T, n_agents, n_ent], agent_mask [B, n_agents], valid [B, T] (steps inside the
-        episode; features of the others are not computed), top_k [B] -> (Q [B, T, n_agents, n_actions],
-        f [B, T, n_agents, embed]). The attention runs on all valid steps at once; only the GRU is
-        sequential."""
-        b, t = entities.shape[:2]
+        obs_mask [B, T, n_agents, n_ent], agent_mask [B, n_agents], valid [B, T] (the steps inside each
+        episode, a prefix: features of the others are not computed), top_k [B] -> (Q [B, T, n_agents,
+        n_actions], f [B, T, n_agents, embed]). The attention runs on all valid steps at once; only the
+        GRU is sequential, bucketed by length (`packed`) so that it runs on few padded steps; Q past an
+        episode's end is padding either way."""
+        b, t, n = *entities.shape[:2], last_actions.shape[2]
         rows = valid.reshape(-1).bool()
         k = None if top_k is None else top_k.unsqueeze(1).expand(b, t).reshape(-1)[rows]
         f_rows = self.features(entities.reshape(b * t, *entities.shape[2:])[rows],
                                last_actions.reshape(b * t, *last_actions.shape[2:])[rows],
                                obs_mask.reshape(b * t, *obs_mask.shape[2:])[rows], k)
-        f = f_rows.new_zeros(b * t, self.n_agents, f_rows.shape[-1])
+        f = f_rows.new_zeros(b * t, n, f_rows.shape[-1])
         f[rows] = f_rows
-        f = f.view(b, t, self.n_agents, -1)
-        x = F.relu(self.fc2(f)).permute(0, 2, 1, 3).reshape(b * self.n_agents, t, self.hidden_dim)
-        h, _ = self.rnn(x)
-        q = self.fc3(h).view(b, self.n_agents, t, self.n_actions).permute(0, 2, 1, 3)
+        f = f.view(b, t, n, -1)
+        x = F.relu(self.fc2(f)).permute(0, 2, 1, 3).reshape(b * n, t, self.hidden_dim)
+        if packed:
+            h = bucketed_gru(self.rnn, x, valid.sum(dim=1).repeat_interleave(n))
+        else:
+            h, _ = self.rnn(x)
+        q = self.fc3(h).view(b, n, t, self.n_actions).permute(0, 2, 1, 3)
         return q.masked_fill(agent_mask.bool()[:, None, :, None], 0.0), f
 
 

@@ -1,0 +1,118 @@
+"""Skipping padding is exact: every learner's update with `skip_padding` (packed sequences, mixers
+on real transitions, absent entity slots dropped) equals the plain padded update on the same batch:
+the same loss statistics and the same gradients, to float tolerance."""
+import copy
+import dataclasses
+import functools
+
+import numpy as np
+import pytest
+import torch
+
+import smaclite_dsr
+from smaclite_dsr.learners import LEARNERS
+from smaclite_dsr.learners.padding import drop_absent_slots, on_rows, present_slot_index, sequence_lengths
+from smaclite_dsr.train.buffer import EpisodeRecorder, ReplayBuffer, fields_of
+from smaclite_dsr.train.evaluation import step_values
+
+
+@functools.lru_cache(maxsize=None)
+def real_batch(scenario, learner_cls, n_episodes=8, episode_limit=80, seed=0, **env_args):
+    """A batch of random-policy episodes of different lengths, as the replay buffer samples them (made
+    once per argument set: the learners do not modify it)."""
+    env_args = {k: list(v) if isinstance(v, tuple) else v for k, v in env_args.items()}
+    env = smaclite_dsr.make_vec_env(scenario, 4, seed=seed, episode_limit=episode_limit, **env_args)
+    env.reset(seed=seed)
+    names = learner_cls.STEP_FIELDS
+    spec = fields_of(step_values(env, names))
+    info = env.get_env_info()
+    rec = EpisodeRecorder(4, episode_limit, spec, info["n_agents"], info["n_actions"])
+    buf = ReplayBuffer(n_episodes, episode_limit, spec, info["n_agents"], info["n_actions"])
+    rng = np.random.default_rng(seed)
+    while buf.size < n_episodes:
+        rec.observe(step_values(env, names), env.get_avail_actions())
+        av = env.get_avail_actions()
+        acts = (rng.random(av.shape) * av).argmax(-1)
+        rewards, term, infos = env.step(acts)
+        rec.act(acts, rewards, term & ~np.array([i.get("episode_limit", False) for i in infos]))
+        for i in np.flatnonzero(term):
+            if buf.size < n_episodes:
+                buf.add(rec.finish(i, {n: infos[i][f"final_{n}"] for n in names}, infos[i]["final_avail_actions"]))
+            rec.restart([i])
+    env.close()
+    return buf.sample(n_episodes, rng), info
+
+
+def update_with_grads(learner, batch):
+    grads = []
+    hook = learner.optimiser.register_step_pre_hook(
+        lambda opt, args, kwargs: grads.extend(p.grad.clone() if p.grad is not None else None for p in learner.params))
+    stats = learner.train(batch, 0)
+    hook.remove()
+    return stats, grads
+
+
+def assert_same_update(make_learner, batch):
+    torch.manual_seed(0)
+    fast = make_learner(True)
+    plain = make_learner(False)
+    for name in ("agent", "mixer", "inverse_model", "critic"):
+        if getattr(fast, name, None) is not None:
+            getattr(plain, name).load_state_dict(getattr(fast, name).state_dict())
+    for name in ("target_agent", "target_mixer", "target_critic"):
+        if getattr(fast, name, None) is not None:
+            getattr(plain, name).load_state_dict(getattr(fast, name).state_dict())
+    fast_stats, fast_grads = update_with_grads(fast, copy.deepcopy(batch))
+    plain_stats, plain_grads = update_with_grads(plain, copy.deepcopy(batch))
+    assert fast_stats.keys() == plain_stats.keys()
+    for key in fast_stats:
+        assert fast_stats[key] == pytest.approx(plain_stats[key], rel=1e-4, abs=1e-5), key
+    assert len(fast_grads) == len(plain_grads) > 0
+    for g_fast, g_plain in zip(fast_grads, plain_grads):
+        assert (g_fast is None) == (g_plain is None)
+        if g_fast is not None:
+            torch.testing.assert_close(g_fast, g_plain, rtol=1e-4, atol=1e-6)
+
+
+def test_present_slot_index_by_hand():
+    # 3 agent slots, 3 enemy slots; episode 0 fills agents 0, 2 and enemy 4; episode 1 agent 1, enemies 3, 5
+    mask = torch.tensor([[0, 1, 0, 1, 0, 1], [1, 0, 1, 0, 1, 0]], dtype=torch.int8)
+    index, a = present_slot_index(mask, 3)
+    assert a == 2
+    assert index.tolist() == [[0, 2, 4, 3], [1, 0, 3, 5]]
+
+
+def test_drop_absent_slots_keeps_every_present_value():
+    batch, info = real_batch("dt-sz", LEARNERS["im_qatten"][0], test_sizes=(6, 7, 8))
+    n = info["n_agents"]
+    assert n == 8 and bool((batch.entity_mask[:, :n] == 1).any())  # the train sizes 3-5 leave slots empty
+    packed, a = drop_absent_slots(batch, n)
+    present = batch.entity_mask < 0.5
+    assert a == int(present[:, :n].sum(1).max()) < n
+    assert packed.entities.shape[2] == int(present[:, :n].sum(1).max() + present[:, n:].sum(1).max())
+    for b in range(batch.batch_size):
+        slots = torch.nonzero(present[b]).flatten()
+        kept = torch.nonzero(packed.entity_mask[b] < 0.5).flatten()
+        torch.testing.assert_close(packed.entities[b][:, kept], batch.entities[b][:, slots], rtol=0, atol=0)
+        agents = slots[slots < n]
+        kept_agents = kept[kept < a]
+        torch.testing.assert_close(packed.actions[b][:, kept_agents], batch.actions[b][:, agents], rtol=0, atol=0)
+        torch.testing.assert_close(packed.obs_mask[b][:, kept_agents][:, :, kept],
+                                   batch.obs_mask[b][:, agents][:, :, slots], rtol=0, atol=0)
+
+
+def test_on_rows_and_sequence_lengths():
+    filled = torch.tensor([[1.0, 1.0, 0.0], [1.0, 0.0, 0.0]])
+    assert sequence_lengths(filled).tolist() == [3, 2]
+    x = torch.arange(6.0).view(2, 3, 1)
+    out = on_rows(lambda v: v * 10 + 1, filled, x)
+    assert out.squeeze(-1).tolist() == [[1.0, 11.0, 0.0], [31.0, 0.0, 0.0]]
+
+
+@pytest.mark.parametrize("mixer,cama", [("attention_qmix", False), ("attention_qmix", True), ("qatten", False)])
+def test_im_qatten_update_equals_plain(mixer, cama):
+    cls, cfg_cls = LEARNERS["im_qatten"]
+    batch, info = real_batch("dt-sz", cls, test_sizes=(6, 7, 8))
+    assert len(set(batch.filled.sum(1).tolist())) > 1  # episodes of different lengths
+    cfg = cfg_cls(mixer=mixer, cama_ranking=cama, attn_embed_dim=32, hypernet_embed=32, inverse_model_weight=1.0)
+    assert_same_update(lambda skip: cls.from_env_info(dataclasses.replace(cfg, skip_padding=skip), info), batch)
