@@ -24,6 +24,15 @@
 # before any of these runs: the paper's w = 5000 episodes is for 2.05M steps, so w = 5000 * t_max /
 # 2.05M, 250 and 500 episodes here; 10 runs, about 10 minutes):
 #   smaclite-train sweep experiments/cpu-dilemma.yaml --only '*ucb_window*' --out runs/cpu-dilemma --workers 2
+# Part C (the head-to-head on dynamic teams: IM-Qatten, IM-Qatten+CAMA, IM-Qatten+DSR over {3, 6, 9}
+# on dt-sz, trained on teams of 3-5 and tested on 3-5 and on 6-8 as CAMA does; 15 runs of 300k steps,
+# about 80 minutes with --workers 2):
+#   smaclite-train sweep experiments/cpu-dilemma.yaml --only 'dt-sz/*' --out runs/cpu-dilemma --workers 2
+# IM-Qatten at the paper's width (entity encoder 128, hypernetworks 128, 8 updates per 8 episodes)
+# trains dt-sz at about 60 env steps/s here, so a 300k-step run would take 80 minutes. Part C uses
+# width 64 (attn_embed_dim, hypernet_embed), one update per 8 episodes, and epsilon annealed over
+# 50k steps instead of 200k (what QMIX-style learners need at small budgets), the same for all three
+# methods, chosen from pilots of IM-Qatten alone (seed 0). Rewards are not standardised (CAMA's value).
 # Then the report:
 #   smaclite-train report runs/cpu-dilemma --out docs/results/cpu-dilemma
 name: cpu-dilemma
@@ -61,3 +70,11 @@ groups:
     variants: [sight=3, sight=6, sight=9, sight=9+dsr, "schedule=3,6,9"]
     t_max: 300000
     overrides: {test_interval: 30000, log_interval: 30000}
+  - name: dt-sz
+    scenarios: [dt-sz]
+    trainers: [im_qatten]
+    variants: [default, cama, dsr]
+    t_max: 300000
+    overrides: {attn_embed_dim: 64, hypernet_embed: 64, training_iters: 1, epsilon_anneal_time: 50000,
+                standardise_rewards: false, test_episodes: 48, test_interval: 30000, log_interval: 30000,
+                test_generalisation: true, env_args.test_sizes: [6, 7, 8]}
