@@ -12,6 +12,7 @@ import torch
 import smaclite_dsr
 from smaclite_dsr.learners import LEARNERS
 from smaclite_dsr.learners.padding import drop_absent_slots, on_rows, present_slot_index, sequence_lengths
+from smaclite_dsr.train import resolve_config
 from smaclite_dsr.train.buffer import EpisodeRecorder, ReplayBuffer, fields_of
 from smaclite_dsr.train.evaluation import step_values
 
@@ -43,12 +44,26 @@ def real_batch(scenario, learner_cls, n_episodes=8, episode_limit=80, seed=0, **
     return buf.sample(n_episodes, rng), info
 
 
+def assert_lengths_vary_and_some_time_out(batch):
+    """The cases padding can get wrong: short episodes beside long ones, and a timeout (whose target
+    bootstraps from the value at the final observation, the step after the last transition)."""
+    lengths = batch.filled.sum(1)
+    assert len(set(lengths.tolist())) > 1
+    assert bool(((lengths == batch.max_t) & (batch.terminated.sum(1) == 0)).any())
+
+
 def update_with_grads(learner, batch):
+    """The update's statistics and the gradients of every optimiser step it takes (PPO takes several)."""
     grads = []
-    hook = learner.optimiser.register_step_pre_hook(
-        lambda opt, args, kwargs: grads.extend(p.grad.clone() if p.grad is not None else None for p in learner.params))
+
+    def record(opt, args, kwargs):
+        grads.extend(p.grad.clone() if p.grad is not None else None for g in opt.param_groups for p in g["params"])
+
+    hooks = [opt.register_step_pre_hook(record) for opt in vars(learner).values()
+             if isinstance(opt, torch.optim.Optimizer)]
     stats = learner.train(batch, 0)
-    hook.remove()
+    for hook in hooks:
+        hook.remove()
     return stats, grads
 
 
@@ -56,12 +71,9 @@ def assert_same_update(make_learner, batch):
     torch.manual_seed(0)
     fast = make_learner(True)
     plain = make_learner(False)
-    for name in ("agent", "mixer", "inverse_model", "critic"):
-        if getattr(fast, name, None) is not None:
-            getattr(plain, name).load_state_dict(getattr(fast, name).state_dict())
-    for name in ("target_agent", "target_mixer", "target_critic"):
-        if getattr(fast, name, None) is not None:
-            getattr(plain, name).load_state_dict(getattr(fast, name).state_dict())
+    for name, module in vars(fast).items():
+        if isinstance(module, torch.nn.Module):
+            getattr(plain, name).load_state_dict(module.state_dict())
     fast_stats, fast_grads = update_with_grads(fast, copy.deepcopy(batch))
     plain_stats, plain_grads = update_with_grads(plain, copy.deepcopy(batch))
     assert fast_stats.keys() == plain_stats.keys()
@@ -113,6 +125,17 @@ def test_on_rows_and_sequence_lengths():
 def test_im_qatten_update_equals_plain(mixer, cama):
     cls, cfg_cls = LEARNERS["im_qatten"]
     batch, info = real_batch("dt-sz", cls, test_sizes=(6, 7, 8))
-    assert len(set(batch.filled.sum(1).tolist())) > 1  # episodes of different lengths
+    assert_lengths_vary_and_some_time_out(batch)
     cfg = cfg_cls(mixer=mixer, cama_ranking=cama, attn_embed_dim=32, hypernet_embed=32, inverse_model_weight=1.0)
+    assert_same_update(lambda skip: cls.from_env_info(dataclasses.replace(cfg, skip_padding=skip), info), batch)
+
+
+@pytest.mark.parametrize("trainer,sets", [("qmix", {}), ("qmix", {"agent": "mlp", "hidden_dim": 32}), ("vdn", {}),
+                                          ("iql", {}), ("mappo", {}), ("ippo", {})])
+def test_update_equals_plain(trainer, sets):
+    run_cfg = resolve_config("3m", trainer)
+    cls = LEARNERS[run_cfg.learner][0]
+    batch, info = real_batch("3m", cls, episode_limit=40)
+    assert_lengths_vary_and_some_time_out(batch)
+    cfg = dataclasses.replace(run_cfg.algo, **sets)
     assert_same_update(lambda skip: cls.from_env_info(dataclasses.replace(cfg, skip_padding=skip), info), batch)

@@ -52,7 +52,7 @@ class FixedQ(nn.Module):
         super().__init__()
         self.q = q
 
-    def forward(self, inputs, hidden=None):
+    def forward(self, inputs, hidden=None, lengths=None):
         return self.q
 
 

@@ -19,6 +19,8 @@ Unavailable actions get logits -1e10 before the softmax (EPyMARL's `mask_before_
 have probability 0 both when acting and in the loss. Rewards are the team reward, the same for every
 agent; values, targets and advantages are per agent. `terminated` is 1 only at true terminals, so an
 episode that ends by timeout bootstraps from the critic's value of its final observation.
+With `skip_padding` (the default) the agent network runs bucketed by episode length and the critics
+only on real steps (`padding`): the same losses and gradients, less work on padded episode ends.
 """
 from __future__ import annotations
 
@@ -33,6 +35,7 @@ from torch import nn
 from smaclite_dsr.learners.agent_inputs import Acting, AgentInputs
 from smaclite_dsr.learners.batch import EpisodeBatch
 from smaclite_dsr.learners.optim import gradient_step
+from smaclite_dsr.learners.padding import on_rows, sequence_lengths
 from smaclite_dsr.learners.running_stats import RunningMeanStd
 from smaclite_dsr.nets import AGENTS
 from smaclite_dsr.nets.critics import CRITICS, ObservationCritic, StateCritic
@@ -79,6 +82,9 @@ class PPOConfig:
     """Standardise rewards with running mean and std (EPyMARL's RunningMeanStd)."""
     test_greedy: bool = False
     """PPO: test episodes take the most probable action (EPyMARL's PPO samples them: false)."""
+    skip_padding: bool = True
+    """Skip most computation on padded steps in updates (exact; false runs the plain padded
+    computation, kept to check that)."""
 
     def check(self) -> list[tuple[str, str]]:
         """(field, what is wrong) for each invalid value."""
@@ -230,15 +236,24 @@ class PPOLearner:
     def policy(self, batch: EpisodeBatch) -> torch.Tensor:
         """pi(. | history) at every step t = 0..T-1 of every episode: [B, T, n_agents, n_actions]."""
         b, t1 = batch.obs.shape[:2]
-        logits = self.agent(self.inputs.episodes(batch))  # [B*n, T+1, A]
+        lengths = sequence_lengths(batch.filled).repeat_interleave(self.n_agents) if self.cfg.skip_padding else None
+        logits = self.agent(self.inputs.episodes(batch), lengths=lengths)  # [B*n, T+1, A]
         logits = logits.view(b, self.n_agents, t1, self.n_actions).permute(0, 2, 1, 3)[:, :-1]
         return masked_policy(logits, batch.avail[:, :-1])
+
+    def values(self, critic: nn.Module, batch: EpisodeBatch) -> torch.Tensor:
+        """V [B, T+1, n_agents] at every step; with `skip_padding`, at the steps of each episode only
+        (0 after its final observation)."""
+        if not self.cfg.skip_padding:
+            return critic(batch.obs, batch.state)
+        steps = torch.cat([torch.ones_like(batch.filled[:, :1]), batch.filled], dim=1)
+        return on_rows(critic, steps, batch.obs, batch.state)
 
     def critic_targets(self, batch: EpisodeBatch, rewards: torch.Tensor) -> torch.Tensor:
         """n-step targets [B, T, n_agents] from the target critic (fixed during an update: computed once,
         where EPyMARL recomputes the same values at every epoch)."""
         with torch.no_grad():
-            values = self.target_critic(batch.obs, batch.state)  # [B, T+1, n]
+            values = self.values(self.target_critic, batch)  # [B, T+1, n]
             return nstep_returns(rewards, values, batch.filled, batch.terminated, self.cfg.gamma, self.cfg.q_nstep)
 
     def train(self, batch: EpisodeBatch, episode: int) -> dict[str, float]:
@@ -261,7 +276,7 @@ class PPOLearner:
         targets = self.critic_targets(batch, rewards)
         for _ in range(cfg.epochs):
             # critic: one step towards the n-step targets; the TD errors before it are the advantages
-            values = self.critic(batch.obs, batch.state)[:, :-1]
+            values = self.values(self.critic, batch)[:, :-1]
             td_error = (targets - values) * mask
             critic_loss = td_error.square().sum() / n_real
             critic_grad_norm = gradient_step(self.critic_optimiser, critic_loss, self.critic_params, cfg.grad_norm_clip)

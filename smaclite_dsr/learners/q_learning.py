@@ -10,7 +10,9 @@ network call for all agents of all envs), then one training step on a batch of w
     y(t)        r(t) + gamma * (1 - terminated(t)) * Q'_tot(t+1)        (r standardised if asked)
     loss        sum over real transitions of (Q_tot(t) - y(t))^2 / their number
 
-`terminated` is 1 only at true terminals, so a timeout bootstraps. Target networks are hard copies,
+`terminated` is 1 only at true terminals, so a timeout bootstraps. With `skip_padding` (the default) the
+agent network runs bucketed by episode length and the mixers only on real transitions (`padding`):
+the same loss and gradients, less work on the zero-padded ends of short episodes. Target networks are hard copies,
 refreshed every `target_update_interval` episodes. The learner knows nothing of environments or of
 sight ranges: a batch is just observations, states, masks, actions and rewards.
 """
@@ -29,6 +31,7 @@ from smaclite_dsr.learners.agent_inputs import Acting, AgentInputs
 from smaclite_dsr.learners.batch import EpisodeBatch
 from smaclite_dsr.learners.double_q import bootstrap_values
 from smaclite_dsr.learners.optim import gradient_step, make_optimiser
+from smaclite_dsr.learners.padding import on_rows, sequence_lengths
 from smaclite_dsr.learners.running_stats import RunningMeanStd
 from smaclite_dsr.nets import AGENTS, QMixer, VDNMixer
 
@@ -82,6 +85,9 @@ class QLearningConfig:
     """QMIX hypernetwork depth (1 or 2)."""
     hypernet_embed: int = 64
     """QMIX hypernetwork hidden width (hypernet_layers 2)."""
+    skip_padding: bool = True
+    """Skip most computation on padded steps in updates (exact; false runs the plain padded
+    computation, kept to check that)."""
 
     def check(self) -> list[tuple[str, str]]:
         """(field, what is wrong) for each invalid value."""
@@ -171,8 +177,16 @@ class QLearner:
     def _episode_q(self, agent: nn.Module, batch: EpisodeBatch) -> torch.Tensor:
         """Q-values [B, T+1, n_agents, n_actions] of every step of every episode, in one network call."""
         b, t1 = batch.obs.shape[:2]
-        q = agent(self.inputs.episodes(batch))  # [B*n, T+1, A]
+        lengths = sequence_lengths(batch.filled).repeat_interleave(self.n_agents) if self.cfg.skip_padding else None
+        q = agent(self.inputs.episodes(batch), lengths=lengths)  # [B*n, T+1, A]
         return q.view(b, self.n_agents, t1, self.n_actions).permute(0, 2, 1, 3)
+
+    def _mix(self, mixer: nn.Module, qs: torch.Tensor, states: torch.Tensor, filled: torch.Tensor) -> torch.Tensor:
+        """Q_tot [B, T, 1] of qs [B, T, n] and states [B, T, s]; with `skip_padding`, on real
+        transitions only (0 elsewhere)."""
+        if not self.cfg.skip_padding:
+            return mixer(qs, states)
+        return on_rows(lambda q, s: mixer(q.unsqueeze(0), s.unsqueeze(0)).squeeze(0), filled, qs, states)
 
     def td_targets(self, batch: EpisodeBatch, q: torch.Tensor, rewards: torch.Tensor) -> torch.Tensor:
         """y(t) for t = 0..T-1: [B, T, 1] with a mixer, [B, T, n_agents] for IQL. `q` is the live net's."""
@@ -180,7 +194,7 @@ class QLearner:
             target_q = self._episode_q(self.target_agent, batch)[:, 1:]  # [B, T, n, A]
             target_max = bootstrap_values(q[:, 1:], target_q, batch.avail[:, 1:], self.cfg.double_q)
             if self.target_mixer is not None:
-                target_max = self.target_mixer(target_max, batch.state[:, 1:])  # [B, T, 1]
+                target_max = self._mix(self.target_mixer, target_max, batch.state[:, 1:], batch.filled)  # [B, T, 1]
             # [B, T, 1] rewards and terminals; for IQL they broadcast over the agents
             r, term = rewards.unsqueeze(-1), batch.terminated.unsqueeze(-1)
             return r + self.cfg.gamma * (1.0 - term) * target_max
@@ -197,7 +211,7 @@ class QLearner:
         q = self._episode_q(self.agent, batch)  # [B, T+1, n, A]
         chosen = q[:, :-1].gather(-1, batch.actions.unsqueeze(-1)).squeeze(-1)  # [B, T, n]
         if self.mixer is not None:
-            chosen = self.mixer(chosen, batch.state[:, :-1])  # [B, T, 1]
+            chosen = self._mix(self.mixer, chosen, batch.state[:, :-1], batch.filled)  # [B, T, 1]
         targets = self.td_targets(batch, q, rewards)
 
         mask = batch.filled.unsqueeze(-1).expand_as(chosen)

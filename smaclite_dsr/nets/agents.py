@@ -2,7 +2,8 @@
 
 `GRUAgent` is EPyMARL's `RNNAgent` with `use_rnn: True` (fc1 -> ReLU -> GRU -> fc2). Training runs
 the GRU over whole episodes in one call (`forward`, [N, T, input]); acting runs one step for all
-agents of all envs (`step`, [N, input]) with the same weights, via `torch.gru_cell`.
+agents of all envs (`step`, [N, input]) with the same weights, via `torch.gru_cell`. Given the episodes' lengths, `forward` runs bucketed by
+length (`length_buckets`): the outputs past an episode's end are then padding.
 `MLPAgent` is EPyMARL's `use_rnn: False` network (appendix "not using GRU"), under its own name.
 """
 from __future__ import annotations
@@ -10,6 +11,8 @@ from __future__ import annotations
 import torch
 from torch import nn
 from torch.nn import functional as F
+
+from smaclite_dsr.nets.length_buckets import by_length
 
 
 class GRUAgent(nn.Module):
@@ -25,8 +28,14 @@ class GRUAgent(nn.Module):
     def initial_hidden(self, n: int, device: torch.device | str = "cpu") -> torch.Tensor:
         return torch.zeros(n, self.hidden_dim, device=device)
 
-    def forward(self, inputs: torch.Tensor, hidden: torch.Tensor | None = None) -> torch.Tensor:
-        """inputs [N, T, input_dim] -> Q [N, T, n_actions], from `hidden` [N, hidden] (zeros if None)."""
+    def forward(self, inputs: torch.Tensor, hidden: torch.Tensor | None = None,
+                lengths: torch.Tensor | None = None) -> torch.Tensor:
+        """inputs [N, T, input_dim] -> Q [N, T, n_actions], from `hidden` [N, hidden] (zeros if None);
+        `lengths` [N] (with zero hidden states only): steps past them are padding, mostly not computed."""
+        if lengths is not None:
+            if hidden is not None:
+                raise ValueError("lengths are for sequences from zero hidden states")
+            return by_length(self.forward, inputs, lengths)
         x = F.relu(self.fc1(inputs))
         h0 = None if hidden is None else hidden.unsqueeze(0)
         out, _ = self.rnn(x, h0)
@@ -53,7 +62,15 @@ class MLPAgent(nn.Module):
     def initial_hidden(self, n: int, device: torch.device | str = "cpu") -> torch.Tensor:
         return torch.zeros(n, 0, device=device)
 
-    def forward(self, inputs: torch.Tensor, hidden: torch.Tensor | None = None) -> torch.Tensor:
+    def forward(self, inputs: torch.Tensor, hidden: torch.Tensor | None = None,
+                lengths: torch.Tensor | None = None) -> torch.Tensor:
+        """inputs [N, T, input_dim] -> Q [N, T, n_actions]; with `lengths` [N] only the steps before
+        them are computed (the others are 0)."""
+        if lengths is not None:
+            real = torch.arange(inputs.shape[1], device=inputs.device) < lengths.to(inputs.device).unsqueeze(1)
+            out = inputs.new_zeros(*inputs.shape[:2], self.fc2.out_features)
+            out[real] = self.forward(inputs[real])
+            return out
         return self.fc2(F.relu(self.fc_mid(F.relu(self.fc1(inputs)))))
 
     def step(self, inputs: torch.Tensor, hidden: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:

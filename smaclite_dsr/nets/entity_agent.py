@@ -15,7 +15,7 @@ import torch
 from torch import nn
 from torch.nn import functional as F
 
-from smaclite_dsr.nets.bucketed_gru import bucketed_gru
+from smaclite_dsr.nets.length_buckets import by_length
 from smaclite_dsr.nets.entity_attention import EntityAttention
 
 
@@ -74,7 +74,7 @@ class EntityAttentionAgent(nn.Module):
         f = f.view(b, t, n, -1)
         x = F.relu(self.fc2(f)).permute(0, 2, 1, 3).reshape(b * n, t, self.hidden_dim)
         if packed:
-            h = bucketed_gru(self.rnn, x, valid.sum(dim=1).repeat_interleave(n))
+            h = by_length(lambda seq: self.rnn(seq)[0], x, valid.sum(dim=1).repeat_interleave(n))
         else:
             h, _ = self.rnn(x)
         q = self.fc3(h).view(b, n, t, self.n_actions).permute(0, 2, 1, 3)
