@@ -185,10 +185,11 @@ def main() -> int:
         if steps:
             env_rate = env_only(scenario, r["n_envs"], min(args.steps, 3000))
             share = r["learn_s"] / r["seconds"]
+            envs = f"{r['n_envs']} env" + ("s" if r["n_envs"] > 1 else "")
             print(f"  {scenario:<24} training {r['steps_per_s']:8.1f} env-steps/s  ({r['updates']} updates, "
                   f"{r['episodes']} episodes in {r['seconds']:.1f} s, "
                   f"{1000 * r['seconds'] / max(r['episodes'], 1):.0f} ms per episode; updates {100 * share:.0f}% "
-                  f"of it)  |  env alone {env_rate:8.1f} steps/s ({r['n_envs']} envs)  [{threads}]")
+                  f"of it)  |  env alone {env_rate:8.1f} steps/s ({envs})  [{threads}]")
             if not r["updates"]:
                 print(f"  {'':<24} (no learner update in the timed steps: raise --steps)")
         gflops = r["flops"] / r["update_s"] / 1e9
