@@ -107,8 +107,13 @@ class ReplayBuffer:
         idx = np.sort(rng.choice(self.size, batch_size, replace=False))
         t = int(self.length[idx].max())
 
+        device = torch.device(device)
+        pin = device.type == "cuda"
+
         def to(x: np.ndarray) -> torch.Tensor:
-            return torch.from_numpy(np.ascontiguousarray(x)).to(device)
+            # to a GPU through pinned (page-locked) memory, without waiting for the copy
+            t = torch.from_numpy(np.ascontiguousarray(x))
+            return t.pin_memory().to(device, non_blocking=True) if pin else t
 
         cut = {name: arr[idx, :t] if name in self._TRANSITIONS else arr[idx, :t + 1]
                for name, arr in self.arrays.items()}
