@@ -20,8 +20,8 @@ one `learner.train(batch, episode)` call (forward, backward, optimiser) with tor
 which counts matmul-like ops only (mm, addmm, bmm, conv, sdpa; the GRU decomposes into mm/addmm on
 CPU, einsum into bmm): elementwise work, softmaxes and the optimiser's own arithmetic are not in the
 count but are in the time, so the GFLOP/s is a lower bound on the matmuls' own rate. It prints the batch's padded
-T and mean episode length (the batch is cut to its longest episode: the rest is padding the networks
-still compute on), then times `--updates` calls on that batch after one warm-up. The peak is a float32
+T and mean episode length (the batch is cut to its longest episode; the update skips most of the
+padding, `--set skip_padding=false` runs the plain padded one for comparison), then times `--updates` calls on that batch after one warm-up. The peak is a float32
 square matmul, best of several, at one thread and at all cores, measured once per invocation.
 Not a test: numbers depend on the machine and its load.
 """

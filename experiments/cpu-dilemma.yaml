@@ -26,14 +26,17 @@
 #   smaclite-train sweep experiments/cpu-dilemma.yaml --only '*ucb_window*' --out runs/cpu-dilemma --workers 2
 # Part C (the head-to-head on dynamic teams: IM-Qatten, IM-Qatten+CAMA, IM-Qatten+DSR over {3, 6, 9}
 # on dt-sz, trained on teams of 3-5 and tested on 3-5 and on 6-8 as CAMA does; 15 runs of 300k steps,
-# about 80 minutes with --workers 2):
+# 68 minutes with --workers 2):
 #   smaclite-train sweep experiments/cpu-dilemma.yaml --only 'dt-sz/*' --out runs/cpu-dilemma --workers 2
 # IM-Qatten at the paper's width (entity encoder 128, hypernetworks 128, 8 updates per 8 episodes)
-# trains dt-sz at about 60 env steps/s here, so a 300k-step run would take 80 minutes. Part C uses
+# trains dt-sz at about 60-90 env steps/s here, so a 300k-step run would take about an hour. Part C uses
 # width 64 (attn_embed_dim, hypernet_embed), one update per 8 episodes, and epsilon annealed over
 # 50k steps instead of 200k (what QMIX-style learners need at small budgets), the same for all three
 # methods, chosen from pilots of IM-Qatten alone (seed 0). Rewards are not standardised (CAMA's value).
-# Then the report:
+# Its report (return as the metric, part C alone, from a copy of its run folders without checkpoints):
+#   smaclite-train report runs/cpu-dilemma-C --metric test/return_mean --out docs/results/cpu-dilemma/dt-sz
+# Then the report of parts A, A2 and B (made before part C ran; with part C's runs in the same folder it
+# also covers dt-sz, by win rate):
 #   smaclite-train report runs/cpu-dilemma --out docs/results/cpu-dilemma
 name: cpu-dilemma
 description: fixed sight ranges, DSR and the fixed schedule with MAPPO at CPU budgets (issue 10)
