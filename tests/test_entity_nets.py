@@ -96,32 +96,12 @@ def test_sequence_forward_matches_stepwise_acting():
 
 
 def test_inverse_model_loss_falls_on_real_episodes():
-    import numpy as np
+    from batches import real_batch
 
-    import smaclite_dsr
     from smaclite_dsr.learners.im_qatten import ImQattenConfig, ImQattenLearner
-    from smaclite_dsr.train.buffer import EpisodeRecorder, ReplayBuffer, fields_of
-    from smaclite_dsr.train.evaluation import step_values
 
     torch.manual_seed(0)
-    env = smaclite_dsr.make_vec_env("dt-sz", 4, seed=0, episode_limit=20)
-    env.reset()
-    names = ImQattenLearner.STEP_FIELDS
-    spec = fields_of(step_values(env, names))
-    info = env.get_env_info()
-    rec = EpisodeRecorder(4, 20, spec, info["n_agents"], info["n_actions"])
-    buf = ReplayBuffer(16, 20, spec, info["n_agents"], info["n_actions"])
-    rng = np.random.default_rng(0)
-    while buf.size < 8:
-        rec.observe(step_values(env, names), env.get_avail_actions())
-        av = env.get_avail_actions()
-        acts = (rng.random(av.shape) * av).argmax(-1)
-        rewards, term, infos = env.step(acts)
-        rec.act(acts, rewards, term & ~np.array([i.get("episode_limit", False) for i in infos]))
-        for i in np.flatnonzero(term):
-            buf.add(rec.finish(i, {n: infos[i][f"final_{n}"] for n in names}, infos[i]["final_avail_actions"]))
-            rec.restart([i])
-    batch = buf.sample(8, rng)
+    batch, info = real_batch("dt-sz", ImQattenLearner, n_episodes=8, episode_limit=20)
     learner = ImQattenLearner.from_env_info(
         ImQattenConfig(attn_embed_dim=32, hypernet_embed=32, inverse_model_weight=1.0, lr=0.003), info)
     losses = [learner.train(batch, 0)["im_loss"] for _ in range(40)]
