@@ -14,6 +14,7 @@ import torch
 from torch.nn import functional as F
 
 from smaclite_dsr.learners.batch import EpisodeBatch
+from smaclite_dsr.learners.padding import sequence_lengths
 
 
 @dataclass
@@ -69,3 +70,7 @@ class AgentInputs:
             last[:, 1:] = batch.actions
         inputs = self(batch.obs, last)  # [B, T+1, n, dim]
         return inputs.permute(0, 2, 1, 3).reshape(b * self.n_agents, t1, self.dim)
+
+    def episode_lengths(self, batch: EpisodeBatch) -> torch.Tensor:
+        """The steps of each row of `episodes(batch)`: [B * n_agents], each episode's length + 1."""
+        return sequence_lengths(batch.filled).repeat_interleave(self.n_agents)

@@ -14,7 +14,7 @@ Read top to bottom: hyperparameters, acting, then one training step on a batch o
     loss            L_TD + inverse_model_weight x L_IM
 
 With `skip_padding` (the default) an update drops the entity slots no episode of the batch fills
-and runs the GRU on packed sequences (`padding`): the same loss and gradients, less work.
+and runs the GRU bucketed by episode length (`padding`): the same loss and gradients, less work.
 The learner knows nothing of sight ranges: the observability mask in the batch already encodes the
 range each episode ran under.
 """
@@ -33,7 +33,7 @@ from smaclite_dsr.learners.action_selection import LinearSchedule, epsilon_greed
 from smaclite_dsr.learners.batch import EpisodeBatch
 from smaclite_dsr.learners.double_q import bootstrap_values
 from smaclite_dsr.learners.optim import gradient_step, make_optimiser
-from smaclite_dsr.learners.padding import drop_absent_slots
+from smaclite_dsr.learners.padding import drop_absent_slots, episode_steps, on_rows
 from smaclite_dsr.learners.running_stats import RunningMeanStd
 from smaclite_dsr.nets.attention_mixers import AttentionQMixer, QattenMixer
 from smaclite_dsr.nets.entity_agent import EntityAttentionAgent, InverseModel
@@ -215,19 +215,15 @@ class ImQattenLearner:
         n = batch.actions.shape[2]
         last = torch.full((b, t1, n), -1, dtype=torch.long, device=self.device)
         last[:, 1:] = batch.actions
-        valid = torch.cat([torch.ones_like(batch.filled[:, :1]), batch.filled], dim=1)  # steps 0..length
+        valid = episode_steps(batch.filled)
         return agent(batch.entities, self._one_hot_last(last), batch.obs_mask, batch.entity_mask[:, :n],
                      valid, self._top_k(batch.entity_mask), packed=self.cfg.skip_padding)
 
     def _mix(self, mixer: nn.Module, qs: torch.Tensor, entities: torch.Tensor, emask: torch.Tensor,
              filled: torch.Tensor) -> torch.Tensor:
         """qs [B, T, A], entities [B, T, n_ent, d], emask [B, n_ent] -> Q_tot [B, T], on real transitions only."""
-        b, t = qs.shape[:2]
-        rows = filled.reshape(-1).bool()
-        em = emask.unsqueeze(1).expand(b, t, -1).reshape(b * t, -1)[rows]
-        out = qs.new_zeros(b * t)
-        out[rows] = mixer(qs.reshape(b * t, -1)[rows], entities.reshape(b * t, *entities.shape[2:])[rows], em)
-        return out.view(b, t)
+        per_step = emask.unsqueeze(1).expand(-1, qs.shape[1], -1)
+        return on_rows(mixer, filled, qs, entities, per_step)
 
     def train(self, batch: EpisodeBatch, episode: int) -> dict[str, float]:
         n = self.n_agents

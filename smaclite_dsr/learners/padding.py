@@ -2,8 +2,9 @@
 learners skip them without changing what they compute.
 
 Two kinds of padding make most of a batch on combat maps:
-- time: a batch is cut to its longest episode, so shorter ones are zero-padded (`sequence_lengths`,
-  used to run the GRUs on packed sequences, and `on_rows`, to run the mixers on real transitions only);
+- time: a batch is cut to its longest episode, so shorter ones are zero-padded (`episode_steps` and
+  `sequence_lengths`, with which the agent networks run bucketed by length, and `on_rows`, to run the
+  mixers and critics on real steps only);
 - entities: on dynamic-team maps each episode fills only some of the slots, at random positions
   (REFIL's random tags), and the network is sized for the largest team (`drop_absent_slots` gathers
   the present slots of every episode to the front and cuts the slot axes to the batch's largest team).
@@ -20,6 +21,12 @@ from typing import Callable
 import torch
 
 from smaclite_dsr.learners.batch import EpisodeBatch
+
+
+def episode_steps(filled: torch.Tensor) -> torch.Tensor:
+    """[B, T] real-transition mask -> [B, T+1] mask of each episode's steps 0..length (the step axis
+    holds one more step than the transitions: the final observation)."""
+    return torch.cat([torch.ones_like(filled[:, :1]), filled], dim=1)
 
 
 def sequence_lengths(filled: torch.Tensor) -> torch.Tensor:

@@ -35,7 +35,7 @@ from torch import nn
 from smaclite_dsr.learners.agent_inputs import Acting, AgentInputs
 from smaclite_dsr.learners.batch import EpisodeBatch
 from smaclite_dsr.learners.optim import gradient_step
-from smaclite_dsr.learners.padding import on_rows, sequence_lengths
+from smaclite_dsr.learners.padding import episode_steps, on_rows
 from smaclite_dsr.learners.running_stats import RunningMeanStd
 from smaclite_dsr.nets import AGENTS
 from smaclite_dsr.nets.critics import CRITICS, ObservationCritic, StateCritic
@@ -236,7 +236,7 @@ class PPOLearner:
     def policy(self, batch: EpisodeBatch) -> torch.Tensor:
         """pi(. | history) at every step t = 0..T-1 of every episode: [B, T, n_agents, n_actions]."""
         b, t1 = batch.obs.shape[:2]
-        lengths = sequence_lengths(batch.filled).repeat_interleave(self.n_agents) if self.cfg.skip_padding else None
+        lengths = self.inputs.episode_lengths(batch) if self.cfg.skip_padding else None
         logits = self.agent(self.inputs.episodes(batch), lengths=lengths)  # [B*n, T+1, A]
         logits = logits.view(b, self.n_agents, t1, self.n_actions).permute(0, 2, 1, 3)[:, :-1]
         return masked_policy(logits, batch.avail[:, :-1])
@@ -246,8 +246,7 @@ class PPOLearner:
         (0 after its final observation)."""
         if not self.cfg.skip_padding:
             return critic(batch.obs, batch.state)
-        steps = torch.cat([torch.ones_like(batch.filled[:, :1]), batch.filled], dim=1)
-        return on_rows(critic, steps, batch.obs, batch.state)
+        return on_rows(critic, episode_steps(batch.filled), batch.obs, batch.state)
 
     def critic_targets(self, batch: EpisodeBatch, rewards: torch.Tensor) -> torch.Tensor:
         """n-step targets [B, T, n_agents] from the target critic (fixed during an update: computed once,

@@ -10,10 +10,10 @@ network call for all agents of all envs), then one training step on a batch of w
     y(t)        r(t) + gamma * (1 - terminated(t)) * Q'_tot(t+1)        (r standardised if asked)
     loss        sum over real transitions of (Q_tot(t) - y(t))^2 / their number
 
-`terminated` is 1 only at true terminals, so a timeout bootstraps. With `skip_padding` (the default) the
-agent network runs bucketed by episode length and the mixers only on real transitions (`padding`):
-the same loss and gradients, less work on the zero-padded ends of short episodes. Target networks are hard copies,
-refreshed every `target_update_interval` episodes. The learner knows nothing of environments or of
+`terminated` is 1 only at true terminals, so a timeout bootstraps. With `skip_padding` (the default)
+the agent network runs bucketed by episode length and the mixers only on real transitions
+(`padding`): the same loss and gradients, less work on the zero-padded ends of short episodes.
+Target networks are hard copies, refreshed every `target_update_interval` episodes. The learner knows nothing of environments or of
 sight ranges: a batch is just observations, states, masks, actions and rewards.
 """
 from __future__ import annotations
@@ -31,7 +31,7 @@ from smaclite_dsr.learners.agent_inputs import Acting, AgentInputs
 from smaclite_dsr.learners.batch import EpisodeBatch
 from smaclite_dsr.learners.double_q import bootstrap_values
 from smaclite_dsr.learners.optim import gradient_step, make_optimiser
-from smaclite_dsr.learners.padding import on_rows, sequence_lengths
+from smaclite_dsr.learners.padding import on_rows
 from smaclite_dsr.learners.running_stats import RunningMeanStd
 from smaclite_dsr.nets import AGENTS, QMixer, VDNMixer
 
@@ -177,7 +177,7 @@ class QLearner:
     def _episode_q(self, agent: nn.Module, batch: EpisodeBatch) -> torch.Tensor:
         """Q-values [B, T+1, n_agents, n_actions] of every step of every episode, in one network call."""
         b, t1 = batch.obs.shape[:2]
-        lengths = sequence_lengths(batch.filled).repeat_interleave(self.n_agents) if self.cfg.skip_padding else None
+        lengths = self.inputs.episode_lengths(batch) if self.cfg.skip_padding else None
         q = agent(self.inputs.episodes(batch), lengths=lengths)  # [B*n, T+1, A]
         return q.view(b, self.n_agents, t1, self.n_actions).permute(0, 2, 1, 3)
 

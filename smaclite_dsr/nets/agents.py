@@ -2,8 +2,9 @@
 
 `GRUAgent` is EPyMARL's `RNNAgent` with `use_rnn: True` (fc1 -> ReLU -> GRU -> fc2). Training runs
 the GRU over whole episodes in one call (`forward`, [N, T, input]); acting runs one step for all
-agents of all envs (`step`, [N, input]) with the same weights, via `torch.gru_cell`. Given the episodes' lengths, `forward` runs bucketed by
-length (`length_buckets`): the outputs past an episode's end are then padding.
+agents of all envs (`step`, [N, input]) with the same weights, via `torch.gru_cell`. Given the
+episodes' lengths, `forward` runs bucketed by length (`length_buckets`): the outputs past an
+episode's end are then padding.
 `MLPAgent` is EPyMARL's `use_rnn: False` network (appendix "not using GRU"), under its own name.
 """
 from __future__ import annotations
