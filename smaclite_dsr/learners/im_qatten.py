@@ -14,7 +14,7 @@ Read top to bottom: hyperparameters, acting, then one training step on a batch o
     loss            L_TD + inverse_model_weight x L_IM
 
 With `skip_padding` (the default) an update drops the entity slots no episode of the batch fills
-and runs the GRU bucketed by episode length (`padding`): the same loss and gradients, less work.
+and runs the GRU on real steps only (`padding`, `nets.packed_gru`): the same loss and gradients, less work.
 The learner knows nothing of sight ranges: the observability mask in the batch already encodes the
 range each episode ran under.
 """

@@ -3,7 +3,7 @@ learners skip them without changing what they compute.
 
 Two kinds of padding make most of a batch on combat maps:
 - time: a batch is cut to its longest episode, so shorter ones are zero-padded (`episode_steps` and
-  `sequence_lengths`, with which the agent networks run bucketed by length, and `on_rows`, to run the
+  `sequence_lengths`, with which the agent networks run on real steps only, and `on_rows`, to run the
   mixers and critics on real steps only);
 - entities: on dynamic-team maps each episode fills only some of the slots, at random positions
   (REFIL's random tags), and the network is sized for the largest team (`drop_absent_slots` gathers

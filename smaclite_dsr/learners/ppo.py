@@ -19,8 +19,8 @@ Unavailable actions get logits -1e10 before the softmax (EPyMARL's `mask_before_
 have probability 0 both when acting and in the loss. Rewards are the team reward, the same for every
 agent; values, targets and advantages are per agent. `terminated` is 1 only at true terminals, so an
 episode that ends by timeout bootstraps from the critic's value of its final observation.
-With `skip_padding` (the default) the agent network runs bucketed by episode length and the critics
-only on real steps (`padding`): the same losses and gradients, less work on padded episode ends.
+With `skip_padding` (the default) the agent network (`nets.packed_gru`) and the critics run on
+real steps only (`padding`): the same losses and gradients, less work on padded episode ends.
 """
 from __future__ import annotations
 

@@ -11,8 +11,8 @@ network call for all agents of all envs), then one training step on a batch of w
     loss        sum over real transitions of (Q_tot(t) - y(t))^2 / their number
 
 `terminated` is 1 only at true terminals, so a timeout bootstraps. With `skip_padding` (the default)
-the agent network runs bucketed by episode length and the mixers only on real transitions
-(`padding`): the same loss and gradients, less work on the zero-padded ends of short episodes.
+the agent network runs on real steps only (`nets.packed_gru`) and the mixers only on real
+transitions (`padding`): the same loss and gradients, less work on the zero-padded ends of short episodes.
 Target networks are hard copies, refreshed every `target_update_interval` episodes. The learner knows nothing of environments or of
 sight ranges: a batch is just observations, states, masks, actions and rewards.
 """

@@ -3,8 +3,8 @@
 `GRUAgent` is EPyMARL's `RNNAgent` with `use_rnn: True` (fc1 -> ReLU -> GRU -> fc2). Training runs
 the GRU over whole episodes in one call (`forward`, [N, T, input]); acting runs one step for all
 agents of all envs (`step`, [N, input]) with the same weights, via `torch.gru_cell`. Given the
-episodes' lengths, `forward` runs bucketed by length (`length_buckets`): the outputs past an
-episode's end are then padding.
+episodes' lengths, `forward` runs on their real steps only (`packed_gru`): the outputs past an
+episode's end are then 0.
 `MLPAgent` is EPyMARL's `use_rnn: False` network (appendix "not using GRU"), under its own name.
 """
 from __future__ import annotations
@@ -13,7 +13,7 @@ import torch
 from torch import nn
 from torch.nn import functional as F
 
-from smaclite_dsr.nets.length_buckets import by_length
+from smaclite_dsr.nets.packed_gru import Packing, packed_gru
 
 
 class GRUAgent(nn.Module):
@@ -32,11 +32,14 @@ class GRUAgent(nn.Module):
     def forward(self, inputs: torch.Tensor, hidden: torch.Tensor | None = None,
                 lengths: torch.Tensor | None = None) -> torch.Tensor:
         """inputs [N, T, input_dim] -> Q [N, T, n_actions], from `hidden` [N, hidden] (zeros if None);
-        `lengths` [N] (with zero hidden states only): steps past them are padding, mostly not computed."""
+        `lengths` [N] (with zero hidden states only): only the steps before them are computed (the
+        others are 0)."""
         if lengths is not None:
             if hidden is not None:
                 raise ValueError("lengths are for sequences from zero hidden states")
-            return by_length(self.forward, inputs, lengths)
+            packing = Packing(lengths, inputs.shape[1], inputs.device)
+            h = packed_gru(self.rnn, F.relu(self.fc1(packing.pack(inputs))), packing)
+            return packing.unpack(self.fc2(h))
         x = F.relu(self.fc1(inputs))
         h0 = None if hidden is None else hidden.unsqueeze(0)
         out, _ = self.rnn(x, h0)

@@ -15,8 +15,8 @@ import torch
 from torch import nn
 from torch.nn import functional as F
 
-from smaclite_dsr.nets.length_buckets import by_length
 from smaclite_dsr.nets.entity_attention import EntityAttention
+from smaclite_dsr.nets.packed_gru import Packing, packed_gru
 
 
 class EntityAttentionAgent(nn.Module):
@@ -61,8 +61,8 @@ class EntityAttentionAgent(nn.Module):
         obs_mask [B, T, n_agents, n_ent], agent_mask [B, n_agents], valid [B, T] (the steps inside each
         episode, a prefix: features of the others are not computed), top_k [B] -> (Q [B, T, n_agents,
         n_actions], f [B, T, n_agents, embed]). The attention runs on all valid steps at once; only the
-        GRU is sequential, bucketed by length (`packed`) so that it runs on few padded steps; Q past an
-        episode's end is padding either way."""
+        GRU is sequential, and with `packed` it runs on the valid steps only (`packed_gru`); Q past an
+        episode's end is padding either way (0 when packed)."""
         b, t, n = *entities.shape[:2], last_actions.shape[2]
         rows = valid.reshape(-1).bool()
         k = None if top_k is None else top_k.unsqueeze(1).expand(b, t).reshape(-1)[rows]
@@ -72,12 +72,14 @@ class EntityAttentionAgent(nn.Module):
         f = f_rows.new_zeros(b * t, n, f_rows.shape[-1])
         f[rows] = f_rows
         f = f.view(b, t, n, -1)
-        x = F.relu(self.fc2(f)).permute(0, 2, 1, 3).reshape(b * n, t, self.hidden_dim)
+        per_agent = f.permute(0, 2, 1, 3).reshape(b * n, t, -1)  # one sequence per agent of each episode
         if packed:
-            h = by_length(lambda seq: self.rnn(seq)[0], x, valid.sum(dim=1).repeat_interleave(n))
+            packing = Packing(valid.sum(dim=1).repeat_interleave(n), t, f.device)
+            h = packed_gru(self.rnn, F.relu(self.fc2(packing.pack(per_agent))), packing)
+            q = packing.unpack(self.fc3(h))
         else:
-            h, _ = self.rnn(x)
-        q = self.fc3(h).view(b, n, t, self.n_actions).permute(0, 2, 1, 3)
+            q = self.fc3(self.rnn(F.relu(self.fc2(per_agent)))[0])
+        q = q.view(b, n, t, self.n_actions).permute(0, 2, 1, 3)
         return q.masked_fill(agent_mask.bool()[:, None, :, None], 0.0), f
 
 

@@ -1,0 +1,73 @@
+"""`packed_gru` computes `torch.nn.GRU`'s outputs and gradients on the real steps, and 0 past them."""
+import pytest
+import torch
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from torch import nn
+
+from smaclite_dsr.nets.packed_gru import Packing, _Recurrence, packed_gru
+
+
+def per_sequence(rnn: nn.GRU, x: torch.Tensor, lengths: torch.Tensor) -> torch.Tensor:
+    """nn.GRU on each sequence alone, cut to its length, 0 after."""
+    out = x.new_zeros(*x.shape[:2], rnn.hidden_size)
+    for i, length in enumerate(lengths.tolist()):
+        if length:
+            out[i, :length] = rnn(x[i:i + 1, :length])[0][0]
+    return out
+
+
+def run_packed(rnn: nn.GRU, x: torch.Tensor, lengths: torch.Tensor) -> torch.Tensor:
+    packing = Packing(lengths, x.shape[1], x.device)
+    return packing.unpack(packed_gru(rnn, packing.pack(x), packing))
+
+
+@settings(max_examples=25, deadline=None)
+@given(st.lists(st.integers(0, 7), min_size=1, max_size=9).filter(any), st.integers(0, 2**16))
+def test_outputs_and_gradients_equal_nn_gru(lengths, seed):
+    torch.manual_seed(seed)
+    steps = max(max(lengths), 1) + 1  # always some padding after the longest
+    rnn = nn.GRU(3, 4, batch_first=True).double()
+    x = torch.randn(len(lengths), steps, 3, dtype=torch.double, requires_grad=True)
+    lengths = torch.tensor(lengths)
+    out, ref = run_packed(rnn, x, lengths), per_sequence(rnn, x, lengths)
+    torch.testing.assert_close(out, ref, rtol=1e-12, atol=1e-12)
+    weight = torch.randn_like(out)
+    params = [x, *rnn.parameters()]
+    for got, want in zip(torch.autograd.grad((out * weight).sum(), params),
+                         torch.autograd.grad((ref * weight).sum(), params)):
+        torch.testing.assert_close(got, want, rtol=1e-10, atol=1e-12)
+
+
+def test_recurrence_passes_gradcheck():
+    torch.manual_seed(0)
+    packing = Packing(torch.tensor([5, 2, 5, 1, 3]), 6, "cpu")
+    gi = torch.randn(packing.offsets[-1], 12, dtype=torch.double, requires_grad=True)
+    w = torch.randn(12, 4, dtype=torch.double, requires_grad=True)
+    b = torch.randn(12, dtype=torch.double, requires_grad=True)
+    assert torch.autograd.gradcheck(lambda *a: _Recurrence.apply(*a, packing.offsets), (gi, w, b))
+
+
+def test_full_length_batch_matches_the_padded_gru_in_float32():
+    torch.manual_seed(1)
+    rnn = nn.GRU(8, 16, batch_first=True)
+    x = torch.randn(6, 10, 8)
+    torch.testing.assert_close(run_packed(rnn, x, torch.full((6,), 10)), rnn(x)[0], rtol=1e-5, atol=1e-6)
+
+
+def test_packing_layout_is_time_major_longest_first():
+    packing = Packing(torch.tensor([2, 3, 1]), 4, "cpu")
+    assert packing.sizes == [3, 2, 1] and packing.offsets == [0, 3, 5, 6]
+    # step 0 of rows 1, 0, 2; step 1 of rows 1, 0; step 2 of row 1 (positions in the flat [3 * 4])
+    assert packing.index.tolist() == [4, 0, 8, 5, 1, 6]
+
+
+def test_lengths_past_the_batch_are_rejected():
+    with pytest.raises(ValueError, match="exceeds the batch's 4 steps"):
+        Packing(torch.tensor([5, 1]), 4, "cpu")
+
+
+def test_multilayer_gru_is_rejected():
+    packing = Packing(torch.tensor([2]), 2, "cpu")
+    with pytest.raises(ValueError, match="one-layer"):
+        packed_gru(nn.GRU(3, 3, num_layers=2), torch.zeros(2, 3), packing)
