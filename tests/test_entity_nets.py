@@ -80,6 +80,30 @@ def test_entity_mixers_monotonic_and_ignore_absent_agents(make):
     assert (grad[:8, 2] == 0).all()  # an absent agent's Q does not count
 
 
+@pytest.mark.parametrize("softmax", [True, False])
+def test_attention_mixer_pooled_means_equal_the_mean_of_per_agent_outputs(softmax):
+    """b1, W_final and V are means over present agents; the mixer pools before their linear output
+    layers. It must equal REFIL's order (per-agent outputs, then the masked mean), including a step
+    with no agent present (mixed to 0 there)."""
+    torch.manual_seed(2)
+    mixer = AttentionQMixer(n_agents=3, entity_dim=6, softmax_mixing_weights=softmax)
+    ents, qs = torch.randn(9, 6, 6), torch.randn(9, 3)
+    emask = (torch.rand(9, 6) < 0.3).float()
+    emask[0, :3] = 1  # no agent present
+    present = (emask[:, :3] < 0.5).float()
+    count = present.sum(1, keepdim=True).clamp(min=1)
+
+    def mean(hypernet):
+        return (hypernet(ents, emask, 3) * present.unsqueeze(-1)).sum(1) / count
+
+    positive = mixer._positive
+    w1 = positive(mixer.hyper_w1(ents, emask, 3)) * present.unsqueeze(-1)
+    hidden = torch.nn.functional.elu(torch.einsum("ba,bae->be", qs, w1) + mean(mixer.hyper_b1))
+    want = (hidden * positive(mean(mixer.hyper_w_final))).sum(-1) + mean(mixer.hyper_v).squeeze(-1)
+    want[0] = (torch.nn.functional.elu(torch.zeros(32)) * positive(torch.zeros(32))).sum()
+    torch.testing.assert_close(mixer(qs, ents, emask), want, rtol=1e-5, atol=1e-6)
+
+
 def test_sequence_forward_matches_stepwise_acting():
     torch.manual_seed(0)
     agent = EntityAttentionAgent(entity_dim=10, n_agents=3, n_actions=7, attn_embed_dim=16, hidden_dim=8)

@@ -4,7 +4,6 @@ import dataclasses
 import numpy as np
 import pytest
 import torch
-from torch import nn
 
 from smaclite_dsr.learners import EpisodeBatch, QLearner, QLearningConfig
 from smaclite_dsr.learners.action_selection import LinearSchedule, epsilon_greedy
@@ -45,17 +44,6 @@ def test_gru_step_matches_sequence_forward():
     assert torch.allclose(torch.stack(steps, 1), seq, atol=1e-5)
 
 
-class FixedQ(nn.Module):
-    """A stand-in agent network returning given Q-values [B*n, T+1, A] whatever the input."""
-
-    def __init__(self, q):
-        super().__init__()
-        self.q = q
-
-    def forward(self, inputs, hidden=None, lengths=None):
-        return self.q
-
-
 def _batch(n_agents=2, t=2, n_actions=3, obs_dim=4):
     b = 1
     return EpisodeBatch(
@@ -76,20 +64,20 @@ def test_td_target_double_q_masks_unavailable_actions_and_terminals():
     batch.avail[:, 1:, :, 2] = False
     target = torch.tensor([[[0, 0, 0], [10, 20, 99], [30, 40, 99]],
                            [[0, 0, 0], [50, 60, 99], [70, 80, 99]]], dtype=torch.float32)
-    learner.target_agent = FixedQ(target)
+    target_q = target.view(1, 2, 3, 3).permute(0, 2, 1, 3)  # [B, T+1, n, A]
     q = live.view(1, 2, 3, 3).permute(0, 2, 1, 3)  # [B, T+1, n, A]
     # a*(t=1) = (1, 0) -> target 20 + 50 = 70; a*(t=2) = (1, 0) -> 40 + 70 = 110
     # step 0 is an ordinary step; step 1 is a timeout (terminated stays 0): both bootstrap
-    y = learner.td_targets(batch, q, batch.reward)
+    y = learner.td_targets(batch, q, target_q, batch.reward)
     assert y.squeeze(-1).tolist() == [[1 + 0.5 * 70, 2 + 0.5 * 110]]
     # a true terminal at step 1: no bootstrap there
     batch.terminated[0, 1] = 1.0
-    y = learner.td_targets(batch, q, batch.reward)
+    y = learner.td_targets(batch, q, target_q, batch.reward)
     assert y.squeeze(-1).tolist() == [[1 + 0.5 * 70, 2.0]]
     # without double Q: max of the target network over available actions (agent 0: 20/40, agent 1: 60/80)
     learner.cfg = dataclasses.replace(cfg, double_q=False)
     batch.terminated[0, 1] = 0.0
-    y = learner.td_targets(batch, q, batch.reward)
+    y = learner.td_targets(batch, q, target_q, batch.reward)
     assert y.squeeze(-1).tolist() == [[1 + 0.5 * 80, 2 + 0.5 * 120]]
 
 
@@ -98,9 +86,9 @@ def test_iql_targets_are_per_agent():
     learner = QLearner(cfg, n_agents=2, obs_dim=4, state_dim=8, n_actions=3)
     batch = _batch()
     target = torch.arange(2 * 3 * 3, dtype=torch.float32).view(2, 3, 3)
-    learner.target_agent = FixedQ(target)
+    target_q = target.view(1, 2, 3, 3).permute(0, 2, 1, 3)  # [B, T+1, n, A]
     q = target.view(1, 2, 3, 3).permute(0, 2, 1, 3)
-    y = learner.td_targets(batch, q, batch.reward)
+    y = learner.td_targets(batch, q, target_q, batch.reward)
     assert y.shape == (1, 2, 2)
     assert y[0].tolist() == [[1 + 5, 1 + 14], [2 + 8, 2 + 17]]
 

@@ -174,12 +174,16 @@ class QLearner:
         return actions
 
     # ----- training --------------------------------------------------------------------------------
-    def _episode_q(self, agent: nn.Module, batch: EpisodeBatch) -> torch.Tensor:
-        """Q-values [B, T+1, n_agents, n_actions] of every step of every episode, in one network call."""
+    def _episode_qs(self, batch: EpisodeBatch) -> tuple[torch.Tensor, torch.Tensor]:
+        """Q-values [B, T+1, n_agents, n_actions] of every step of every episode, of the live network
+        and of the target network (no gradient), each in one call on inputs built once."""
         b, t1 = batch.obs.shape[:2]
+        inputs = self.inputs.episodes(batch)
         lengths = self.inputs.episode_lengths(batch) if self.cfg.skip_padding else None
-        q = agent(self.inputs.episodes(batch), lengths=lengths)  # [B*n, T+1, A]
-        return q.view(b, self.n_agents, t1, self.n_actions).permute(0, 2, 1, 3)
+        q = self.agent(inputs, lengths=lengths)
+        with torch.no_grad():
+            target_q = self.target_agent(inputs, lengths=lengths)
+        return tuple(x.view(b, self.n_agents, t1, self.n_actions).permute(0, 2, 1, 3) for x in (q, target_q))
 
     def _mix(self, mixer: nn.Module, qs: torch.Tensor, states: torch.Tensor, filled: torch.Tensor) -> torch.Tensor:
         """Q_tot [B, T, 1] of qs [B, T, n] and states [B, T, s]; with `skip_padding`, on real
@@ -188,10 +192,12 @@ class QLearner:
             return mixer(qs, states)
         return on_rows(lambda q, s: mixer(q.unsqueeze(0), s.unsqueeze(0)).squeeze(0), filled, qs, states)
 
-    def td_targets(self, batch: EpisodeBatch, q: torch.Tensor, rewards: torch.Tensor) -> torch.Tensor:
-        """y(t) for t = 0..T-1: [B, T, 1] with a mixer, [B, T, n_agents] for IQL. `q` is the live net's."""
+    def td_targets(self, batch: EpisodeBatch, q: torch.Tensor, target_q: torch.Tensor,
+                   rewards: torch.Tensor) -> torch.Tensor:
+        """y(t) for t = 0..T-1: [B, T, 1] with a mixer, [B, T, n_agents] for IQL, from the live
+        and target networks' Q-values [B, T+1, n, A]."""
         with torch.no_grad():
-            target_q = self._episode_q(self.target_agent, batch)[:, 1:]  # [B, T, n, A]
+            target_q = target_q[:, 1:]
             target_max = bootstrap_values(q[:, 1:], target_q, batch.avail[:, 1:], self.cfg.double_q)
             if self.target_mixer is not None:
                 target_max = self._mix(self.target_mixer, target_max, batch.state[:, 1:], batch.filled)  # [B, T, 1]
@@ -208,11 +214,11 @@ class QLearner:
             self.reward_stats.update(rewards)
             rewards = self.reward_stats.normalise(rewards)
 
-        q = self._episode_q(self.agent, batch)  # [B, T+1, n, A]
+        q, target_q = self._episode_qs(batch)  # [B, T+1, n, A]
         chosen = q[:, :-1].gather(-1, batch.actions.unsqueeze(-1)).squeeze(-1)  # [B, T, n]
         if self.mixer is not None:
             chosen = self._mix(self.mixer, chosen, batch.state[:, :-1], batch.filled)  # [B, T, 1]
-        targets = self.td_targets(batch, q, rewards)
+        targets = self.td_targets(batch, q, target_q, rewards)
 
         mask = batch.filled.unsqueeze(-1).expand_as(chosen)
         td_error = (chosen - targets) * mask

@@ -30,12 +30,17 @@ class _AttentionHypernet(nn.Module):
         self.attention = EntityAttention(hypernet_embed, hypernet_embed, n_heads)
         self.fc_out = nn.Linear(hypernet_embed, out_dim)
 
-    def forward(self, entities, entity_mask, n_agents):
-        present = entity_mask.bool()
-        mask = present.unsqueeze(1).expand(-1, n_agents, -1)
-        x = self.attention(F.relu(self.fc_in(entities)), mask, n_agents)
-        x = self.fc_out(x)
-        return x.masked_fill(present[:, :n_agents].unsqueeze(-1), 0.0)
+    def forward(self, entities, entity_mask, n_agents, pool=None):
+        """-> one output row per agent slot [B, n_agents, out] (0 for absent agents); with `pool`
+        [B, n_agents] (the present agents' weights of a mean) that mean [B, out], computed by pooling
+        before the output layers, which are linear (the same result, with n_agents times fewer
+        products there)."""
+        absent = entity_mask.bool()
+        mask = absent.unsqueeze(1).expand(-1, n_agents, -1)
+        x = self.fc_out(self.attention(F.relu(self.fc_in(entities)), mask, n_agents, pool=pool))
+        if pool is not None:
+            return x
+        return x.masked_fill(absent[:, :n_agents].unsqueeze(-1), 0.0)
 
 
 class AttentionQMixer(nn.Module):
@@ -58,15 +63,17 @@ class AttentionQMixer(nn.Module):
         mixer was built for: any number works, the weights are per entity)."""
         n = agent_qs.shape[1]
         agent_present = (entity_mask[:, :n] < 0.5).float()
-        count = agent_present.sum(dim=1, keepdim=True).clamp(min=1.0)
+        count = agent_present.sum(dim=1, keepdim=True)
+        mean = agent_present / count.clamp(min=1.0)  # weights of the mean over present agents
+        anyone = (count > 0).float()  # a step with no agent present (padding) mixes to 0
 
-        def mean_over_agents(x):
-            return (x * agent_present.unsqueeze(-1)).sum(dim=1) / count
+        def mean_over_agents(hypernet):
+            return hypernet(entities, entity_mask, n, pool=mean) * anyone
 
         w1 = self._positive(self.hyper_w1(entities, entity_mask, n)) * agent_present.unsqueeze(-1)
-        b1 = mean_over_agents(self.hyper_b1(entities, entity_mask, n))
-        w_final = self._positive(mean_over_agents(self.hyper_w_final(entities, entity_mask, n)))
-        v = mean_over_agents(self.hyper_v(entities, entity_mask, n)).squeeze(-1)
+        b1 = mean_over_agents(self.hyper_b1)
+        w_final = self._positive(mean_over_agents(self.hyper_w_final))
+        v = mean_over_agents(self.hyper_v).squeeze(-1)
         hidden = F.elu(torch.einsum("ba,bae->be", agent_qs, w1) + b1)
         return (hidden * w_final).sum(dim=-1) + v
 

@@ -50,9 +50,11 @@ class EntityAttention(nn.Module):
         return q @ k.transpose(-1, -2) / math.sqrt(self.head_dim), v
 
     def forward(self, x: torch.Tensor, mask: torch.Tensor, n_queries: int,
-                top_k: torch.Tensor | None = None) -> torch.Tensor:
+                top_k: torch.Tensor | None = None, pool: torch.Tensor | None = None) -> torch.Tensor:
         """x [B, n_ent, in], mask [B, n_queries, n_ent] (1 = cannot attend), optional top_k [B]
-        -> [B, n_queries, embed_dim]."""
+        -> [B, n_queries, embed_dim]. With `pool` [B, n_queries] (weights summing to 1): the pooled
+        output sum_i pool_i out_i [B, embed_dim], pooled before the output projection, which is
+        linear, so one row per batch element is projected instead of n_queries."""
         logits, v = self.logits(x, n_queries)
         hidden = mask.bool().unsqueeze(1)
         logits = logits.masked_fill(hidden, float("-inf"))
@@ -61,6 +63,8 @@ class EntityAttention(nn.Module):
             logits = logits.masked_fill(~keep, float("-inf"))
         weights = torch.softmax(logits, dim=-1).nan_to_num(0.0)  # a query seeing nothing attends to nothing
         out = (weights @ v).transpose(1, 2).reshape(x.shape[0], n_queries, self.embed_dim)
+        if pool is not None:
+            out = torch.einsum("bq,bqe->be", pool, out)
         return self.out(out)
 
 

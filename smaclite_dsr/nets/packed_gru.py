@@ -55,71 +55,66 @@ class Packing:
 
 class _Recurrence(torch.autograd.Function):
     """gi [P, 3H] (the input projection W_i x + b_i of every packed step), W_hh [3H, H], b_hh [3H]
-    -> h [P, H], from zero initial states."""
+    -> h [P, H], from zero initial states. Every per-step result is written to rows of a [P, ...]
+    tensor, so that each step's slice is contiguous."""
 
     @staticmethod
     def forward(ctx, gi, w_hh, b_hh, offsets):
         hidden = w_hh.shape[1]
-        h_all = gi.new_empty(gi.shape[0], hidden)
-        gh_all = gi.new_empty(gi.shape[0], 3 * hidden)
-        gates = gi.new_empty(gi.shape[0], 3 * hidden)  # r, z, n of every step
+        p = gi.shape[0]
+        h_all, gh_all = gi.new_empty(p, hidden), gi.new_empty(p, 3 * hidden)
+        rz_all, n_all = gi.new_empty(p, 2 * hidden), gi.new_empty(p, hidden)
         h = None
         for s, e in zip(offsets[:-1], offsets[1:]):
-            gh = gh_all[s:e]
-            if h is None:  # step 0: h = 0, so W_h h + b_h = b_h
+            gh, g = gh_all[s:e], gi[s:e]  # gh = W_h h + b_h
+            if h is None:  # step 0: h = 0
                 gh.copy_(b_hh.expand_as(gh))
             else:
                 torch.addmm(b_hh, h[:e - s], w_hh.t(), out=gh)
-            g = gi[s:e]
-            rz = torch.sigmoid(g[:, :2 * hidden] + gh[:, :2 * hidden], out=gates[s:e, :2 * hidden])
-            r, z = rz[:, :hidden], rz[:, hidden:]
-            n = torch.tanh(torch.addcmul(g[:, 2 * hidden:], r, gh[:, 2 * hidden:]), out=gates[s:e, 2 * hidden:])
-            prev = n.new_zeros(()) if h is None else h[:e - s]
-            h = torch.addcmul(n, z, prev - n, out=h_all[s:e])
+            rz = torch.sigmoid(torch.add(g[:, :2 * hidden], gh[:, :2 * hidden]), out=rz_all[s:e])
+            n = torch.tanh(torch.addcmul(g[:, 2 * hidden:], rz[:, :hidden], gh[:, 2 * hidden:]), out=n_all[s:e])
+            z = rz[:, hidden:]
+            h = torch.addcmul(n, z, -n if h is None else h[:e - s] - n, out=h_all[s:e])
         ctx.offsets = offsets
-        ctx.save_for_backward(w_hh, gh_all, gates, h_all)
+        ctx.save_for_backward(w_hh, gh_all, rz_all, n_all, h_all)
         return h_all
 
     @staticmethod
     @torch.autograd.function.once_differentiable
     def backward(ctx, grad_h):
-        w_hh, gh_all, gates, h_all = ctx.saved_tensors
+        w_hh, gh_all, rz_all, n_all, h_all = ctx.saved_tensors
         offsets, hidden = ctx.offsets, w_hh.shape[1]
-        d_gi = torch.empty_like(gates)
-        d_gh = torch.empty_like(gates)
-        carry = None  # dL/dh of the previous step, from the step after it
         steps = list(zip(offsets[:-1], offsets[1:]))
+        first = offsets[1] if len(offsets) > 1 else 0  # no step at all: every sequence is empty
+        # h before step t >= 1 is step t-1's output, in the same rows (the first sizes[t] of them)
+        prev_index = (torch.cat([torch.arange(a, a + e - s, device=h_all.device)
+                                 for a, (s, e) in zip(offsets[:-2], steps[1:])])
+                      if first < h_all.shape[0] else h_all.new_empty(0, dtype=torch.long))
+        h_prev = torch.cat((h_all.new_zeros(first, hidden), h_all.index_select(0, prev_index)))
+        # every factor that does not depend on dL/dh, for all steps at once:
+        #   dL/d(pre-n) = dh (1 - z)(1 - n^2); dL/d(pre-r) = that * (W_hn h + b_hn) r (1 - r);
+        #   dL/d(pre-z) = dh (h_prev - n) z (1 - z); dL/dh_prev = dh z + dL/d(gh) W_hh
+        r, z, n = rz_all[:, :hidden], rz_all[:, hidden:], n_all
+        to_pre_n = (1 - z) * (1 - n * n)
+        to_pre_r = gh_all[:, 2 * hidden:] * r * (1 - r)
+        to_pre_z = (h_prev - n) * z * (1 - z)
+        d_gh_all = torch.empty_like(gh_all)  # dL/d(W_hh h + b_hh); its r, z parts are gi's too
+        d_n_all = torch.empty_like(n_all)  # dL/d(pre-activation of n), gi's part
+        d_h = grad_h.clone()  # dL/dh of every step, completed step by step from the one after it
         for k in range(len(steps) - 1, -1, -1):
             s, e = steps[k]
-            dh = grad_h[s:e]
-            if carry is not None:
-                dh = dh.clone()
-                dh[:carry.shape[0]] += carry
-            rz, n = gates[s:e, :2 * hidden], gates[s:e, 2 * hidden:]
-            r, z = rz[:, :hidden], rz[:, hidden:]
-            prev = h_all[offsets[k - 1]:offsets[k - 1] + e - s] if k else None
-            d_pre_n = torch.mul(dh * (1 - z), 1 - n * n, out=d_gi[s:e, 2 * hidden:])
-            torch.mul(d_pre_n, r, out=d_gh[s:e, 2 * hidden:])
-            torch.mul(d_pre_n, gh_all[s:e, 2 * hidden:], out=d_gi[s:e, :hidden])
-            if prev is None:
-                torch.mul(dh, -n, out=d_gi[s:e, hidden:2 * hidden])
-            else:
-                torch.mul(dh, prev - n, out=d_gi[s:e, hidden:2 * hidden])
-            d_rz = d_gi[s:e, :2 * hidden]
-            d_rz.mul_(rz * (1 - rz))
-            d_gh[s:e, :2 * hidden] = d_rz
+            dh = d_h[s:e]
+            d_n = torch.mul(dh, to_pre_n[s:e], out=d_n_all[s:e])
+            d_gh = d_gh_all[s:e]
+            torch.mul(d_n, to_pre_r[s:e], out=d_gh[:, :hidden])
+            torch.mul(dh, to_pre_z[s:e], out=d_gh[:, hidden:2 * hidden])
+            torch.mul(d_n, r[s:e], out=d_gh[:, 2 * hidden:])
             if k:
-                carry = torch.addmm(dh * z, d_gh[s:e], w_hh)
-        first = offsets[1] if len(offsets) > 1 else 0  # no step at all: every sequence is empty
-        d_w = None
-        if ctx.needs_input_grad[1]:
-            d_w = torch.zeros_like(w_hh)
-            if first < d_gh.shape[0]:  # h before step t >= 1 is step t-1's output, in the same rows
-                prev_index = torch.cat([torch.arange(a, a + e - s, device=h_all.device)
-                                        for a, (s, e) in zip(offsets[:-2], steps[1:])])
-                d_w = d_gh[first:].t() @ h_all.index_select(0, prev_index)
-        d_b = d_gh.sum(0) if ctx.needs_input_grad[2] else None
-        return d_gi, d_w, d_b, None
+                below = steps[k - 1][0]
+                d_h[below:below + e - s].add_(torch.addmm(dh * z[s:e], d_gh, w_hh))
+        d_w = d_gh_all.t() @ h_prev if ctx.needs_input_grad[1] else None
+        d_b = d_gh_all.sum(0) if ctx.needs_input_grad[2] else None
+        return torch.cat((d_gh_all[:, :2 * hidden], d_n_all), 1), d_w, d_b, None
 
 
 def packed_gru(rnn: nn.GRU, x: torch.Tensor, packing: Packing) -> torch.Tensor:
