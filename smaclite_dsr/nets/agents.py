@@ -33,10 +33,10 @@ class GRUAgent(nn.Module):
                 lengths: torch.Tensor | None = None) -> torch.Tensor:
         """inputs [N, T, input_dim] -> Q [N, T, n_actions], from `hidden` [N, hidden] (zeros if None);
         `lengths` [N] (with zero hidden states only): only the steps before them are computed (the
-        others are 0)."""
-        if lengths is not None:
-            if hidden is not None:
-                raise ValueError("lengths are for sequences from zero hidden states")
+        others are 0); without padding (every length T) nn.GRU runs, faster then than `packed_gru`."""
+        if lengths is not None and hidden is not None:
+            raise ValueError("lengths are for sequences from zero hidden states")
+        if lengths is not None and bool((lengths < inputs.shape[1]).any()):
             packing = Packing(lengths, inputs.shape[1], inputs.device)
             h = packed_gru(self.rnn, F.relu(self.fc1(packing.pack(inputs))), packing)
             return packing.unpack(self.fc2(h))

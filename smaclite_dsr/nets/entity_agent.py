@@ -73,8 +73,9 @@ class EntityAttentionAgent(nn.Module):
         f[rows] = f_rows
         f = f.view(b, t, n, -1)
         per_agent = f.permute(0, 2, 1, 3).reshape(b * n, t, -1)  # one sequence per agent of each episode
-        if packed:
-            packing = Packing(valid.sum(dim=1).repeat_interleave(n), t, f.device)
+        lengths = valid.sum(dim=1)
+        if packed and bool((lengths < t).any()):  # with no padding at all nn.GRU is faster
+            packing = Packing(lengths.repeat_interleave(n), t, f.device)
             h = packed_gru(self.rnn, F.relu(self.fc2(packing.pack(per_agent))), packing)
             q = packing.unpack(self.fc3(h))
         else:
