@@ -7,8 +7,9 @@ sequences of up to 150 steps: 4x slower than the padded GRU); autograd over a pe
 a dozen recorded operations per step and a weight-gradient product per step. Here the steps are
 packed time-major (the rows sorted by length, step t holding the first `sizes[t]` of them, as in a
 `PackedSequence`), the input projection runs as one matrix product over every real step, the
-recurrence runs as one small product per step, and the backward, written out, runs one product per
-step for the hidden state's gradient and a single product over all steps for the recurrent weights'.
+recurrence runs as one small product per step, and the backward, written out, computes the factors
+that do not depend on the incoming gradient once for all steps, then runs one product per step for
+the hidden state's gradient and a single product over all steps for the recurrent weights'.
 It computes `torch.nn.GRU`'s equations (`tests/test_packed_gru.py` checks values against `nn.GRU`
 and gradients with `gradcheck`):
 
