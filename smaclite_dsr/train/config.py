@@ -64,6 +64,10 @@ class TrainConfig:
     runner: str = "episode"
     """episode: an env restarts as soon as its episode ends; parallel: EPyMARL's parallel runner, the
     parallel_envs episodes start together and run in lock-step until all have ended (on-policy PPO)."""
+    overlap_collection: bool = False
+    """Parallel runner only: play the next round of episodes in a second process while the learner
+    updates on the last one, so one run uses two cores; each round is then played by the policy from
+    one update earlier (a one-update lag the synchronous loop, EPyMARL's, does not have)."""
     test_interval: int = 50_000
     """Env steps between test points (paper: LBF 50k, RWARE 500k, SMAC 100k)."""
     test_episodes: int = 100
@@ -222,6 +226,9 @@ def _check(cfg: TrainConfig, source: str) -> None:
         fail("device", "cpu or cuda")
     if cfg.runner not in RUNNERS:
         fail("runner", " or ".join(RUNNERS))
+    if cfg.overlap_collection and cfg.runner != "parallel":
+        fail("overlap_collection", "false unless runner is parallel (the episode runner's collection is a few "
+                                   "percent of its time: benchmarks/bench_overlap.py)")
     for name, expected in cfg.algo.check():
         fail(name, expected)
 

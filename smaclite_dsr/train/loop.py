@@ -15,8 +15,13 @@ steps all its envs), but those steps are neither recorded nor counted.
                     checkpoint index ("segment"), so a resumed run continues exactly as an
                     uninterrupted one (episodes still in flight in other envs are dropped)
 
+`overlap_collection` (parallel runner, off by default): the rounds are played in a second process
+(`collector`), each started before the update on the previous one, so that both cores work on one
+run; each round is then played by the policy from one update earlier.
+
 Randomness (one seeding block, `Run._setup`): torch from the seed; one numpy generator for
-exploration and buffer sampling; env episodes from (seed, segment); test points from (seed, test index).
+exploration and buffer sampling (with `overlap_collection`, the collector's exploration from (seed,
+segment)); env episodes from (seed, segment); test points from (seed, test index).
 """
 from __future__ import annotations
 
@@ -35,13 +40,14 @@ from smaclite_dsr.learners import LEARNERS
 from smaclite_dsr.sight import AgentGroups, build_controller, check_servable
 from smaclite_dsr.train import checkpoint
 from smaclite_dsr.train.buffer import EpisodeRecorder, ReplayBuffer, fields_of
+from smaclite_dsr.train.collector import CollectorProcess, finished_episode, play_step
 from smaclite_dsr.train.config import TrainConfig, write_run_config
 from smaclite_dsr.train.evaluation import run_test_episodes, step_values
 from smaclite_dsr.train.logger import RunLogger, read_metrics
 from smaclite_dsr.train.progress import Progress
 from smaclite_dsr.train.run_lock import RunLock
 
-SEGMENT, TEST, EXPLORE, SIGHT, TEST_GEN = 1, 2, 3, 4, 5
+SEGMENT, TEST, EXPLORE, SIGHT, TEST_GEN, COLLECT = 1, 2, 3, 4, 5, 6
 """Stream ids of the seeds derived from the run seed."""
 
 
@@ -133,6 +139,8 @@ class Run:
         try:
             self._setup(resume, tensorboard)
         except BaseException:
+            if getattr(self, "collector", None) is not None:
+                self.collector.close()
             self.lock.release()
             raise
 
@@ -172,6 +180,12 @@ class Run:
         self.recorder = EpisodeRecorder(self.n_envs, *dims)
         self.buffer = ReplayBuffer(cfg.algo.buffer_size, *dims,
                                    derived_state=self.state_from_obs and "state" in self.learner.STEP_FIELDS)
+        self.collector = None
+        if cfg.overlap_collection:
+            if self.groups is not None:
+                raise ValueError("overlap_collection: per-type sight ranges are not supported (the collector "
+                                 "process sets one range per env)")
+            self.collector = CollectorProcess(cfg, self.fields, max(cfg.sight.ranges))
         self.counters = Counters(next_log=cfg.log_interval, next_save=cfg.save_interval)
         self.summaries = Summaries()
         self.last_test: dict[str, Any] = {}
@@ -198,6 +212,9 @@ class Run:
         """Every env starts a new episode from a seed derived from the segment index."""
         c = self.counters
         self.env.reset(seed=derive_seed(self.cfg.seed, SEGMENT, c.segments))
+        if self.collector is not None:
+            self.collector.reset(derive_seed(self.cfg.seed, SEGMENT, c.segments),
+                                 derive_seed(self.cfg.seed, COLLECT, c.segments))
         c.segments += 1
         ids = np.arange(self.n_envs)
         self.recorder.restart(ids)
@@ -242,10 +259,9 @@ class Run:
         self.learner.reset_acting(self.acting, ids)
         self.choose_sight(ids)
 
-    def end_episode(self, i: int, info: dict) -> None:
-        ep = info["episode"]
-        final = {name: info[f"final_{name}"] for name in self.fields}
-        self.buffer.add(self.recorder.finish(i, final, info["final_avail_actions"]))
+    def end_episode(self, i: int, ep: dict, record: dict) -> None:
+        """Env i's episode ended: `ep` its summary (return, length, ...), `record` its steps."""
+        self.buffer.add(record)
         self.controller.update(self.choice[i], ep["return"])
         c, s = self.counters, self.summaries
         c.episodes += 1
@@ -350,21 +366,14 @@ class Run:
     def step(self, recording: np.ndarray | None = None) -> np.ndarray:
         """One step of every env; returns the envs whose episode ended. With `recording` (parallel
         runner), only those envs' steps are counted and only their episodes are ended."""
-        env, learner, recorder, c = self.env, self.learner, self.recorder, self.counters
-        values, avail = step_values(env, self.fields), env.get_avail_actions()
-        recorder.observe(values, avail)
-        actions = learner.act(self.acting, values, avail, c.t_env, False, self.rng)
-        rewards, terminated, infos = env.step(actions)
-        timeout = np.array([bool(terminated[i] and infos[i].get("episode_limit", False))
-                            for i in range(self.n_envs)])
-        if self.cfg.timeout_as_terminal:  # EPyMARL's (and so the paper's) treatment of time limits
-            timeout[:] = False
-        recorder.act(actions, rewards, terminated & ~timeout)  # a timeout is not a terminal: bootstrap
+        learner, recorder, c = self.learner, self.recorder, self.counters
+        terminated, infos = play_step(self.env, learner, recorder, self.acting, self.fields, c.t_env, self.rng,
+                                      self.cfg.timeout_as_terminal)
         c.t_env += self.n_envs if recording is None else int(recording.sum())
         done = np.flatnonzero(terminated)
         for i in done:
             if recording is None or recording[i]:
-                self.end_episode(int(i), infos[i])
+                self.end_episode(int(i), infos[i]["episode"], finished_episode(recorder, self.fields, int(i), infos[i]))
         learner.reset_acting(self.acting, done)
         recorder.restart(done)
         return done
@@ -385,17 +394,41 @@ class Run:
             c.next_save = (c.t_env // cfg.save_interval + 1) * cfg.save_interval
             self.save()
             self.start_segment()
-        elif cfg.runner == "parallel":
+        elif cfg.runner == "parallel" and self.collector is None:
             self.start_round()
         else:
             self.choose_sight(done)
+
+    def acting_weights(self) -> dict[str, Any]:
+        """What the collector process needs to act: a copy of the acting network's weights, as numpy
+        arrays (a torch tensor sent through a pipe travels as shared memory, which the next update
+        would then change under the collector's feet)."""
+        return {"agent": {k: v.detach().cpu().numpy().copy() for k, v in self.learner.agent.state_dict().items()}}
+
+    def overlapped_round(self) -> None:
+        """`overlap_collection`: take the round in flight (or play one now), start the next one with the
+        weights from before this round's update, unless a checkpoint or the end comes first, then learn."""
+        cfg, c, collector = self.cfg, self.counters, self.collector
+        if not collector.in_flight:
+            collector.start_round(self.acting_weights(), self.sight, c.t_env)
+        episodes, steps = collector.result()
+        c.t_env += steps
+        for i, ep, record in episodes:
+            self.end_episode(i, ep, record)
+        if c.t_env < min(cfg.t_max, c.next_save):
+            self.choose_sight(np.arange(self.n_envs))
+            collector.start_round(self.acting_weights(), self.sight, c.t_env)
+        self.after_episodes(np.arange(self.n_envs))
 
     def train(self, progress: bool = True) -> dict[str, Any]:
         cfg, c = self.cfg, self.counters
         bar = Progress(cfg.t_max, start=c.t_env, enabled=progress)
         self.log_t0, self.log_steps0 = time.perf_counter(), c.t_env
         while c.t_env < cfg.t_max:
-            if cfg.runner == "parallel":  # a round: every env's episode, in lock-step until all have ended
+            if self.collector is not None:
+                self.overlapped_round()
+                bar.update(c.t_env, self.status())
+            elif cfg.runner == "parallel":  # a round: every env's episode, in lock-step until all have ended
                 recording = np.ones(self.n_envs, dtype=bool)
                 while recording.any():
                     recording[self.step(recording)] = False
@@ -418,6 +451,8 @@ class Run:
         return dict(self.last_test)
 
     def close(self) -> None:
+        if self.collector is not None:
+            self.collector.close()
         self.logger.close()
         self.env.close()
         self.test_env.close()
