@@ -9,7 +9,9 @@ copy of the learner so the acting network is never written while it acts: collec
 parallel runner's 10 episodes in lock-step, or the episode runner's next finished episode), one
 update, and the two started together, the update in a `threading.Thread`. Overlapped as well as two
 cores allow, the last would be the larger of the first two; under Python's global lock it is about
-their sum. One torch thread each. Not a test: numbers depend on the machine and its load.
+their sum. One torch thread each. The loop's `overlap_collection` therefore plays the rounds in a
+second process (`python benchmarks/bench_ppo.py --set overlap_collection=true` measures it). Not a
+test: numbers depend on the machine and its load.
 """
 from __future__ import annotations
 

@@ -3,13 +3,16 @@
     python benchmarks/bench_ppo.py                          # MAPPO, paper settings, LBF 10x10-4p-2f-coop and 8m_vs_9m
     python benchmarks/bench_ppo.py --trainer ippo --scenario lbf-8x8-2p-2f-coop --steps 20000
     python benchmarks/bench_ppo.py --dsr 2,4,6,8,10 --scenario lbf-10x10-4p-2f-coop
+    python benchmarks/bench_ppo.py --set overlap_collection=true     # rounds collected while the learner updates
 
 The paper's settings (tables C.4 / C.5 via trainers/<trainer>.yaml): 10 envs in lock-step (EPyMARL's
 parallel runner), one PPO update (4 full-batch epochs) per round of 10 episodes, GRU actor 64 wide.
 Each measurement runs one warm-up round, then times `--steps` more env steps of the loop (acting, env
 steps, recording, updates; testing, logging and checkpoints off), and reports the learner's share from
-the time spent in updates. It also times the env alone (10 envs, uniform random actions). Not a test:
-numbers depend on the machine and its load (on a shared machine, the per-CPU-second rate moves less).
+the time spent in updates (with `overlap_collection` the updates run while the next round is
+collected, so that share no longer adds up with collection to the whole). It also times the env alone
+(10 envs, uniform random actions). Not a test: numbers depend on the machine and its load (on a
+shared machine, the per-CPU-second rate moves less).
 """
 from __future__ import annotations
 

@@ -375,15 +375,17 @@ def test_ppo_resume_continues_exactly(tmp_path, monkeypatch):
         assert torch.equal(value, b["learner"]["agent"][key]), key
 
 
-@pytest.mark.parametrize("trainer,seed", [("ippo", 1), ("mappo", 0)])
-def test_ippo_and_mappo_clearly_beat_a_random_policy_on_small_lbf(tmp_path, trainer, seed):
+@pytest.mark.parametrize("trainer,seed,overlap", [("ippo", 1, False), ("mappo", 0, False), ("mappo", 0, True)])
+def test_ippo_and_mappo_clearly_beat_a_random_policy_on_small_lbf(tmp_path, trainer, seed, overlap):
     """The shipped trainer files (paper settings) on LBF 8x8-2p-2f-coop for 30k env steps (about 20 s each).
     On this sparse task PPO at such a budget depends on the seed (some seeds have not taken off yet, a few
-    collapse back to zero: measured over seeds 0-2), so the seeds are fixed; runs reproduce exactly."""
+    collapse back to zero: measured over seeds 0-2), so the seeds are fixed; runs reproduce exactly.
+    Also with the collection overlapped with the updates (`overlap_collection`, a one-update lag)."""
     from smaclite_dsr.train.evaluation import run_test_episodes
 
     run = _run(tmp_path, trainer, ["test_episodes=40", "test_interval=1000000", "log_interval=1000000",
-                                   "save_interval=1000000", "save_buffer=false"], t_max=30_000, seed=seed)
+                                   "save_interval=1000000", "save_buffer=false", f"overlap_collection={overlap}"],
+               t_max=30_000, seed=seed)
     try:
         untrained = run_test_episodes(run.learner, run.test_env, 40, 8.0, seed=7)["return_mean"]
         run.train(progress=False)

@@ -83,8 +83,10 @@ def test_qmix_on_3m_killed_by_sigkill_after_a_checkpoint_resumes_exactly(tmp_pat
     assert _same_final_weights(full, part) >= 1500
 
 
-def test_mappo_on_3m_stopped_after_a_checkpoint_resumes_exactly(tmp_path, monkeypatch):
-    args = ["3m", "mappo", "--sight", "9", "--t-max", "1600", *MAPPO_TINY]
+@pytest.mark.parametrize("overlap", [False, True])
+def test_mappo_on_3m_stopped_after_a_checkpoint_resumes_exactly(tmp_path, monkeypatch, overlap):
+    """Also with the collection overlapped with the updates: stopped while a round is in flight."""
+    args = ["3m", "mappo", "--sight", "9", "--t-max", "1600", *MAPPO_TINY, "--set", f"overlap_collection={overlap}"]
     assert main([*args, "--out", str(tmp_path / "full")]) == 0
     original = Run.log_summaries
 
