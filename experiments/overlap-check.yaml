@@ -8,6 +8,9 @@
 # The report compares the two as methods of one task: copy the runs (without checkpoints) into one
 # tree, <task>/<loop>/..., then
 #   smaclite-train report runs/overlap-check-report --metric test/return_mean --out docs/results/overlap-check
+# (runs/overlap-check-report/lbf-10x10-4p-2f-coop/{synchronous,overlapped}/seed<k>). Result: the
+# overlapped runs learned less. Final test return IQM 0.40 [0.12, 0.82] against 0.81 [0.63, 0.93],
+# P(overlapped > synchronous) = 0.16 [0.00, 0.48]; 64-77 s a run on both cores against 110-124 s on one.
 name: overlap-check
 description: MAPPO on LBF with and without collection overlapped with the update (issue 11)
 seeds: 5

@@ -28,6 +28,7 @@ from __future__ import annotations
 import dataclasses
 import math
 import time
+import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -185,6 +186,8 @@ class Run:
             if self.groups is not None:
                 raise ValueError("overlap_collection: per-type sight ranges are not supported (the collector "
                                  "process sets one range per env)")
+            warnings.warn("overlap_collection: each round is played one update behind; in this package's check "
+                          "(docs/results/overlap-check) MAPPO learned less with it than synchronously", stacklevel=3)
             self.collector = CollectorProcess(cfg, self.fields, max(cfg.sight.ranges))
         self.counters = Counters(next_log=cfg.log_interval, next_save=cfg.save_interval)
         self.summaries = Summaries()
