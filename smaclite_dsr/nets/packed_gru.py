@@ -87,10 +87,11 @@ class _Recurrence(torch.autograd.Function):
         offsets, hidden = ctx.offsets, w_hh.shape[1]
         steps = list(zip(offsets[:-1], offsets[1:]))
         first = offsets[1] if len(offsets) > 1 else 0  # no step at all: every sequence is empty
-        # h before step t >= 1 is step t-1's output, in the same rows (the first sizes[t] of them)
-        prev_index = (torch.cat([torch.arange(a, a + e - s, device=h_all.device)
-                                 for a, (s, e) in zip(offsets[:-2], steps[1:])])
-                      if first < h_all.shape[0] else h_all.new_empty(0, dtype=torch.long))
+        # h before step t >= 1 is step t-1's output, in the same rows (the first sizes[t] of them): the
+        # packed position sizes[t-1] earlier
+        sizes = torch.tensor([e - s for s, e in steps], dtype=torch.long, device=h_all.device)
+        prev_index = (torch.arange(first, h_all.shape[0], device=h_all.device)
+                      - sizes[:-1].repeat_interleave(sizes[1:]))
         h_prev = torch.cat((h_all.new_zeros(first, hidden), h_all.index_select(0, prev_index)))
         # every factor that does not depend on dL/dh, for all steps at once:
         #   dL/d(pre-n) = dh (1 - z)(1 - n^2); dL/d(pre-r) = that * (W_hn h + b_hn) r (1 - r);

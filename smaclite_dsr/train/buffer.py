@@ -112,8 +112,8 @@ class ReplayBuffer:
 
         def to(x: np.ndarray) -> torch.Tensor:
             # to a GPU through pinned (page-locked) memory, without waiting for the copy
-            t = torch.from_numpy(np.ascontiguousarray(x))
-            return t.pin_memory().to(device, non_blocking=True) if pin else t
+            tensor = torch.from_numpy(np.ascontiguousarray(x))
+            return tensor.pin_memory().to(device, non_blocking=True) if pin else tensor
 
         cut = {name: arr[idx, :t] if name in self._TRANSITIONS else arr[idx, :t + 1]
                for name, arr in self.arrays.items()}

@@ -19,7 +19,6 @@ from typing import Any
 import numpy as np
 import torch
 
-from smaclite_dsr.envs import make_vec_env
 from smaclite_dsr.learners import LEARNERS
 from smaclite_dsr.train.buffer import EpisodeRecorder, fields_of
 from smaclite_dsr.train.evaluation import step_values
@@ -45,12 +44,13 @@ def finished_episode(recorder: EpisodeRecorder, fields: tuple[str, ...], env: in
     return recorder.finish(env, final, info["final_avail_actions"])
 
 
-def _serve(conn: Any, cfg: Any, fields: tuple[str, ...], max_range: float) -> None:
+def _serve(conn: Any, cfg: Any, fields: tuple[str, ...]) -> None:
     """The collector's side: builds its own envs and acting network, then plays rounds on request."""
+    from smaclite_dsr.train.loop import make_envs  # the loop's env builder (the loop imports this module)
+
     try:
         torch.set_num_threads(1)
-        env = make_vec_env(cfg.scenario, cfg.parallel_envs, sight_range=max_range, seed=0, autoreset=True,
-                           **cfg.env_args)
+        env = make_envs(cfg, cfg.parallel_envs, seed=0)
         env.reset(seed=0)  # the step fields' shapes (every segment resets again from its own seed)
         info = env.get_env_info()
         learner = LEARNERS[cfg.learner][0].from_env_info(cfg.algo, info, torch.device("cpu"))
@@ -103,10 +103,10 @@ def _serve(conn: Any, cfg: Any, fields: tuple[str, ...], max_range: float) -> No
 class CollectorProcess:
     """The parallel runner's envs and acting network in a child process (`overlap_collection`)."""
 
-    def __init__(self, cfg: Any, fields: tuple[str, ...], max_range: float):
+    def __init__(self, cfg: Any, fields: tuple[str, ...]):
         context = multiprocessing.get_context("spawn")
         self.conn, child = context.Pipe()
-        self.process = context.Process(target=_serve, args=(child, cfg, fields, max_range), daemon=True,
+        self.process = context.Process(target=_serve, args=(child, cfg, fields), daemon=True,
                                        name="smaclite-collector")
         self.process.start()
         child.close()

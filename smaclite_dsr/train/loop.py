@@ -188,7 +188,7 @@ class Run:
                                  "process sets one range per env)")
             warnings.warn("overlap_collection: each round is played one update behind; in this package's check "
                           "(docs/results/overlap-check) MAPPO learned less with it than synchronously", stacklevel=3)
-            self.collector = CollectorProcess(cfg, self.fields, max(cfg.sight.ranges))
+            self.collector = CollectorProcess(cfg, self.fields)
         self.counters = Counters(next_log=cfg.log_interval, next_save=cfg.save_interval)
         self.summaries = Summaries()
         self.last_test: dict[str, Any] = {}
