@@ -7,7 +7,7 @@ metrics.jsonl (one line per test point) and checkpoints/.
 Examples (each trainer's default budget, t_max, and its wall time on a 2-core CPU):
   smaclite-train lbf-8x8-2p-2f-coop qmix --dsr 2,4,6,8 --t-max 20000    # a quick look: about a minute
   smaclite-train lbf-10x10-4p-2f-coop qmix --dsr 2,4,6,8,10             # 2.05M steps: about 3 hours
-  smaclite-train 8m_vs_9m qmix --sight 21 --dsr 3,6,9,12,15,18,21 --seed 1 # 2.05M steps: about 4 hours
+  smaclite-train 8m_vs_9m qmix --sight 21 --dsr 3,6,9,12,15,18,21 --seed 1 # 2.05M steps: about 3.5 hours
   smaclite-train MMM2 qmix --dsr-per-type marine=3,6,9 marauder=3,6,9 medivac=6,9,12  # per-type DSR
   smaclite-train 3s5z mappo --dsr 1:21 --controller halving --sight-cost range --cost-lambda 0.005
   smaclite-train 5m_vs_6m vdn --schedule 3,6,9 --t-max 500000 --set lr=0.001 --set env_args.state=global
