@@ -72,7 +72,7 @@ def test_report_on_known_numbers(tmp_path):
         fake_run(tmp_path, "8m_vs_9m", "qmix", seed, v)
     fake_run(tmp_path, "8m_vs_9m", "qmix+dsr", 0, 0.5)
     fake_run(tmp_path, "8m_vs_9m", "qmix+dsr", 1, 0.7, done=False, t_max=200)  # still running
-    settings = group(discover(tmp_path, with_sight=False))
+    settings = group(discover(tmp_path))
     rows = {r["method"]: r for r in table_rows(settings, "test/win_rate", expected_seeds=3)}
     assert rows["qmix"]["mean"] == pytest.approx(np.mean([0.2, 0.4, 0.9]))
     assert rows["qmix"]["std"] == pytest.approx(np.std([0.2, 0.4, 0.9]))

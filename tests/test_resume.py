@@ -13,7 +13,7 @@ import torch
 from smaclite_dsr import make_vec_env
 from smaclite_dsr.cli import main
 from smaclite_dsr.train import checkpoint
-from smaclite_dsr.train.logger import read_metrics
+from smaclite_dsr.train.logger import read_metrics, read_sight_log
 from smaclite_dsr.train.loop import Run
 
 QMIX_TINY = ["--set", "batch_size=4", "buffer_size=40", "hidden_dim=16", "hypernet_embed=16", "mixing_embed_dim=8",
@@ -78,7 +78,7 @@ def test_qmix_on_3m_killed_by_sigkill_after_a_checkpoint_resumes_exactly(tmp_pat
     assert killed_at < 1500
     assert main(["--resume", str(part), "--no-progress"]) == 0
     full = _run_dir(tmp_path / "full", "qmix")
-    assert read_metrics(part) == read_metrics(full)
+    assert read_metrics(part) == read_metrics(full) and read_sight_log(part) == read_sight_log(full)
     assert [r["step"] for r in read_metrics(full)][-1] >= 1500
     assert _same_final_weights(full, part) >= 1500
 
@@ -102,4 +102,5 @@ def test_mappo_on_3m_stopped_after_a_checkpoint_resumes_exactly(tmp_path, monkey
     assert 400 <= checkpoint.load_resume(part)["t_env"] < 600
     assert main(["--resume", str(part), "--no-progress"]) == 0
     assert read_metrics(part) == read_metrics(full) and len(read_metrics(full)) >= 4
+    assert read_sight_log(part) == read_sight_log(full) and len(read_sight_log(full)) >= 8
     assert _same_final_weights(full, part) >= 1600

@@ -43,11 +43,13 @@ def test_per_type_dsr_runs_with_every_learner_family(tmp_path, scenario, trainer
     assert all(rows[-1][f"sight/eval_range_{n}"] in cfg.sight.groups[n] for n in names)
     runs = discover(tmp_path)
     assert sorted(runs[0].sight_groups) == sorted(names)
-    for n in names:  # every training episode's choice per type, from the TensorBoard events
-        steps, ranges = runs[0].sight_groups[n]
-        assert steps.size == runs[0].sight_steps.size and set(ranges) <= set(cfg.sight.groups[n])
+    episodes = sum(r["episodes"] for r in runs[0].sight_log)
+    for n in names:  # every training episode's choice per type, counted per log interval (sight.jsonl)
+        steps, counts = runs[0].range_counts(n)
+        assert sum(int(c.sum()) for c in counts.values()) == episodes and set(counts) <= set(cfg.sight.groups[n])
     # a per-agent mean range: between the smallest and the largest of the groups' choices
-    assert np.all(runs[0].sight_ranges >= min(cfg.sight.ranges)) and np.all(runs[0].sight_ranges <= max(cfg.sight.ranges))
+    means = np.array([r["mean_range"] for r in runs[0].sight_log])
+    assert np.all(means >= min(cfg.sight.ranges)) and np.all(means <= max(cfg.sight.ranges))
     assert plot_sight_choices(group(runs), tmp_path / "choices.png").stat().st_size > 1000
 
 
@@ -116,10 +118,12 @@ def test_method_modifiers():
 
 
 def _run(method, seed, final, ranges, steps=None):
+    """A run whose log intervals (one episode each, ending at `steps`) played `ranges`."""
     steps = np.arange(len(ranges)) * 10 if steps is None else steps
+    log = [{"step": int(t), "episodes": 1, "mean_range": float(d), "mean_area": float(d) ** 2, "ranges": {f"{d:g}": 1}}
+           for t, d in zip(steps, ranges)]
     return RunData("lbf", method, seed, None, 100, np.array([50, 100]),
-                   {"test/return_mean": np.array([0.0, final])}, True, sight_steps=steps,
-                   sight_ranges=np.asarray(ranges, dtype=float))
+                   {"test/return_mean": np.array([0.0, final])}, True, sight_log=log)
 
 
 def test_front_on_known_numbers(tmp_path):

@@ -73,7 +73,7 @@ def test_report_has_the_statistics_section(tmp_path):
     fake_run(tmp_path, "8m_vs_9m", "qmix+schedule=3,6,9", 0, 0.1)
     assert improvement_pairs(["qmix+sight=9", "qmix+sight=9+dsr", "qmix+schedule=3,6,9"]) == [
         ("qmix+sight=9+dsr", "qmix+sight=9"), ("qmix+sight=9+dsr", "qmix+schedule=3,6,9")]
-    report = write_report(group(discover(tmp_path, with_sight=False)), tmp_path / "report", "t", expected_seeds=3)
+    report = write_report(group(discover(tmp_path)), tmp_path / "report", "t", expected_seeds=3)
     text = report.read_text()
     # P(dsr > fixed): 0.5 and 0.7 beat two of three, 0.8 beats two: 6 / 9
     assert "| qmix+sight=9+dsr | qmix+sight=9 | 0.667 [" in text
@@ -104,7 +104,7 @@ def test_report_shows_the_generalisation_test(tmp_path):
             lines = [{"step": 50, "test/win_rate": 0.0, "test/gen_win_rate": 0.0},
                      {"step": 100, "test/win_rate": 0.9, "test/gen_win_rate": g}]
             (d / "metrics.jsonl").write_text("".join(json.dumps(x) + "\n" for x in lines))
-    text = write_report(group(discover(tmp_path, with_sight=False)), tmp_path / "report", "t").read_text()
+    text = write_report(group(discover(tmp_path)), tmp_path / "report", "t").read_text()
     assert "### dt-sz on its test sizes (generalisation)" in text
     results = (tmp_path / "report" / "results.md").read_text()  # a metric column tells the rows apart
     assert "| dt-sz | im_qatten | gen_win_rate | 0.200 ± 0.082 | 3 | complete |" in results

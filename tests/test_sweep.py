@@ -293,7 +293,7 @@ def test_report_table1_on_known_numbers(tmp_path, capsys):
             for i, (m, k) in enumerate([(m, k) for m in ("qmix", "qmix+dsr", "qmix+sight=21") for k in (0, 1)])]
     (tmp_path / "sweep_t.json").write_text(json.dumps({"runs": plan}))
 
-    rows = {r["setting"]: r for r in paper_table(paper_rows(group(discover(tmp_path, with_sight=False))))}
+    rows = {r["setting"]: r for r in paper_table(paper_rows(group(discover(tmp_path))))}
     assert set(rows) == {"lbf-10x10-4p-2f-6s", "8m_vs_9m-9s"}
     r = rows["lbf-10x10-4p-2f-6s"]
     assert r["env"] == "LBF" and r["metric"] == "return_mean" and r["trainer"] == "qmix" and r["d"] == 6

@@ -8,7 +8,11 @@
 Every run has an index (its place in the grid) and a name, <scenario>/<method>/seed<k>, which is also
 its folder under OUT. The same command resumes a sweep: a finished run is skipped, a killed one
 continues from its last checkpoint, a failed one is reported with its error and the others go on
-(the exit status is 1 when any failed). --only takes indices ('0-9,12'), globs on the name
+(the exit status is 1 when any failed). With --results DIR (a folder of compact records, e.g. a
+study's docs/results/<study>/runs/), a run whose record is in DIR counts as finished, and each run's
+record is copied there as it ends: a sweep stopped on one machine continues on another from the
+records alone (`smaclite-train report DIR` reads them). --order seed runs seed 0 of every cell first.
+--only takes indices ('0-9,12'), a group's name, globs on the name
 ('8m_vs_9m/*', '*+dsr/*', '*/seed0') or a plain substring ('lbf-10x10-4p-2f-coop/'); it is repeatable.
 --scale multiplies each budget and the settings counted in env steps or episodes (test and log
 intervals, epsilon_anneal_time, the SW-UCB window), so a shortened sweep keeps the shape of the full
@@ -28,7 +32,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("file", help="experiment file (YAML), e.g. experiments/paper-table1.yaml")
     parser.add_argument("--out", metavar="DIR", help="folder of runs (default: runs/<experiment name>)")
     parser.add_argument("--only", action="append", default=[], metavar="PATTERN",
-                        help="run only the matching part of the grid: indices (0-9,12), a glob on "
+                        help="run only the matching part of the grid: indices (0-9,12), a group's name, a glob on "
                              "<scenario>/<method>/seed<k>, or a substring; repeatable (union)")
     parser.add_argument("--seeds", type=int, metavar="N", help="seeds 0..N-1 instead of the file's")
     parser.add_argument("--scale", type=float, default=1.0, metavar="F",
@@ -41,6 +45,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="local process pool (default) or a Ray cluster")
     parser.add_argument("--address", metavar="ADDR",
                         help="Ray cluster address (e.g. auto, ray://host:10001); default: a local Ray instance")
+    parser.add_argument("--results", metavar="DIR",
+                        help="a folder of runs' compact records (config, metrics, sight choices): a run whose record "
+                             "is there counts as finished, and each run's record is copied there as it ends")
+    parser.add_argument("--order", choices=["grid", "seed"], default="grid",
+                        help="run order: the grid's (default), or seed by seed (seed 0 of every cell first), so a "
+                             "sweep stopped part-way leaves its cells with equal seed counts")
     parser.add_argument("--list", action="store_true", help="print the grid (index, state, name, t_max) and stop")
     parser.add_argument("--no-report", action="store_true", help="do not write the report at the end")
 
@@ -62,11 +72,14 @@ def run(args: argparse.Namespace) -> int:
     grid = sweep.expand(exp, scale=args.scale, sets=sets)
     chosen = sweep.select(grid, args.only)
     out = Path(args.out or Path("runs") / exp.name)
+    results = Path(args.results) if args.results else None
+    if args.order == "seed":
+        chosen = sorted(chosen, key=lambda r: (r.spec.seed, r.index))
     scale = f", budgets x{args.scale:g}" if args.scale != 1.0 else ""
     print(f"{exp.name}: {len(grid)} runs in the grid, {len(chosen)} chosen{scale}, into {out}", file=sys.stderr)
     width = len(str(max(len(grid) - 1, 0)))
     for r in chosen:
-        state = run_state(r.spec, out)
+        state = run_state(r.spec, out, results)
         print(f"  #{r.index:<{width}} {state:<7} {r.name}  t_max {r.spec.t_max:,}", file=sys.stderr)
         if state != "new":
             for diff in sweep.config_drift(r.spec, out):
@@ -75,9 +88,13 @@ def run(args: argparse.Namespace) -> int:
     if args.list or not chosen:
         return 0
     sweep.write_plan(exp, chosen, out, args.scale)
+    if results is not None:
+        sweep.write_plan(exp, chosen, results, args.scale)
     records = run_all([r.spec for r in chosen], out, workers=args.workers, backend=args.backend,
-                      address=args.address, labels={r.name: f"#{r.index}" for r in chosen})
+                      address=args.address, labels={r.name: f"#{r.index}" for r in chosen}, results=results)
     sweep.record_results(exp, out, records)
+    if results is not None:
+        sweep.record_results(exp, results, records)
     print(f"{exp.name}: {summary_line(records)}", file=sys.stderr)
     for rec in records:
         if rec["state"] == "failed":

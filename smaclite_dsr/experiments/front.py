@@ -2,7 +2,7 @@
 cost, the mean squared range) across sensing-cost weights lambda and fixed ranges, per scenario.
 
 A point is a setting (scenario x method): x is the mean over its seeds of the mean range of the
-training episodes in the second half of training (where a controller has settled; the mean over
+training episodes in the second half of training (from the runs' per-interval records; where a controller has settled; the mean over
 agents for per-agent ranges), y the mean ± std over seeds of the final test value. A point is on the
 front when no other point has at least its performance at no more range (and is better in one).
 A scenario gets a front when it compares at least two fixed ranges or has a method with a cost.
@@ -14,13 +14,6 @@ from pathlib import Path
 from typing import Any, Sequence
 
 import numpy as np
-
-
-def _late_mean(steps: np.ndarray, values: np.ndarray) -> float:
-    if not values.size:
-        return float("nan")
-    late = steps >= steps.max() / 2
-    return float(values[late].mean())
 
 
 def front_rows(settings: Sequence[Any], metric: str) -> list[dict]:
@@ -45,10 +38,9 @@ def front_rows(settings: Sequence[Any], metric: str) -> list[dict]:
             continue
         ranges, areas = [], []
         for r in s.runs:
-            if r.sight_ranges.size:
-                ranges.append(_late_mean(r.sight_steps, r.sight_ranges))
-                area = r.sight_area if r.sight_area.size == r.sight_ranges.size else r.sight_ranges ** 2
-                areas.append(_late_mean(r.sight_steps, area))
+            if r.sight_log:
+                ranges.append(r.late_mean("mean_range"))
+                areas.append(r.late_mean("mean_area"))
             elif m.mode == "fixed" and r.sight_set:
                 ranges.append(r.sight_set[0])
                 areas.append(r.sight_set[0] ** 2)

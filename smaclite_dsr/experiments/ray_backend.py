@@ -15,9 +15,10 @@ from __future__ import annotations
 
 from dataclasses import asdict
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any, Callable
 
-from smaclite_dsr.experiments.runner import Progress, RunSpec
+if TYPE_CHECKING:  # the runner calls this module: types only, no import cycle
+    from smaclite_dsr.experiments.runner import Progress, RunSpec
 
 RETRIES = 2
 """Ray retries of a task whose worker or node died (a retry continues from the run's checkpoint)."""
@@ -32,8 +33,10 @@ def _import_ray():
     return ray
 
 
-def run_on_ray(specs: list[RunSpec], out: str | Path, address: str | None, progress: Progress) -> list[dict[str, Any]]:
-    """Run every spec as its own Ray task; returns one record per spec, in the specs' order."""
+def run_on_ray(specs: list["RunSpec"], out: str | Path, address: str | None, progress: "Progress",
+               execute: Callable[..., dict[str, Any]], results: str | Path | None = None) -> list[dict[str, Any]]:
+    """Run every spec as its own Ray task, `execute(spec_dict, out, results)` (the runner's
+    `execute_dict`); returns one record per spec, in the specs' order."""
     ray = _import_ray()
     started_here = False
     if not ray.is_initialized():
@@ -42,12 +45,13 @@ def run_on_ray(specs: list[RunSpec], out: str | Path, address: str | None, progr
         ray.init(**kwargs, include_dashboard=False, log_to_driver=False, logging_level="warning")
         started_here = True
     out = str(Path(out).resolve())  # the tasks' working folders differ from this one's
-    task = ray.remote(num_cpus=1, max_retries=RETRIES)(_execute_task)
+    results = None if results is None else str(Path(results).resolve())
+    task = ray.remote(num_cpus=1, max_retries=RETRIES)(execute)
     try:
         refs = {}
         for i, spec in enumerate(specs):
             progress.start(spec, "queued")  # Ray starts it when a CPU is free
-            refs[task.remote(asdict(spec), out)] = i
+            refs[task.remote(asdict(spec), out, results)] = i
         records: dict[int, dict[str, Any]] = {}
         waiting = list(refs)
         while waiting:
@@ -66,8 +70,3 @@ def run_on_ray(specs: list[RunSpec], out: str | Path, address: str | None, progr
         if started_here:
             ray.shutdown()
 
-
-def _execute_task(spec: dict, out: str) -> dict[str, Any]:
-    from smaclite_dsr.experiments.runner import _execute_dict
-
-    return _execute_dict(spec, out)

@@ -4,121 +4,21 @@ the statistics of `experiments.stats` (IQM with bootstrap intervals, DSR's proba
 over every other method of its scenario, performance profiles), drawn by `experiments.figures`.
 
 Runs are found under a folder as `<scenario>/<method...>/seed<k>/` (what `compare`, `sweep` and
-`smaclite-train` write); a run's test points come from its `metrics.jsonl`, the range of each training
-episode from its TensorBoard events (`sight/range`, the mean over the agents; per-type DSR also logs
-`sight/range_<group>`). A run that has not reached its t_max is reported
+`smaclite-train` write) and read from their compact records alone (`experiments.records`: test points
+from `metrics.jsonl`, the ranges chosen per log interval from `sight.jsonl`), so a folder of records
+reports as the run folders do. A run that has not reached its t_max is reported
 as partial, and a setting with missing seeds says how many it has: nothing is dropped silently.
 """
 from __future__ import annotations
 
 import csv
-import json
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Iterable, Mapping, Sequence
 
 import numpy as np
 
-from smaclite_dsr.validate import load_yaml
-
-DONE_FILE = "done.json"
-
-
-@dataclass
-class RunData:
-    scenario: str
-    method: str
-    seed: int
-    run_dir: Path
-    t_max: int
-    steps: np.ndarray
-    metrics: dict[str, np.ndarray]
-    finished: bool
-    sight_steps: np.ndarray = field(default_factory=lambda: np.zeros(0))
-    sight_ranges: np.ndarray = field(default_factory=lambda: np.zeros(0))
-    sight_groups: dict[str, tuple[np.ndarray, np.ndarray]] = field(default_factory=dict)
-    """Per-type DSR: group -> (env step, range) of every training episode."""
-    sight_area: np.ndarray = field(default_factory=lambda: np.zeros(0))
-    """Mean squared range over the agents of every training episode (aligned with sight_steps)."""
-    sight_set: tuple[float, ...] = ()
-    """The run's configured ranges (config.yaml `sight.ranges`): its d is the largest."""
-    scenario_ref: str = ""
-    """The scenario as the run's config names it (a name or a YAML path)."""
-
-    @property
-    def last_step(self) -> int:
-        return int(self.steps[-1]) if self.steps.size else 0
-
-
-def load_run(run_dir: str | Path, scenario: str, method: str, seed: int, with_sight: bool = True) -> RunData:
-    run_dir = Path(run_dir)
-    lines = []
-    path = run_dir / "metrics.jsonl"
-    if path.is_file():
-        lines = [json.loads(x) for x in path.read_text().splitlines() if x.strip()]
-    steps = np.array([r["step"] for r in lines], dtype=np.int64)
-    keys = sorted({k for r in lines for k, v in r.items() if k.startswith("test/") and isinstance(v, (int, float))})
-    metrics = {k: np.array([r.get(k, np.nan) for r in lines], dtype=np.float64) for k in keys}
-    t_max, sight_set, scenario_ref = 0, (), ""
-    if (run_dir / "config.yaml").is_file():
-        cfg = load_yaml(run_dir / "config.yaml")
-        t_max = int(cfg.get("t_max", 0))
-        sight = cfg.get("sight")
-        if isinstance(sight, dict) and isinstance(sight.get("ranges"), list):
-            sight_set = tuple(float(v) for v in sight["ranges"])
-        scenario_ref = str(cfg.get("scenario", ""))
-    done = run_dir / DONE_FILE
-    finished = (done.is_file() and json.loads(done.read_text()).get("t_max", -1) >= t_max) or (
-        steps.size > 0 and steps[-1] >= t_max > 0)
-    data = RunData(scenario, method, seed, run_dir, t_max, steps, metrics, bool(finished), sight_set=sight_set,
-                   scenario_ref=scenario_ref)
-    if with_sight:
-        scalars = read_sight_scalars(run_dir)
-        data.sight_steps, data.sight_ranges = scalars.pop("sight/range", (np.zeros(0), np.zeros(0)))
-        data.sight_area = scalars.pop("sight/area", (None, np.zeros(0)))[1]
-        data.sight_groups = {tag[len("sight/range_"):]: v for tag, v in scalars.items()}
-    return data
-
-
-def read_sight_choices(run_dir: str | Path) -> tuple[np.ndarray, np.ndarray]:
-    """(env step, sight range) of every training episode, from the run's TensorBoard events."""
-    return read_sight_scalars(run_dir).get("sight/range", (np.zeros(0), np.zeros(0)))
-
-
-def read_sight_scalars(run_dir: str | Path) -> dict[str, tuple[np.ndarray, np.ndarray]]:
-    """Per-episode sight scalars of a run (`sight/range`, `sight/area`, `sight/range_<group>`) as
-    tag -> (env steps, values), in step order, from its TensorBoard events."""
-    from tensorboard.backend.event_processing.event_accumulator import SCALARS, EventAccumulator
-
-    found: dict[str, tuple[list, list]] = {}
-    for events in sorted(Path(run_dir).glob("events.out.tfevents.*")):
-        acc = EventAccumulator(str(events), size_guidance={SCALARS: 0})
-        acc.Reload()
-        for tag in acc.Tags().get("scalars", []):
-            if tag in ("sight/range", "sight/area") or tag.startswith("sight/range_"):
-                steps, values = found.setdefault(tag, ([], []))
-                for ev in acc.Scalars(tag):
-                    steps.append(ev.step)
-                    values.append(ev.value)
-    out = {}
-    for tag, (steps, values) in found.items():
-        order = np.argsort(steps, kind="stable")
-        out[tag] = (np.asarray(steps)[order], np.asarray(values)[order])
-    return out
-
-
-def discover(root: str | Path, with_sight: bool = True) -> list[RunData]:
-    """Every run under `root` laid out as <scenario>/<method...>/seed<k>/ (a folder with config.yaml)."""
-    root = Path(root)
-    runs = []
-    for cfg in sorted(root.glob("**/config.yaml")):
-        run_dir = cfg.parent
-        rel = run_dir.relative_to(root).parts
-        if len(rel) < 3 or not rel[-1].startswith("seed") or not rel[-1][4:].isdigit():
-            continue
-        runs.append(load_run(run_dir, rel[0], "/".join(rel[1:-1]), int(rel[-1][4:]), with_sight))
-    return runs
-
+from smaclite_dsr.experiments.records import RunData, discover
 
 def main_metric(runs: Sequence[RunData]) -> str:
     """Win rate where the runs have it (combat maps), else the test return (runs without a test point
@@ -182,12 +82,6 @@ def group(runs: Iterable[RunData]) -> list[Setting]:
     for s in out.values():
         s.runs.sort(key=lambda r: r.seed)
     return list(out.values())
-
-
-def format_mean_std(values: np.ndarray, digits: int = 3) -> str:
-    if values.size == 0:
-        return "-"
-    return f"{values.mean():.{digits}f} ± {values.std():.{digits}f}"
 
 
 Expected = "int | Mapping[tuple[str, str], int] | None"
@@ -283,19 +177,17 @@ def plot_curves(settings: Sequence[Setting], metric: str, path: Path, title: str
 
 def plot_sight_choices(settings: Sequence[Setting], path: Path, bins: int = 20) -> Path | None:
     """Per method that varied its range: the share of training episodes at each range over training,
-    pooled over seeds; per-type DSR gets one panel per group (unit type)."""
-    panels = []  # (title, steps, ranges)
+    pooled over seeds (from each run's per-interval counts); per-type DSR gets one panel per group."""
+    panels = []  # (title, [(interval steps, range -> counts) per run])
     for s in settings:
         groups = list(dict.fromkeys(g for r in s.runs for g in r.sight_groups))
         if groups:
             for g in groups:
-                steps = np.concatenate([r.sight_groups[g][0] for r in s.runs if g in r.sight_groups])
-                ranges = np.concatenate([r.sight_groups[g][1] for r in s.runs if g in r.sight_groups])
-                panels.append((f"{s.scenario}: {g} ranges chosen by {s.method} ({len(s.runs)} seeds)", steps, ranges))
-        elif any(np.unique(r.sight_ranges).size > 1 for r in s.runs):
+                panels.append((f"{s.scenario}: {g} ranges chosen by {s.method} ({len(s.runs)} seeds)",
+                               [r.range_counts(g) for r in s.runs if g in r.sight_groups]))
+        elif any(r.varied_range for r in s.runs):
             panels.append((f"{s.scenario}: ranges chosen by {s.method} ({len(s.runs)} seeds)",
-                           np.concatenate([r.sight_steps for r in s.runs]),
-                           np.concatenate([r.sight_ranges for r in s.runs])))
+                           [r.range_counts() for r in s.runs]))
     if not panels:
         return None
     import matplotlib
@@ -304,13 +196,17 @@ def plot_sight_choices(settings: Sequence[Setting], path: Path, bins: int = 20) 
     import matplotlib.pyplot as plt
 
     fig, axes = plt.subplots(len(panels), 1, figsize=(6.4, 2.6 * len(panels)), dpi=100, squeeze=False)
-    for ax, (title, steps, ranges) in zip(axes[:, 0], panels):
-        values = np.unique(ranges)
-        edges = np.linspace(0, max(steps.max(), 1), bins + 1)
-        which = np.clip(np.searchsorted(edges, steps, side="right") - 1, 0, bins - 1)
-        share = np.zeros((len(values), bins))
-        for j, v in enumerate(values):
-            share[j] = np.bincount(which[ranges == v], minlength=bins)
+    for ax, (title, runs) in zip(axes[:, 0], panels):
+        values = sorted({v for _, counts in runs for v in counts})
+        last = max((int(steps.max()) for steps, _ in runs if steps.size), default=1)
+        n_bins = max(1, min(bins, max(steps.size for steps, _ in runs)))
+        edges = np.linspace(0, max(last, 1), n_bins + 1)
+        share = np.zeros((len(values), n_bins))
+        for steps, counts in runs:  # an interval's episodes go to the bin its end step falls in
+            which = np.clip(np.searchsorted(edges, steps, side="left") - 1, 0, n_bins - 1)
+            for j, v in enumerate(values):
+                if v in counts:
+                    share[j] += np.bincount(which, weights=counts[v], minlength=n_bins)
         share /= np.maximum(share.sum(axis=0, keepdims=True), 1)
         centres = (edges[:-1] + edges[1:]) / 2
         ax.stackplot(centres, share, labels=[f"d={v:g}" for v in values], alpha=0.85)
@@ -609,7 +505,7 @@ def write_sweep_report(root: str | Path, folder: str | Path | None = None, title
 
     root = Path(root)
     folder = Path(folder) if folder is not None else root / "report"
-    runs = [r for r in discover(root) if folder not in r.run_dir.parents]
+    runs = discover(root, exclude=folder)
     settings = {(s.scenario, s.method): s for s in group(runs)}
     order: list[tuple[str, str]] = []
     expected: dict[tuple[str, str], int] = {}

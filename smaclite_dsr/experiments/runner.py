@@ -26,8 +26,8 @@ from typing import Any, Iterable
 
 from smaclite_dsr.envs import kernels
 from smaclite_dsr.experiments.methods import agent_unit_types, parse_method
-
-DONE_FILE = "done.json"
+from smaclite_dsr.experiments.ray_backend import run_on_ray
+from smaclite_dsr.experiments.records import DONE_FILE, copy_record, is_finished
 
 
 @dataclass(frozen=True)
@@ -79,21 +79,23 @@ def build_config(spec: RunSpec):
     return resolve_sight(cfg)
 
 
-def run_state(spec: RunSpec, out: str | Path) -> str:
-    """'done', 'partial' (a checkpoint to continue from) or 'new'."""
+def run_state(spec: RunSpec, out: str | Path, results: str | Path | None = None) -> str:
+    """'done' (finished in `out`, or its record in `results`), 'partial' (a checkpoint to continue
+    from) or 'new'."""
     from smaclite_dsr.train.checkpoint import has_resume
 
     run_dir = spec.run_dir(out)
-    done = run_dir / DONE_FILE
-    if done.is_file() and json.loads(done.read_text()).get("t_max", -1) >= spec.t_max:
+    if is_finished(run_dir, spec.t_max) or (results is not None and is_finished(spec.run_dir(results), spec.t_max)):
         return "done"
     if has_resume(run_dir) and (run_dir / "config.yaml").is_file():
         return "partial"
     return "new"
 
 
-def execute(spec: RunSpec, out: str | Path) -> dict[str, Any]:
-    """Run (or continue, or skip) one training run; never raises: failures come back as a record."""
+def execute(spec: RunSpec, out: str | Path, results: str | Path | None = None) -> dict[str, Any]:
+    """Run (or continue, or skip) one training run; never raises: failures come back as a record.
+    With `results`, a run whose record is there is skipped, and a finished run's record is copied there
+    (`experiments.records`)."""
     from smaclite_dsr.train import config as config_mod
     from smaclite_dsr.train.loop import train
     from smaclite_dsr.train.run_lock import check_free
@@ -103,8 +105,9 @@ def execute(spec: RunSpec, out: str | Path) -> dict[str, Any]:
     record: dict[str, Any] = {"run": spec.name, "run_dir": str(run_dir)}
     try:
         check_free(run_dir)  # another sweep writing this run: neither delete nor join it
-        state = run_state(spec, out)
+        state = run_state(spec, out, results)
         if state == "done":
+            keep_record(spec, out, results)
             return {**record, "state": "skipped", "seconds": 0.0}
         if state == "partial":
             cfg = config_mod.replace(config_mod.load_run_config(run_dir), t_max=spec.t_max)
@@ -114,6 +117,7 @@ def execute(spec: RunSpec, out: str | Path) -> dict[str, Any]:
                 shutil.rmtree(run_dir)  # a run that died before its first checkpoint starts over
         result = train(cfg, run_dir, resume=state == "partial", progress=False)
         (run_dir / DONE_FILE).write_text(json.dumps({"t_max": spec.t_max, "result": result}, indent=1))
+        keep_record(spec, out, results)
         return {**record, "state": "resumed" if state == "partial" else "done", "result": result,
                 "seconds": time.time() - t0}
     except BaseException as exc:  # noqa: BLE001 - a failed run is reported, not fatal to the others
@@ -123,8 +127,16 @@ def execute(spec: RunSpec, out: str | Path) -> dict[str, Any]:
                 "traceback": traceback.format_exc(), "seconds": time.time() - t0}
 
 
-def _execute_dict(spec: dict, out: str) -> dict[str, Any]:
-    return execute(RunSpec(**{**spec, "sets": tuple(tuple(p) for p in spec["sets"])}), out)
+def keep_record(spec: RunSpec, out: str | Path, results: str | Path | None) -> None:
+    """Copy a run finished in `out` to `results` unless its record is there already."""
+    if results is None or is_finished(spec.run_dir(results), spec.t_max):
+        return
+    if is_finished(spec.run_dir(out), spec.t_max):
+        copy_record(spec.run_dir(out), spec.run_dir(results))
+
+
+def execute_dict(spec: dict, out: str, results: str | None = None) -> dict[str, Any]:
+    return execute(RunSpec(**{**spec, "sets": tuple(tuple(p) for p in spec["sets"])}), out, results)
 
 
 def live_status(run_dir: Path, t_max: int) -> str:
@@ -149,13 +161,15 @@ class Progress:
     """One line per run as it starts and ends, with the state, the run's time and an ETA; while runs are
     going, every `every_s` seconds a line with each running run's last test point."""
 
-    def __init__(self, specs: list[RunSpec], out: str | Path, stream=sys.stderr, labels: dict[str, str] | None = None,
-                 every_s: float = 20.0):
+    def __init__(self, specs: list[RunSpec], out: str | Path, stream=None, labels: dict[str, str] | None = None,
+                 every_s: float = 20.0, results: str | Path | None = None):
+        self.results = results
         self.labels = dict(labels or {})
         """run name -> a label printed before it (a sweep's '#12': the run's index in its grid)"""
         self.total = len(specs)
         self.steps_left = sum(s.t_max for s in specs)
-        self.stream, self.t0, self.done_steps, self.finished = stream, time.time(), 0, 0
+        self.stream = sys.stderr if stream is None else stream  # looked up now: a test may swap sys.stderr
+        self.t0, self.done_steps, self.finished = time.time(), 0, 0
         self.out = out
         self.every_s = every_s
 
@@ -167,7 +181,7 @@ class Progress:
         return f"{self.labels[spec.name]} " if spec.name in self.labels else ""
 
     def start(self, spec: RunSpec, verb: str = "start") -> None:
-        print(f"[{self.finished}/{self.total}] {verb} {self.label(spec)}{spec.name} ({run_state(spec, self.out)}, "
+        print(f"[{self.finished}/{self.total}] {verb} {self.label(spec)}{spec.name} ({run_state(spec, self.out, self.results)}, "
               f"t_max {spec.t_max:,})",
               file=self.stream, flush=True)
 
@@ -189,34 +203,35 @@ class Progress:
 
 
 def run_all(specs: Iterable[RunSpec], out: str | Path, workers: int | None = None, backend: str = "local",
-            address: str | None = None, stream=sys.stderr, labels: dict[str, str] | None = None) -> list[dict[str, Any]]:
+            address: str | None = None, stream=None, labels: dict[str, str] | None = None,
+            results: str | Path | None = None) -> list[dict[str, Any]]:
     """Run every spec (skipping finished ones, continuing partial ones); returns one record per spec,
-    in the specs' order. `labels`: run name -> a label for its progress lines (a sweep's index)."""
+    in the specs' order. `labels`: run name -> a label for its progress lines (a sweep's index).
+    `results`: a folder of records (see `execute`)."""
     specs = list(specs)
     if backend not in ("local", "ray"):
         raise ValueError(f"backend must be 'local' or 'ray', got {backend!r}")
-    progress = Progress(specs, out, stream, labels)
+    progress = Progress(specs, out, stream, labels, results=results)
     if backend == "local" and any(_kind(scenario) in kernels.KINDS for scenario in {s.scenario for s in specs}):
-        kernels.compile_with_notice(stream)  # once here, so the workers load the cache rather than each compile
+        kernels.compile_with_notice(progress.stream)  # once here, so the workers load the cache rather than each compile
     records: dict[int, dict[str, Any]] = {}
     for i, spec in enumerate(specs):  # finished runs are skipped here, without starting a worker
-        if run_state(spec, out) == "done":
+        if run_state(spec, out, results) == "done":
+            keep_record(spec, out, results)
             records[i] = {"run": spec.name, "run_dir": str(spec.run_dir(out)), "state": "skipped", "seconds": 0.0}
             progress.end(spec, records[i])
     pending = [(i, spec) for i, spec in enumerate(specs) if i not in records]
     if backend == "ray" and pending:
-        from smaclite_dsr.experiments.ray_backend import run_on_ray
-
-        for (i, _), rec in zip(pending, run_on_ray([spec for _, spec in pending], out, address, progress)):
+        for (i, _), rec in zip(pending, run_on_ray([spec for _, spec in pending], out, address, progress, execute_dict, results)):
             records[i] = rec
     if backend == "local" and pending:
-        _run_local(specs, pending, records, out, max(1, workers or os.cpu_count() or 1), progress)
+        _run_local(specs, pending, records, out, max(1, workers or os.cpu_count() or 1), progress, results)
     return [records[i] for i in range(len(specs))]
 
 
-def _worker(spec: dict, out: str, conn) -> None:
+def _worker(spec: dict, out: str, results: str | None, conn) -> None:
     """A run in its own process: its record goes back through `conn` (a pipe only it writes)."""
-    conn.send(_execute_dict(spec, out))
+    conn.send(execute_dict(spec, out, results))
     conn.close()
 
 
@@ -231,7 +246,7 @@ def _died(code: int | None) -> str:
 
 
 def _run_local(specs: list[RunSpec], pending: list[tuple[int, RunSpec]], records: dict[int, dict[str, Any]],
-               out: str | Path, workers: int, progress: Progress) -> None:
+               out: str | Path, workers: int, progress: Progress, results_dir: str | Path | None = None) -> None:
     """At most `workers` runs at a time, each in its own `spawn`ed process with its own pipe. A process
     that dies without a record (kill -9, out of memory) fails only its own run (its checkpoints stay:
     the next sweep continues it); the others run on. (A `ProcessPoolExecutor` breaks as a whole and
@@ -244,7 +259,7 @@ def _run_local(specs: list[RunSpec], pending: list[tuple[int, RunSpec]], records
             while pending and len(running) < workers:
                 i, spec = pending.pop(0)
                 reader, writer = ctx.Pipe(duplex=False)
-                proc = ctx.Process(target=_worker, args=(asdict(spec), str(out), writer), daemon=False)
+                proc = ctx.Process(target=_worker, args=(asdict(spec), str(out), None if results_dir is None else str(results_dir), writer), daemon=False)
                 progress.start(spec)
                 proc.start()
                 writer.close()  # the child holds the writing end: EOF on the reader when it dies

@@ -256,9 +256,9 @@ _RANGE = re.compile(r"^\d+(-\d+)?(,\d+(-\d+)?)*$")
 
 
 def select(runs: Sequence[PlannedRun], patterns: Iterable[str]) -> list[PlannedRun]:
-    """The runs matching any pattern: indices and ranges ('0-9,12'), or globs on the run name
-    '<scenario>/<method>/seed<k>' ('8m_vs_9m/*', '*+dsr/*', '*/seed0'); a pattern without wildcards
-    matches names containing it ('lbf-10x10-4p-2f-coop/')."""
+    """The runs matching any pattern: indices and ranges ('0-9,12'), a group's name ('flagship'), or
+    globs on the run name '<scenario>/<method>/seed<k>' ('8m_vs_9m/*', '*+dsr/*', '*/seed0'); a pattern
+    without wildcards matches names containing it ('lbf-10x10-4p-2f-coop/')."""
     patterns = [p.strip() for p in patterns if p and p.strip()]
     if not patterns:
         return list(runs)
@@ -269,6 +269,9 @@ def select(runs: Sequence[PlannedRun], patterns: Iterable[str]) -> list[PlannedR
                 if any(_in_range(r.index, part) for part in p.split(",")):
                     out.append(r)
                     break
+            elif p == r.group:
+                out.append(r)
+                break
             elif any(c in p for c in "*?["):
                 if fnmatch.fnmatchcase(r.name, p):
                     out.append(r)

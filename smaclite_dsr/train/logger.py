@@ -1,8 +1,11 @@
-"""`RunLogger`: TensorBoard event files plus `metrics.jsonl` (one JSON line per test point), in the
-run folder, always against env steps, under fixed namespaces: test/, train/, losses/, sight/.
+"""`RunLogger`: TensorBoard event files plus the run's compact record, in the run folder, always
+against env steps, under fixed namespaces: test/, train/, losses/, sight/.
 
+The compact record is what reports read (`experiments.records`): `metrics.jsonl` (one JSON line per
+test point) and `sight.jsonl` (one line per log interval: how many episodes played each sight range,
+and the controller's evaluation range), beside the run's `config.yaml` and, once finished, `done.json`.
 On resume, `purge_step` drops the events a killed run wrote after its last checkpoint (TensorBoard's
-own purge), and the same lines are cut from metrics.jsonl, so the logs read as one run.
+own purge), and the same lines are cut from both files, so the logs read as one run.
 """
 from __future__ import annotations
 
@@ -15,25 +18,29 @@ from typing import Any, Mapping
 import numpy as np
 
 NAMESPACES = ("test/", "train/", "losses/", "sight/")
+METRICS_FILE, SIGHT_FILE = "metrics.jsonl", "sight.jsonl"
 
 
 class RunLogger:
     def __init__(self, run_dir: str | Path, purge_step: int | None = None, tensorboard: bool = True):
         self.run_dir = Path(run_dir)
-        self.metrics_path = self.run_dir / "metrics.jsonl"
+        self.metrics_path = self.run_dir / METRICS_FILE
+        self.sight_path = self.run_dir / SIGHT_FILE
         if purge_step is not None:
-            self._truncate_metrics(purge_step)
+            for name in (METRICS_FILE, SIGHT_FILE):
+                self._truncate(name, purge_step)
         self.writer = None
         if tensorboard:
             from torch.utils.tensorboard import SummaryWriter
 
             self.writer = SummaryWriter(str(self.run_dir), purge_step=purge_step)
 
-    def _truncate_metrics(self, step: int) -> None:
-        if not self.metrics_path.exists():
+    def _truncate(self, name: str, step: int) -> None:
+        path = self.run_dir / name
+        if not path.exists():
             return
-        kept = [json.dumps(row) for row in read_metrics(self.run_dir) if row["step"] <= step]
-        self.metrics_path.write_text("".join(line + "\n" for line in kept))
+        kept = [json.dumps(row) for row in read_jsonl(path) if row["step"] <= step]
+        path.write_text("".join(line + "\n" for line in kept))
 
     @staticmethod
     def _check(key: str) -> None:
@@ -63,6 +70,11 @@ class RunLogger:
         with self.metrics_path.open("a") as fh:
             fh.write(json.dumps({"step": step, **record}) + "\n")
 
+    def sight_interval(self, step: int, record: Mapping[str, Any]) -> None:
+        """The sight ranges chosen over a log interval (see `Run.sight_interval`), to sight.jsonl."""
+        with self.sight_path.open("a") as fh:
+            fh.write(json.dumps({"step": step, **record}) + "\n")
+
     def flush(self) -> None:
         if self.writer is not None:
             self.writer.flush()
@@ -74,9 +86,19 @@ class RunLogger:
 
 
 def read_metrics(run_dir: str | Path) -> list[dict]:
-    """The test points of a run, in order. A torn last line (a run killed while writing it) is dropped
-    with a warning; a damaged line before it is an error naming the file and the line."""
-    path = Path(run_dir) / "metrics.jsonl"
+    """The test points of a run, in order (see `read_jsonl`)."""
+    return read_jsonl(Path(run_dir) / METRICS_FILE)
+
+
+def read_sight_log(run_dir: str | Path) -> list[dict]:
+    """The sight ranges a run chose, one record per log interval, in order (see `read_jsonl`)."""
+    return read_jsonl(Path(run_dir) / SIGHT_FILE)
+
+
+def read_jsonl(path: Path) -> list[dict]:
+    """The lines of a record file (each a JSON object with an integer 'step'), in order. A torn last
+    line (a run killed while writing it) is dropped with a warning; a damaged line before it is an
+    error naming the file and the line."""
     if not path.exists():
         return []
     lines = [(i + 1, line) for i, line in enumerate(path.read_text().splitlines()) if line.strip()]
@@ -91,6 +113,7 @@ def read_metrics(run_dir: str | Path) -> list[dict]:
                 warnings.warn(f"{path}: dropped its torn last line {number} ({line[:60]!r}): the run was "
                               "stopped while writing it", stacklevel=2)
                 break
-            raise ValueError(f"{path}: line {number} is not a test point ({exc}): {line[:80]!r}") from None
+            what = "a test point" if path.name == METRICS_FILE else "a record line"
+            raise ValueError(f"{path}: line {number} is not {what} ({exc}): {line[:80]!r}") from None
         rows.append(row)
     return rows

@@ -61,6 +61,12 @@ def stat_label(key: Any) -> str:
     return key if isinstance(key, str) else f"{key:g}"
 
 
+def range_counts(ranges) -> dict[str, int]:
+    """{'2': 14, '4': 3}: how many episodes played each range, keyed by the range as text."""
+    values, counts = np.unique(np.asarray(ranges, dtype=np.float64), return_counts=True)
+    return {f"{v:g}": int(n) for v, n in zip(values, counts)}
+
+
 def scenario_label(scenario: str) -> str:
     return Path(scenario).stem if str(scenario).endswith((".yaml", ".yml")) else str(scenario)
 
@@ -124,6 +130,9 @@ class Summaries:
     lengths: list = field(default_factory=list)
     wins: list = field(default_factory=list)
     sights: list = field(default_factory=list)
+    areas: list = field(default_factory=list)
+    choices: list = field(default_factory=list)
+    """Per-type DSR: each episode's ranges, one per group (empty when the range is shared)."""
     losses: list = field(default_factory=list)
 
 
@@ -272,6 +281,9 @@ class Run:
         s.returns.append(ep["return"])
         s.lengths.append(ep["length"])
         s.sights.append(float(self.sight[i]))
+        s.areas.append(float(self.area[i]))
+        if self.groups is not None:
+            s.choices.append([float(d) for d in self.choice[i]])
         if "battle_won" in ep:
             s.wins.append(bool(ep["battle_won"]))
         record = {"train/return": ep["return"], "train/ep_length": ep["length"], "sight/range": float(self.sight[i]),
@@ -340,8 +352,26 @@ class Run:
         if s.losses:
             for key in s.losses[0]:
                 log.scalar(f"losses/{key}", float(np.mean([x[key] for x in s.losses])), t)
+        if s.sights:
+            log.sight_interval(t, self.sight_interval())
         self.summaries = Summaries()
         log.flush()
+
+    def sight_interval(self) -> dict[str, Any]:
+        """The ranges chosen since the last log line, as counts (the run's compact record of its
+        choices, `sight.jsonl`), with the controller's evaluation range now."""
+        s, best = self.summaries, self.controller.best()
+        area = np.mean(s.areas) if s.areas else np.mean(s.sights) ** 2
+        record: dict[str, Any] = {"episodes": len(s.sights), "mean_range": round(float(np.mean(s.sights)), 4),
+                                  "mean_area": round(float(area), 3)}
+        if self.groups is None:
+            record["ranges"] = range_counts(s.sights)
+            record["eval_range"] = float(best)
+        else:
+            per_group = np.asarray(s.choices, dtype=np.float64).reshape(len(s.choices), len(self.groups.groups))
+            record["groups"] = {g: range_counts(per_group[:, k]) for k, g in enumerate(self.groups.groups)}
+            record["eval_range"] = {g: float(d) for g, d in zip(self.groups.groups, best)}
+        return record
 
     def save(self) -> Path:
         c = self.counters

@@ -1,0 +1,31 @@
+# Table 1's flagship LBF row at the paper's own settings (issue 19), and the dilemma on that task.
+#
+# Section 1, the faithful row (group `flagship`): 10x10-4p-4f-coop-10s exactly as paper-table1.yaml's
+# LBF group: QMIX as trainers/qmix.yaml (the paper's table C.1), the paper's LBF condition
+# (env_args.avail_actions: all, as EPyMARL's gym wrapper), 2,050,000 env steps, a test point every 50k
+# with 100 episodes; w/o DSR is d = 10, w/ DSR is SW-UCB over {2, 4, 6, 8, 10} with c = 2 and w = 5000
+# (the defaults); 5 seeds each. Nothing is tuned. The paper reports 0.338 ± 0.339 (w/o) and
+# 0.798 ± 0.050 (w/), mean ± std over 5 seeds.
+#
+# One run is about 85-95 minutes of one core on a fast host (the 2-core machines here differ up to 3x),
+# so the 10 runs take 8 hours or more with --workers 2 and span several 3-hour sessions. Run folders live
+# outside the work tree; each finished run's compact record (config, metrics, sight choices per log
+# interval; tens of KB) is copied to the committed results folder, so a new machine reruns only what
+# has no record there, and a kept machine continues its runs in progress from their checkpoints:
+#
+#   smaclite-train sweep experiments/table1-flagship.yaml --only 'flagship' --order seed --workers 2 \
+#       --out ~/smaclite-runs/table1-flagship --results docs/results/table1-flagship/runs
+#   smaclite-train report docs/results/table1-flagship/runs --out docs/results/table1-flagship
+#
+# --order seed runs seed 0 of both cells first, so a stopped study leaves equal seed counts per cell.
+# Scheduled next if time is left (not yet in this file): the -6s row (d = 6 against DSR over {2, 4, 6}).
+name: table1-flagship
+description: QMIX without and with DSR on lbf-10x10-4p-4f-coop at the paper's settings (Table 1's flagship row)
+seeds: 5
+groups:
+  - name: flagship
+    scenarios: [lbf-10x10-4p-4f-coop]
+    trainers: [qmix]
+    variants: [sight=10, sight=10+dsr]
+    t_max: 2050000
+    overrides: {test_interval: 50000, test_episodes: 100, env_args.avail_actions: all}

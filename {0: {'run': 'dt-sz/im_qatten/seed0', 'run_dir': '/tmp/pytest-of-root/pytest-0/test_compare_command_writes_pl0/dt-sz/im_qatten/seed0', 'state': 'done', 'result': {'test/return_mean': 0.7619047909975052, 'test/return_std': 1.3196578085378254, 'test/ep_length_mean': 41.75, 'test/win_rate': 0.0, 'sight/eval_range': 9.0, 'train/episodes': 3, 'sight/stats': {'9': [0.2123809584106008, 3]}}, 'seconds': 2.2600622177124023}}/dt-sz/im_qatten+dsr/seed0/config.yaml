@@ -1,0 +1,67 @@
+scenario: dt-sz
+trainer: im_qatten
+learner: im_qatten
+seed: 0
+t_max: 300
+device: cpu
+torch_threads: 1
+parallel_envs: 2
+timeout_as_terminal: false
+runner: episode
+overlap_collection: false
+test_interval: 200
+test_episodes: 4
+test_parallel_envs: 2
+test_generalisation: false
+log_interval: 200
+save_interval: 200
+keep_checkpoints: 0
+save_buffer: true
+mixer: attention_qmix
+attn_embed_dim: 16
+attn_n_heads: 4
+hidden_dim: 8
+mixing_embed_dim: 32
+hypernet_embed: 16
+softmax_mixing_weights: true
+inverse_model_weight: 0.005
+inverse_model_hidden: 64
+cama_ranking: false
+rank_alpha: 0.8
+lr: 0.0005
+optimizer: rmsprop
+optim_alpha: 0.99
+optim_eps: 1.0e-05
+gamma: 0.99
+batch_size: 2
+buffer_size: 8
+training_iters: 1
+grad_norm_clip: 10.0
+double_q: true
+target_update_interval: 200
+standardise_rewards: false
+epsilon_start: 1.0
+epsilon_finish: 0.05
+epsilon_anneal_time: 200000
+evaluation_epsilon: 0.0
+skip_padding: true
+env_args: {}
+sight:
+  mode: dsr
+  ranges:
+  - 3.0
+  - 6.0
+  - 9.0
+  ucb_c: 2.0
+  ucb_window: 5000
+  controller: swucb
+  ducb_gamma: 0.999
+  ts_sigma: 0.3
+  exp3_gamma: 0.1
+  exp3_alpha: 0.001
+  halving_budget: 1000
+  per_type: {}
+  joint: false
+  cost: none
+  cost_lambda: 0.0
+  cost_table: {}
