@@ -309,7 +309,8 @@ def test_report_table1_on_known_numbers(tmp_path, capsys):
     printed = capsys.readouterr().out
     table = (tmp_path / "report" / "table1.md").read_text()
     assert table in printed
-    assert "| LBF | lbf-10x10-4p-2f-6s | qmix | return_mean | 0.500 ± 0.294 | **0.600 ± 0.082** |" in table
+    assert ("| LBF | lbf-10x10-4p-2f-6s | qmix | return_mean | 0.500 ± 0.294 | **0.600 ± 0.082** | "
+            "0.998 ± 0.004 | 0.987 ± 0.010 |") in table  # the paper's Table 1 beside ours
     assert ("| SMAC | 8m_vs_9m-9s | qmix | win_rate | **0.500 ± 0.250** | 0.300 ± 0.200 "
             "(partial: 1 of 2 seeds finished) |") in table
     assert "| SMAC | 8m_vs_9m-21s | qmix | win_rate | missing | - |" in table  # asked for, never run

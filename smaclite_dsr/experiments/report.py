@@ -18,6 +18,7 @@ from typing import Iterable, Mapping, Sequence
 
 import numpy as np
 
+from smaclite_dsr.experiments.paper import table1_cells
 from smaclite_dsr.experiments.records import RunData, discover
 
 def main_metric(runs: Sequence[RunData]) -> str:
@@ -450,6 +451,8 @@ def paper_table(rows: Sequence[PaperRow], expected=None) -> list[dict]:
                 means[col] = round(float(finals.mean()), 3)
         top = max(means.values(), default=None)
         rec["best"] = ", ".join(c for c in PAPER_COLUMNS if c in means and means[c] == top)
+        published = table1_cells(row.scenario, row.trainer, row.d)
+        rec["paper_without_dsr"], rec["paper_with_dsr"] = published or ("", "")
         out.append(rec)
     return out
 
@@ -465,12 +468,15 @@ def _cell(rec: dict, key: str, col: str) -> str:
 
 
 def write_paper_table(records: list[dict], folder: Path, stem: str = "table1") -> tuple[Path, Path]:
-    """Table 1 as Markdown (best in bold, partial and missing cells marked) and CSV."""
+    """Table 1 as Markdown (best in bold, partial and missing cells marked; the paper's own numbers
+    beside ours where it has the row) and CSV."""
     csv_path = write_csv(records, folder / f"{stem}.csv", empty_header="setting")
-    md = ["| env | setting | trainer | metric | w/o DSR | w/ DSR (ours) |", "|---|---|---|---|--:|--:|"]
+    md = ["| env | setting | trainer | metric | w/o DSR | w/ DSR (ours) | paper w/o DSR | paper w/ DSR |",
+          "|---|---|---|---|--:|--:|--:|--:|"]
     for r in records:
         md.append(f"| {r['env']} | {r['setting']} | {r['trainer']} | {r['metric']} | "
-                  f"{_cell(r, 'without_dsr', PAPER_COLUMNS[0])} | {_cell(r, 'with_dsr', PAPER_COLUMNS[1])} |")
+                  f"{_cell(r, 'without_dsr', PAPER_COLUMNS[0])} | {_cell(r, 'with_dsr', PAPER_COLUMNS[1])} | "
+                  f"{r['paper_without_dsr'] or '-'} | {r['paper_with_dsr'] or '-'} |")
     md_path = folder / f"{stem}.md"
     md_path.write_text("\n".join(md) + "\n")
     return md_path, csv_path
@@ -485,7 +491,8 @@ def paper_section(settings: Sequence[Setting], folder: Path, expected=None) -> l
     md_path, csv_path = write_paper_table(paper_table(rows, expected), folder)
     lines = ["## Table 1: without and with DSR", "",
              "Final test value (the last test point of each seed: return on LBF and RWARE, win rate on SMAC), "
-             "mean ± std over seeds; the higher mean in bold. w/ DSR is SW-UCB over the paper's set ending at d.",
+             "mean ± std over seeds; the higher mean in bold. w/ DSR is SW-UCB over the paper's set ending at d. "
+             "The last two columns are the paper's Table 1 (QMIX, 5 seeds), where it has the row.",
              "", md_path.read_text(), f"(also as [{csv_path.name}]({csv_path.name}))", "", "Learning curves per setting:",
              ""]
     for row in rows:
