@@ -8,7 +8,10 @@ import pytest
 import yaml
 
 from smaclite_dsr.experiments.methods import paper_set, parse_method
-from smaclite_dsr.experiments.report import discover, group, table_rows, write_report
+from smaclite_dsr.experiments.records import discover
+from smaclite_dsr.experiments.report import write_report
+from smaclite_dsr.experiments.settings import group
+from smaclite_dsr.experiments.tables import table_rows
 from smaclite_dsr.experiments.runner import RunSpec, execute, run_all, run_state
 
 TINY = (("hidden_dim", 8), ("batch_size", 2), ("buffer_size", 8), ("test_episodes", 4), ("test_interval", 200),

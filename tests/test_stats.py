@@ -64,7 +64,9 @@ def test_performance_profiles():
 
 def test_report_has_the_statistics_section(tmp_path):
     from tests.test_experiments import fake_run
-    from smaclite_dsr.experiments.report import discover, group, improvement_pairs, write_report
+    from smaclite_dsr.experiments.records import discover
+    from smaclite_dsr.experiments.report import improvement_pairs, write_report
+    from smaclite_dsr.experiments.settings import group
 
     for seed, v in enumerate([0.2, 0.4, 0.9]):
         fake_run(tmp_path, "8m_vs_9m", "qmix+sight=9", seed, v)
@@ -94,7 +96,9 @@ def test_report_shows_the_generalisation_test(tmp_path):
 
     import yaml
 
-    from smaclite_dsr.experiments.report import discover, group, write_report
+    from smaclite_dsr.experiments.records import discover
+    from smaclite_dsr.experiments.report import write_report
+    from smaclite_dsr.experiments.settings import group
 
     for method, gens in (("im_qatten", [0.1, 0.2, 0.3]), ("im_qatten+dsr", [0.4, 0.5, 0.6])):
         for seed, g in enumerate(gens):

@@ -18,7 +18,9 @@ import yaml
 
 from smaclite_dsr.cli import main as cli_main
 from smaclite_dsr.experiments import sweep
-from smaclite_dsr.experiments.report import discover, group, paper_rows, paper_table, write_sweep_report
+from smaclite_dsr.experiments.records import discover
+from smaclite_dsr.experiments.settings import group
+from smaclite_dsr.experiments.tables import paper_rows, paper_table
 from smaclite_dsr.experiments.runner import RunSpec, run_all, run_state
 from smaclite_dsr.validate import ConfigError
 
@@ -327,7 +329,8 @@ def test_report_table1_on_known_numbers(tmp_path, capsys):
 
 
 def test_curves_align_seeds_that_tested_at_different_steps():
-    from smaclite_dsr.experiments.report import RunData, Setting
+    from smaclite_dsr.experiments.records import RunData
+    from smaclite_dsr.experiments.settings import Setting
 
     def run(steps, values):
         return RunData("s", "m", 0, REPO, 110, np.array(steps), {"test/x": np.array(values, float)}, True)

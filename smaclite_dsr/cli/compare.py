@@ -39,7 +39,8 @@ def split_methods(text: str) -> list[str]:
 def run(args: argparse.Namespace) -> int:
     from smaclite_dsr.experiments.methods import parse_method
     from smaclite_dsr.experiments.records import discover
-    from smaclite_dsr.experiments.report import group, write_report
+    from smaclite_dsr.experiments.report import write_report
+    from smaclite_dsr.experiments.settings import group
     from smaclite_dsr.experiments.runner import RunSpec, build_config, run_all, scenario_name, summary_line
     from smaclite_dsr.train.config import parse_set
 

@@ -1,11 +1,15 @@
-"""Figures of the statistics in `experiments.stats`: IQM intervals, probabilities of improvement and
-performance profiles, in rliable's forms (a point with its 95% interval per method; one row per
-compared pair; a step curve with its band per method). Matplotlib's Agg backend, PNG files."""
+"""Figures of a report: learning curves (mean and std band over seeds), the sight ranges chosen over
+training, the cost-of-seeing front, and the statistics of `experiments.stats` in rliable's forms (IQM
+intervals: a point with its 95% interval per method; probabilities of improvement: one row per compared
+pair; performance profiles: a step curve with its band per method). Matplotlib's Agg backend, PNG files."""
 from __future__ import annotations
 
 from pathlib import Path
 from typing import Mapping, Sequence
 
+import numpy as np
+
+from smaclite_dsr.experiments.settings import Setting
 from smaclite_dsr.experiments.stats import Profile
 
 
@@ -84,4 +88,90 @@ def plot_profiles(profiles: Mapping[str, Profile], metric: str, path: Path, titl
     ax.set_title(title, fontsize=9)
     if profiles:
         ax.legend(fontsize=7)
+    return save_png(fig, path)
+
+
+def plot_curves(settings: Sequence[Setting], metric: str, path: Path, title: str = "") -> Path:
+    plt = _pyplot()
+    fig, ax = plt.subplots(figsize=(6.4, 4.0), dpi=120)
+    for s in settings:
+        steps, mean, std, count = s.curve(metric)
+        if not steps.size:
+            continue
+        full = count == count.max()  # where every seed has a value: no jumps where seeds end at different steps
+        steps, mean, std = steps[full], mean[full], std[full]
+        line, = ax.plot(steps, mean, label=f"{s.method} ({len(s.runs)} seeds)")
+        ax.fill_between(steps, mean - std, mean + std, color=line.get_color(), alpha=0.2, linewidth=0)
+    ax.set_xlabel("env steps")
+    ax.set_ylabel(metric.split("/")[-1].replace("_", " "))
+    ax.set_title(title or (settings[0].scenario if settings else ""))
+    ax.grid(alpha=0.3)
+    if ax.lines:
+        ax.legend(fontsize=8)
+    else:  # every setting of the figure is missing: say so rather than draw an empty plot silently
+        ax.text(0.5, 0.5, "no test points yet", ha="center", va="center", transform=ax.transAxes)
+    return save_png(fig, path)
+
+
+def plot_sight_choices(settings: Sequence[Setting], path: Path, bins: int = 20) -> Path | None:
+    """Per method that varied its range: the share of training episodes at each range over training,
+    pooled over seeds (from each run's per-interval counts); per-type DSR gets one panel per group."""
+    panels = []  # (title, [(interval steps, range -> counts) per run])
+    for s in settings:
+        groups = list(dict.fromkeys(g for r in s.runs for g in r.sight_groups))
+        if groups:
+            for g in groups:
+                panels.append((f"{s.scenario}: {g} ranges chosen by {s.method} ({len(s.runs)} seeds)",
+                               [r.range_counts(g) for r in s.runs if g in r.sight_groups]))
+        elif any(r.varied_range for r in s.runs):
+            panels.append((f"{s.scenario}: ranges chosen by {s.method} ({len(s.runs)} seeds)",
+                           [r.range_counts() for r in s.runs]))
+    if not panels:
+        return None
+    plt = _pyplot()
+    fig, axes = plt.subplots(len(panels), 1, figsize=(6.4, 2.6 * len(panels)), dpi=100, squeeze=False)
+    for ax, (title, runs) in zip(axes[:, 0], panels):
+        values = sorted({v for _, counts in runs for v in counts})
+        last = max((int(steps.max()) for steps, _ in runs if steps.size), default=1)
+        n_bins = max(1, min(bins, max(steps.size for steps, _ in runs)))
+        edges = np.linspace(0, max(last, 1), n_bins + 1)
+        share = np.zeros((len(values), n_bins))
+        for steps, counts in runs:  # an interval's episodes go to the bin its end step falls in
+            which = np.clip(np.searchsorted(edges, steps, side="left") - 1, 0, n_bins - 1)
+            for j, v in enumerate(values):
+                if v in counts:
+                    share[j] += np.bincount(which, weights=counts[v], minlength=n_bins)
+        share /= np.maximum(share.sum(axis=0, keepdims=True), 1)
+        centres = (edges[:-1] + edges[1:]) / 2
+        ax.stackplot(centres, share, labels=[f"d={v:g}" for v in values], alpha=0.85)
+        ax.set_ylim(0, 1)
+        ax.set_ylabel("share of episodes")
+        ax.set_title(title, fontsize=9)
+        ax.legend(fontsize=7, loc="upper right", ncol=len(values))
+    axes[-1, 0].set_xlabel("env steps")
+    return save_png(fig, path)
+
+
+def plot_front(rows: Sequence[dict], path: Path, title: str = "") -> Path:
+    plt = _pyplot()
+    fig, ax = plt.subplots(figsize=(6.4, 4.0), dpi=100)
+    for kind, marker in (("fixed", "s"), ("dsr", "o"), ("dsr_type", "^"), ("schedule", "x")):
+        pts = sorted((r for r in rows if r["kind"] == kind), key=lambda r: r["mean_range"])
+        if not pts:
+            continue
+        x = [r["mean_range"] for r in pts]
+        ax.errorbar(x, [r["mean"] for r in pts], yerr=[r["std"] for r in pts], marker=marker, linestyle="-"
+                    if kind == "fixed" else "none", capsize=3, label=kind)
+        for r in pts:
+            label = f"λ={r['lambda']:g}" if r["cost"] != "none" else r["method"].split("+", 1)[-1]
+            ax.annotate(label, (r["mean_range"], r["mean"]), fontsize=7, xytext=(3, 3), textcoords="offset points")
+    front = sorted((r for r in rows if r["on_front"]), key=lambda r: r["mean_range"])
+    if len(front) > 1:
+        ax.step([r["mean_range"] for r in front], [r["mean"] for r in front], where="post", color="k", alpha=0.4,
+                linewidth=1, label="front")
+    ax.set_xlabel("mean sight range chosen (second half of training)")
+    ax.set_ylabel(f"final {rows[0]['metric'].replace('_', ' ')}" if rows else "")
+    ax.set_title(title, fontsize=9)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=7)
     return save_png(fig, path)

@@ -15,11 +15,13 @@ from typing import Any, Sequence
 
 import numpy as np
 
+from smaclite_dsr.experiments.figures import plot_front
+from smaclite_dsr.experiments.methods import parse_method
+from smaclite_dsr.experiments.tables import write_csv
+
 
 def front_rows(settings: Sequence[Any], metric: str) -> list[dict]:
     """The front's points of one scenario's settings (empty when it compares no ranges or costs)."""
-    from smaclite_dsr.experiments.methods import parse_method
-
     parsed = {}
     for s in settings:
         try:
@@ -58,43 +60,8 @@ def front_rows(settings: Sequence[Any], metric: str) -> list[dict]:
     return rows
 
 
-def plot_front(rows: Sequence[dict], path: Path, title: str = "") -> Path:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    fig, ax = plt.subplots(figsize=(6.4, 4.0), dpi=100)
-    for kind, marker in (("fixed", "s"), ("dsr", "o"), ("dsr_type", "^"), ("schedule", "x")):
-        pts = sorted((r for r in rows if r["kind"] == kind), key=lambda r: r["mean_range"])
-        if not pts:
-            continue
-        x = [r["mean_range"] for r in pts]
-        ax.errorbar(x, [r["mean"] for r in pts], yerr=[r["std"] for r in pts], marker=marker, linestyle="-"
-                    if kind == "fixed" else "none", capsize=3, label=kind)
-        for r in pts:
-            label = f"λ={r['lambda']:g}" if r["cost"] != "none" else r["method"].split("+", 1)[-1]
-            ax.annotate(label, (r["mean_range"], r["mean"]), fontsize=7, xytext=(3, 3), textcoords="offset points")
-    front = sorted((r for r in rows if r["on_front"]), key=lambda r: r["mean_range"])
-    if len(front) > 1:
-        ax.step([r["mean_range"] for r in front], [r["mean"] for r in front], where="post", color="k", alpha=0.4,
-                linewidth=1, label="front")
-    ax.set_xlabel("mean sight range chosen (second half of training)")
-    ax.set_ylabel(f"final {rows[0]['metric'].replace('_', ' ')}" if rows else "")
-    ax.set_title(title, fontsize=9)
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=7)
-    fig.tight_layout()
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path)
-    plt.close(fig)
-    return path
-
-
 def front_section(rows: Sequence[dict], folder: Path, scenario: str) -> list[str]:
     """Report lines: the front's figure and table (also as CSV)."""
-    from smaclite_dsr.experiments.report import write_csv
-
     stem = f"{scenario}_front"
     fig = plot_front(rows, folder / f"{stem}.png", title=f"{scenario}: performance against sight")
     csv_path = write_csv(list(rows), folder / f"{stem}.csv", empty_header="scenario")

@@ -10,7 +10,6 @@ a shared output folder (`pip install smaclite-dsr[ray]`).
 """
 from __future__ import annotations
 
-import dataclasses
 import json
 import os
 import shutil
