@@ -19,6 +19,18 @@
 #
 # --order seed runs seed 0 of both cells first, so a stopped study leaves equal seed counts per cell.
 # Scheduled next if time is left (not yet in this file): the -6s row (d = 6 against DSR over {2, 4, 6}).
+#
+# Section 2, the dilemma on that task with the fast learner (group `dilemma`): MAPPO as the CPU study
+# (trainers/mappo.yaml with standardise_rewards: true, 50 test episodes, the package's valid-action LBF
+# mask) on lbf-10x10-4p-4f-coop: d = 2, 6, 10, DSR over {2, ..., 10} (c = 2, w = 5000), the fixed
+# schedule over {2, ..., 10}, and the controllers for rising returns (issue 21), 5 seeds each.
+# Budget, chosen before the study from a one-seed pilot (seed 100, not a study seed) of d = 6 and d = 10
+# run to 500k steps with a test point (50 episodes) every 100k (2026-12-16, this 2-core machine):
+#   step       100k   200k   300k   400k   500k
+#   d = 6      0.19   0.37   0.47   0.63   0.75
+#   d = 10     0.08   0.29   0.46   0.40   0.76
+# The smallest budget at which the better of the two ends at a test return of at least 0.6 is 400k
+# (d = 6: 0.63), so t_max is 400,000, with test and log points every 40k (10 per run, as the CPU study).
 name: table1-flagship
 description: QMIX without and with DSR on lbf-10x10-4p-4f-coop at the paper's settings (Table 1's flagship row)
 seeds: 5
@@ -29,3 +41,9 @@ groups:
     variants: [sight=10, sight=10+dsr]
     t_max: 2050000
     overrides: {test_interval: 50000, test_episodes: 100, env_args.avail_actions: all}
+  - name: dilemma
+    scenarios: [lbf-10x10-4p-4f-coop]
+    trainers: [mappo]
+    variants: [sight=2, sight=6, sight=10, sight=10+dsr, "schedule=2,4,6,8,10"]
+    t_max: 400000
+    overrides: {standardise_rewards: true, test_episodes: 50, test_interval: 40000, log_interval: 40000}
