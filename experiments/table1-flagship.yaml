@@ -31,6 +31,9 @@
 #   d = 10     0.08   0.29   0.46   0.40   0.76
 # The smallest budget at which the better of the two ends at a test return of at least 0.6 is 400k
 # (d = 6: 0.63), so t_max is 400,000, with test and log points every 40k (10 per run, as the CPU study).
+# The same pilot under the paper's condition (env_args.avail_actions: all) did not learn within that
+# budget (d = 6: 0.02, 0.01, 0.04, 0.02 at 100k-400k; d = 10: 0.02, 0.01, 0.01, 0.02), as the CPU study
+# found on the 8x8 task, so the group has no second copy under avail_actions: all.
 name: table1-flagship
 description: QMIX without and with DSR on lbf-10x10-4p-4f-coop at the paper's settings (Table 1's flagship row)
 seeds: 5
