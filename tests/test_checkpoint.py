@@ -2,6 +2,7 @@
 the newest intact one, pruning by `keep_checkpoints`, one writer per run folder, torn metrics lines."""
 import io
 import json
+import multiprocessing
 import os
 import socket
 import subprocess
@@ -151,6 +152,55 @@ def test_a_live_holder_is_named_and_a_stale_lock_is_taken_over(tmp_path):
     (tmp_path / LOCK_FILE).write_text('{"pid": 12')  # torn by a crash: stale
     RunLock(tmp_path, stream=out).acquire().release()
     assert "an unreadable lock" in out.getvalue()
+
+
+def _contend(root, barrier, results, trials):
+    """One contender of `test_a_stale_lock_has_one_taker`: at each trial, try to take the stale lock
+    together with the others, report, and hold a won lock until the main process has checked it."""
+    for trial in range(trials):
+        barrier.wait()
+        try:
+            lock = RunLock(root / str(trial), stream=io.StringIO()).acquire()
+        except RunLockedError:
+            lock = None
+        results.put((trial, os.getpid(), lock is not None))
+        barrier.wait()  # every contender has tried
+        barrier.wait()  # the main process has read the lock file
+        if lock is not None:
+            lock.release()
+
+
+def test_a_stale_lock_has_one_taker(tmp_path):
+    """100 synchronised trials, 4 processes taking over the same stale lock at once: one wins each time,
+    the others are refused naming it, and the lock file names the winner."""
+    dead = subprocess.run([sys.executable, "-c", "import os; print(os.getpid())"], capture_output=True, text=True)
+    pid, trials, n = int(dead.stdout), 100, 4
+    for trial in range(trials):
+        (tmp_path / str(trial)).mkdir()
+        record = {"pid": pid, "host": socket.gethostname(), "started": time.time(), "command": "gone"}
+        (tmp_path / str(trial) / LOCK_FILE).write_text(json.dumps(record))
+    ctx = multiprocessing.get_context("fork")
+    barrier, results = ctx.Barrier(n + 1), ctx.Queue()
+    workers = [ctx.Process(target=_contend, args=(tmp_path, barrier, results, trials)) for _ in range(n)]
+    for w in workers:
+        w.start()
+    try:
+        for trial in range(trials):
+            barrier.wait(timeout=60)
+            barrier.wait(timeout=60)
+            outcomes = [results.get(timeout=60) for _ in range(n)]
+            winners = [p for t, p, won in outcomes if won]
+            assert {t for t, _, _ in outcomes} == {trial}
+            assert len(winners) == 1, f"trial {trial}: {len(winners)} processes hold the lock"
+            assert json.loads((tmp_path / str(trial) / LOCK_FILE).read_text())["pid"] == winners[0]
+            barrier.wait(timeout=60)
+    finally:
+        for w in workers:
+            w.join(timeout=60)
+            if w.is_alive():
+                w.kill()
+    assert [w.exitcode for w in workers] == [0] * n
+    assert not any(p.name.endswith(".tmp") for p in tmp_path.rglob("*"))
 
 
 def test_two_identical_commands_one_writes_the_other_names_it(tmp_path):

@@ -4,10 +4,16 @@ is refused with the holder named; a lock left by a process that no longer exists
 SIGKILL, a crash, a reboot) is stale and is taken over with a message.
 
 The lock file is written complete before it appears (a hard link of a finished temporary file), so
-two processes starting together cannot both take it, and nobody reads a half-written one.
+two processes starting together cannot both take it, and nobody reads a half-written one. Looking at
+a lock and taking it over when stale happen under an exclusive `flock` of the run folder itself, so
+two processes finding the same stale lock cannot both take it over (one would otherwise remove the
+lock the other had just written); the kernel drops that guard if its holder dies.
 """
 from __future__ import annotations
 
+import contextlib
+import errno
+import fcntl
 import json
 import os
 import socket
@@ -70,6 +76,23 @@ def check_free(run_dir: str | Path) -> None:
                              f"it (if that process is gone, delete {path})")
 
 
+@contextlib.contextmanager
+def _guard(run_dir: Path):
+    """An exclusive flock of the run folder for the time a lock is looked at and taken (see the module
+    docstring). A filesystem without flock (some network ones) goes unguarded: the lock then stays
+    exclusive for fresh runs, but two simultaneous takeovers of one stale lock could both succeed."""
+    fd = os.open(run_dir, os.O_RDONLY)
+    try:
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX)
+        except OSError as exc:
+            if exc.errno not in (errno.ENOLCK, errno.EOPNOTSUPP, errno.EINVAL, errno.EBADF):
+                raise
+        yield
+    finally:
+        os.close(fd)  # closing the descriptor drops the flock
+
+
 class RunLock:
     """Held by the process that writes a run folder, from `acquire()` to `release()`."""
 
@@ -84,24 +107,21 @@ class RunLock:
         record = {"pid": os.getpid(), "host": socket.gethostname(), "started": time.time(),
                   "command": " ".join(sys.argv)}
         tmp = self.path.with_name(f"{LOCK_FILE}.{os.getpid()}.tmp")
-        tmp.write_text(json.dumps(record) + "\n")
         try:
-            for _ in range(2):
+            tmp.write_text(json.dumps(record) + "\n")
+            with _guard(self.run_dir):
                 try:
                     os.link(tmp, self.path)  # fails if the lock exists: exclusive, and complete when seen
-                    self.held = True
-                    return self
                 except FileExistsError:
-                    holder = read_holder(self.run_dir)
-                    if holder is None:  # released meanwhile
-                        continue
                     check_free(self.run_dir)
-                    what = _describe(holder) if holder else "an unreadable lock"
-                    print(f"{self.path}: taking over the stale lock of {what}: that process no longer runs",
-                          file=self.stream or sys.stderr, flush=True)
-                    self.path.unlink(missing_ok=True)
-            check_free(self.run_dir)
-            raise RunLockedError(f"{self.path}: could not take the lock (another process keeps taking it)")
+                    holder = read_holder(self.run_dir)
+                    if holder is not None:
+                        what = _describe(holder) if holder else "an unreadable lock"
+                        print(f"{self.path}: taking over the stale lock of {what}: that process no longer runs",
+                              file=self.stream or sys.stderr, flush=True)
+                    os.replace(tmp, self.path)  # no one else looks at the lock meanwhile (the guard)
+            self.held = True
+            return self
         finally:
             tmp.unlink(missing_ok=True)
 
