@@ -36,7 +36,21 @@ def is_number(value: Any) -> bool:
 _REQUIRED = object()
 
 
-class _UniqueKeyLoader(yaml.SafeLoader):
+MAX_YAML_BYTES = 1 << 20
+"""Largest YAML file read (1 MiB): the package's largest file is 5 KB."""
+MAX_YAML_DEPTH = 64
+"""Deepest nesting of mappings and sequences, aliases expanded (the package's files nest 5 deep)."""
+MAX_YAML_NODES = 20_000
+"""Most nodes (scalars, mappings, sequences) a YAML document may hold once every alias is expanded,
+each reference counted in full (the package's largest file has 190): bounds what anything that walks
+the data (validation, a copy, an error message) can cost, so an alias bomb is refused before any
+expansion. Composing and constructing 20,000 nodes takes about 0.3 s here."""
+
+_BaseLoader = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
+"""libyaml's parser where PyYAML was built with it (about 10x faster), else the pure-Python one."""
+
+
+class _UniqueKeyLoader(_BaseLoader):
     """PyYAML's safe loader, except that a key given twice in one mapping is an error (PyYAML keeps
     the last silently; YAML 1.2 requires keys to be unique)."""
 
@@ -57,15 +71,84 @@ class _UniqueKeyLoader(yaml.SafeLoader):
         return super().construct_mapping(node, deep=deep)
 
 
+def _line(event: Any) -> str:
+    mark = getattr(event, "start_mark", None)
+    return f" line {mark.line + 1}" if mark is not None else " an unknown line"
+
+
+def check_yaml_bounds(text: str) -> None:
+    """Refuse YAML text over MAX_YAML_BYTES, nested deeper than MAX_YAML_DEPTH or holding more than
+    MAX_YAML_NODES nodes once aliases are expanded, before anything is composed: one pass over the
+    parser's events (no recursion, no node built), stopping at the first bound crossed. An anchored
+    node's expanded size and height are recorded when it ends, so an alias costs what its node costs;
+    an alias to a node still open (a recursive structure) is refused, as nothing can expand it."""
+    size = len(text.encode("utf-8", "surrogatepass"))
+    if size > MAX_YAML_BYTES:
+        raise ConfigError(f"{size:,} bytes, over the bound of {MAX_YAML_BYTES:,} bytes (1 MiB) for a YAML file")
+    anchors: dict[str, tuple[int, int]] = {}
+    """anchor -> (expanded node count, expanded height) of its node."""
+    open_: list[list] = []
+    """The collections being read: [anchor, node count so far, height of the tallest child]."""
+    total = 0
+
+    def add(count: int, height: int, event: Any) -> None:
+        nonlocal total
+        total += count
+        if total > MAX_YAML_NODES:
+            raise ConfigError(f"more than {MAX_YAML_NODES:,} YAML nodes once aliases are expanded (the bound), "
+                              f"at{_line(event)}")
+        if len(open_) + height > MAX_YAML_DEPTH:
+            raise ConfigError(f"YAML nested deeper than {MAX_YAML_DEPTH} levels (the bound, aliases expanded), "
+                              f"at{_line(event)}")
+        if open_:
+            open_[-1][1] += count
+            open_[-1][2] = max(open_[-1][2], height)
+
+    for event in yaml.parse(text, Loader=_BaseLoader):
+        if isinstance(event, yaml.ScalarEvent):
+            add(1, 0, event)
+            if event.anchor is not None:
+                anchors[event.anchor] = (1, 0)
+        elif isinstance(event, yaml.AliasEvent):
+            if event.anchor not in anchors:
+                if any(node[0] == event.anchor for node in open_):
+                    raise ConfigError(f"alias *{event.anchor} at{_line(event)} refers to a node that contains it "
+                                      "(a recursive structure)")
+                continue  # an undefined alias: composing the document reports it
+            add(*anchors[event.anchor], event)
+        elif isinstance(event, yaml.CollectionStartEvent):
+            add(1, 1, event)
+            open_.append([event.anchor, 1, 0])
+        elif isinstance(event, yaml.CollectionEndEvent):
+            anchor, count, height = open_.pop()
+            if anchor is not None:
+                anchors[anchor] = (count, height + 1)
+            if open_:  # the collection's own node was counted when it started
+                open_[-1][1] += count - 1
+                open_[-1][2] = max(open_[-1][2], height + 1)
+
+
 def parse_yaml(text: str) -> Any:
-    """YAML text -> data, rejecting duplicate keys (errors are `yaml.YAMLError` or `ConfigError`)."""
-    return yaml.load(text, Loader=_UniqueKeyLoader)  # noqa: S506 - a SafeLoader subclass
+    """YAML text -> data, within the bounds of `check_yaml_bounds`, rejecting duplicate keys (errors
+    are `yaml.YAMLError` or `ConfigError`)."""
+    check_yaml_bounds(text)
+    try:
+        return yaml.load(text, Loader=_UniqueKeyLoader)  # noqa: S506 - a SafeLoader subclass
+    except ValueError as exc:  # Python's own refusals while constructing a value, e.g. an int of 5,000 digits
+        if isinstance(exc, ConfigError):
+            raise
+        raise ConfigError(f"a value YAML cannot construct: {exc}") from None
 
 
 def load_yaml(path: str | Path) -> dict:
-    """Read a YAML mapping, turning parse errors and duplicate keys into `ConfigError`s that name the file."""
+    """Read a YAML mapping, turning parse errors, duplicate keys and bounds crossed into `ConfigError`s
+    that name the file."""
     path = Path(path)
     try:
+        size = path.stat().st_size
+        if size > MAX_YAML_BYTES:  # refused before it is read
+            raise ConfigError(f"{path}: {size:,} bytes, over the bound of {MAX_YAML_BYTES:,} bytes (1 MiB) "
+                              "for a YAML file")
         text = path.read_text()
     except OSError as exc:
         raise ConfigError(f"{path}: cannot read file ({exc.strerror})") from None
@@ -205,7 +288,10 @@ class Fields:
 
 
 def apply_overrides(data: dict, overrides: dict[str, Any], parse: Callable[[dict], Any]) -> Any:
-    """Apply `key=value` overrides (dotted keys reach into nested mappings) to raw data, then parse it."""
+    """Apply `key=value` overrides (dotted keys reach into nested mappings) to raw data, then parse it.
+    The data is copied only when there is something to override (the parsers only read it)."""
+    if not overrides:
+        return parse(data)
     data = _deepcopy(data)
     for key, value in overrides.items():
         node = data

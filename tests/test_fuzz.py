@@ -3,7 +3,10 @@ finite values, or is refused with a `ConfigError` naming the file; fuzzed action
 env or are refused with a `ValueError` naming what is wrong. Never another exception, never a hang.
 Then the cases of issue 12, each with the field its error must name."""
 import copy
+import subprocess
+import sys
 import tempfile
+import time
 from pathlib import Path
 
 import numpy as np
@@ -14,6 +17,7 @@ from hypothesis import strategies as st
 
 import smaclite_dsr
 from smaclite_dsr.scenario import load_scenario, scenario_path
+from smaclite_dsr import validate
 from smaclite_dsr.validate import ConfigError, load_yaml
 
 BASES = {name: load_yaml(scenario_path(name)) for name in
@@ -189,3 +193,71 @@ def test_duplicate_yaml_keys_are_rejected_with_both_lines(tmp_path):
 
     with pytest.raises(ConfigError, match=r"t.yaml: duplicate key 'lr' on line 2 \(first given on line 1\)"):
         resolve_config("3m", str(trainer))
+
+
+# ----- the cases of issue 24: hostile YAML, answered within 2 s ---------------------------------------
+def _bomb(levels, fan=10):
+    """A "billion laughs": anchors &l0..&l<levels-1>, each a list of `fan` aliases of the one before."""
+    lines = ["name: bomb", "l0: &l0 [" + ", ".join(["lol"] * fan) + "]"]
+    lines += [f"l{i}: &l{i} [" + ", ".join([f"*l{i - 1}"] * fan) + "]" for i in range(1, levels)]
+    return "\n".join(lines) + "\n"
+
+
+@pytest.mark.parametrize("name,text,message", [
+    ("deep", "a: " + "[" * 500 + "]" * 500 + "\n", r"YAML nested deeper than 64 levels \(the bound, aliases expanded\), "
+                                                   r"at line 1"),
+    ("deep-map", "".join("  " * i + f"k{i}:\n" for i in range(200)) + "  " * 200 + "x: 1\n",
+     r"nested deeper than 64 levels .* at line 65"),
+    ("laughs", _bomb(10), r"more than 20,000 YAML nodes once aliases are expanded \(the bound\), at line 6"),
+    ("laughs6", _bomb(6), r"more than 20,000 YAML nodes once aliases are expanded"),
+    ("tall-chain", "l0: &l0 [x]\n" + "".join(f"l{i}: &l{i} [*l{i - 1}]\n" for i in range(1, 100)),
+     r"nested deeper than 64 levels \(the bound, aliases expanded\), at line 64"),
+    ("recursive", "name: r\nx: &x [1, *x]\n", r"alias \*x at line 2 refers to a node that contains it"),
+    ("digits", "name: d\nepisode_limit: " + "9" * 5000 + "\n", r"a value YAML cannot construct: Exceeds the limit"),
+    ("huge", "name: h\ndescription: " + "x" * 5_000_000 + "\n", r"5,000,022 bytes, over the bound of 1,048,576 "
+                                                               r"bytes \(1 MiB\)"),
+])
+def test_hostile_yaml_is_refused_fast_naming_the_file_and_the_bound(tmp_path, name, text, message):
+    path = tmp_path / f"{name}.yaml"
+    path.write_text(text)
+    start = time.perf_counter()
+    with pytest.raises(ConfigError, match=message) as err:
+        load_scenario(path)
+    assert time.perf_counter() - start < 2.0
+    assert str(err.value).startswith(f"{path}: ")
+
+
+def test_a_long_string_loads_fast_and_files_are_not_copied_without_overrides(tmp_path, monkeypatch):
+    path = tmp_path / "long.yaml"
+    path.write_text(scenario_path("3m").read_text().replace('description: "3 marines against 3 marines (SMAC, easy)"',
+                                                            "description: " + "x" * 1_000_000))
+    start = time.perf_counter()
+    assert len(load_scenario(path).description) == 1_000_000
+    assert time.perf_counter() - start < 2.0  # the pure-Python scanner took 7 s
+    monkeypatch.setattr(validate, "_deepcopy", lambda value: pytest.fail("copied with nothing to override"))
+    assert load_scenario("3m").name == "3m"
+    with pytest.raises(pytest.fail.Exception, match="copied with nothing to override"):
+        load_scenario("3m", episode_limit=50)  # an override does copy (the file's data stays as read)
+
+
+def test_an_alias_bomb_in_a_set_override_is_refused(capsys):
+    from smaclite_dsr.cli import main
+
+    bomb = "[" + ", ".join(["&a [x, x, x, x, x, x, x, x, x, x]"] + ["*a"] * 3000) + "]"
+    assert main(["3m", "qmix", "--set", f"env_args.junk={bomb}", "--no-progress"]) == 2
+    err = capsys.readouterr().err
+    assert "--set env_args.junk: more than 20,000 YAML nodes" in err and "Traceback" not in err
+
+
+def test_the_pure_python_loader_gives_the_same_answers():
+    """Without libyaml (PyYAML built without it), the same bounds hold and the shipped files load."""
+    code = ("import yaml; del yaml.CSafeLoader\n"
+            "from smaclite_dsr import validate\n"
+            "from smaclite_dsr.scenario import load_scenario\n"
+            "assert validate._BaseLoader is yaml.SafeLoader\n"
+            "assert load_scenario('3s5z').name == '3s5z'\n"
+            "try:\n    validate.parse_yaml('[' * 500 + ']' * 500)\n"
+            "except validate.ConfigError as exc:\n    print(exc)\n")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert out.returncode == 0, out.stderr
+    assert "YAML nested deeper than 64 levels" in out.stdout

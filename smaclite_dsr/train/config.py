@@ -30,7 +30,7 @@ from smaclite_dsr.learners import LEARNERS
 from smaclite_dsr.paths import trainer_dir
 from smaclite_dsr.scenario import load_scenario
 from smaclite_dsr.sight import SightSpec
-from smaclite_dsr.validate import _REQUIRED, ConfigError, Fields, load_yaml
+from smaclite_dsr.validate import _REQUIRED, ConfigError, Fields, load_yaml, parse_yaml
 
 ENV_KINDS = ("combat", "dynamic_team", "lbf", "rware")
 """Keys allowed under a trainer file's `env_overrides`."""
@@ -299,9 +299,11 @@ def parse_set(items: list[str]) -> dict[str, Any]:
         if not ok:
             raise ConfigError(f"--set {key}: no such setting; settable keys: {', '.join(sorted(keys))}")
         try:
-            out[key] = yaml.safe_load(text) if text.strip() else None
+            out[key] = parse_yaml(text) if text.strip() else None
         except yaml.YAMLError:
             out[key] = text
+        except ConfigError as exc:  # a bound crossed (an alias bomb), a duplicate key
+            raise ConfigError(f"--set {key}: {exc}") from None
     return out
 
 
