@@ -1,6 +1,10 @@
 """Bad API input gets a clear error naming the argument and the value: sight ranges, env ids, n_envs,
 seeds, a closed env, the scenario argument, PettingZoo actions (with a hypothesis property test), the
 CLI's flags."""
+import re
+import time
+
+import gymnasium
 import numpy as np
 import pytest
 from hypothesis import given, settings
@@ -8,6 +12,7 @@ from hypothesis import strategies as st
 
 import smaclite_dsr
 from smaclite_dsr.cli import main
+from smaclite_dsr.validate import ConfigError
 
 
 @pytest.fixture(scope="module")
@@ -152,3 +157,112 @@ def test_cli_blames_the_source_of_a_bad_value(capsys, args, message):
     assert main(["3m", "qmix", *args]) == 2
     err = capsys.readouterr().err
     assert message in err and "trainers/qmix.yaml" not in err and "Traceback" not in err
+
+
+# ----- size-like inputs: bounded where they are taken (issue 24) ----------------------------------------
+@pytest.mark.parametrize("name", ["3m", "lbf-8x8-2p-2f-coop", "rware-tiny-2ag"])
+@pytest.mark.parametrize("n", [1025, 10 ** 5, 10 ** 7, 2 ** 63, 2 ** 70])
+def test_huge_n_envs_are_refused_at_once(name, n):
+    start = time.perf_counter()
+    with pytest.raises(ValueError, match=rf"n_envs must be at most 1,024 \(the bound for one VecEnv\), got {n}$"):
+        smaclite_dsr.make_vec_env(name, n)
+    assert time.perf_counter() - start < 2.0
+
+
+def test_n_envs_of_a_large_env_are_bounded_by_their_memory(tmp_path):
+    path = tmp_path / "lbf-big.yaml"  # 64 players and 3,969 food slots: 12,099 values per observation
+    path.write_text("name: lbf-big\nkind: lbf\nfield_size: 128\nplayers: 64\nmax_num_food: 3969\n")
+    with pytest.raises(ValueError, match=r"n_envs must be at most 346 for lbf-big \(each env's observations and states "
+                                         r"take 5\.9 MiB; the bound for one VecEnv is 2 GiB\), got 1024"):
+        smaclite_dsr.make_vec_env(str(path), 1024)
+    with pytest.raises(ConfigError, match=r"field 'max_num_food': expected at most 3969 food on a 128x128 field"):
+        smaclite_dsr.make_vec_env(str(path), 1, max_num_food=3970)
+
+
+@pytest.mark.parametrize("d", [2 ** 63, 2 ** 70, 1e308, 128, 1000, 12])
+def test_grid_sight_beyond_the_grid_is_refused(d):
+    start = time.perf_counter()
+    with pytest.raises(ValueError, match=rf"sight range {re.escape(repr(d))} is above this environment's maximum sight range 11$"):
+        smaclite_dsr.make_env("rware-tiny-2ag", sight_range=d)  # an 11x10 warehouse
+    with pytest.raises(ValueError, match=rf"sight range {re.escape(repr(d))} is above this environment's maximum sight range 8$"):
+        smaclite_dsr.make_env("lbf-8x8-2p-2f-coop", sight_range=d)
+    assert time.perf_counter() - start < 2.0
+    assert smaclite_dsr.make_env("rware-tiny-2ag", sight_range=11).get_env_info()["obs_shape"] == 8 + 7 * 23 ** 2
+    with pytest.raises(ValueError, match=r"max_sight_range must be a whole number of grid cells in 1\.\.11 \(the largest "
+                                         r"side of the 11x10 warehouse sees all of it\), got 12"):
+        smaclite_dsr.make_env("rware-tiny-2ag", sight_range=3, max_sight_range=12)
+
+
+def test_grid_sight_beyond_the_grid_is_refused_in_a_scenario_file():
+    with pytest.raises(ConfigError, match=r"rware-tiny-2ag.yaml \(with overrides \['sight_range'\]\): field 'sight_range': "
+                                          r"expected at most 11 \(the largest side of the 11x10 grid; that range already "
+                                          r"sees the whole grid\), got 65"):
+        smaclite_dsr.load_scenario("rware-tiny-2ag", sight_range=65)
+
+
+@pytest.mark.parametrize("d", [2 ** 63, 2 ** 70, 1025, 1e308])
+def test_combat_sight_is_bounded_as_in_scenario_files(d):
+    with pytest.raises(ValueError, match=rf"sight range {re.escape(repr(d))} is above this environment's maximum sight range 1024$"):
+        smaclite_dsr.make_env("3m", sight_range=d)
+    with pytest.raises(ConfigError, match=r"field 'sight_range': expected a number <= 1024"):
+        smaclite_dsr.load_scenario("3m", sight_range=d)
+    env = smaclite_dsr.make_env("3m", sight_range=1024)
+    assert env.get_env_info()["max_sight_range"] == 1024
+    with pytest.raises(ValueError, match=rf"sight range {re.escape(repr(d))} is above"):
+        env.set_sight_range(d)
+
+
+@pytest.mark.parametrize("name,food,message", [
+    ("lbf-10x10-4p-2f", 65, r"field 'max_num_food': expected at most 16 food on a 10x10 field \(lbforaging keeps food "
+                            r"off the border and apart: one per 2x2 block of the interior\), got 65"),
+    ("lbf-8x8-2p-2f-coop", 10, r"field 'max_num_food': expected at most 9 food on a 8x8 field"),
+])
+def test_lbf_food_and_players_are_bounded_with_sense(name, food, message):
+    with pytest.raises(ConfigError, match=message):
+        smaclite_dsr.load_scenario(name, max_num_food=food)
+    assert smaclite_dsr.load_scenario(name, max_num_food=food - 1 if food < 20 else 16).max_num_food > 0
+    with pytest.raises(ConfigError, match=r"field 'players': expected at most 49 players on a 10x10 field"):
+        smaclite_dsr.load_scenario("lbf-10x10-4p-2f", players=50)
+    with pytest.raises(ConfigError, match=r"field 'max_num_food': expected at most 10 food with 40 players \(players and "
+                                          r"food take at most half of the 100 cells\), got 16"):
+        smaclite_dsr.load_scenario("lbf-10x10-4p-2f", players=40, max_num_food=16)
+
+
+@pytest.mark.parametrize("name", ["3m", "dt-sz", "lbf-8x8-2p-2f-coop", "rware-tiny-2ag"])
+def test_per_agent_2d_ranges_on_every_env_kind(name):
+    env = smaclite_dsr.make_vec_env(name, 2, seed=0)
+    env.reset()
+    n = env.n_agents
+    env.set_agent_sight_ranges([[4] * n, [2] * n])
+    assert env.sight_ranges.tolist() == [[4] * n, [2] * n]
+    env.set_agent_sight_ranges([[3] * n], env_ids=[1])
+    assert env.sight_ranges.tolist() == [[4] * n, [3] * n]
+    single = smaclite_dsr.make_env(name, seed=0)
+    single.reset()
+    single.vec.set_agent_sight_ranges([[4] * n])
+    assert single.sight_ranges.tolist() == [4] * n
+    with pytest.raises(ValueError, match="use set_agent_sight_ranges for one range per agent"):
+        env.set_sight_range([[4] * n, [2] * n])
+
+
+@pytest.mark.parametrize("actions,shown", [
+    ([2 ** 63] * 3, "9223372036854775808"), ([2 ** 70, 1, 1], "1180591620717411303424"),
+    ([1, 1, 2 ** 64 - 1], "18446744073709551615"), ([-2 ** 63 - 1, 1, 1], "-9223372036854775809"),
+])
+def test_out_of_range_actions_show_the_value_given(actions, shown):
+    env = smaclite_dsr.make_env("3m", seed=0)
+    env.reset()
+    agent = next(i for i, a in enumerate(actions) if a != 1)
+    with pytest.raises(ValueError, match=rf"agent {agent}: action {shown} is out of range 0\.\.8$"):
+        env.step(actions)
+    with pytest.raises(ValueError, match=rf"action {shown} is out of range"):
+        env.vec.step(np.asarray([actions], dtype=object))
+
+
+@pytest.mark.parametrize("seed", ["x", -1, 1.5, True])
+def test_gymnasium_seeds_are_refused_with_a_value_error(seed):
+    env = gymnasium.make("smaclite_dsr/3m-v0")
+    with pytest.raises(ValueError, match=rf"seed must be None or a non-negative integer, got {seed!r}"):
+        env.reset(seed=seed)
+    with pytest.raises(ValueError, match=rf"seed must be None or a non-negative integer, got {seed!r}"):
+        env.unwrapped.seed(seed)

@@ -18,6 +18,13 @@ from typing import Any, Sequence
 import numpy as np
 
 
+def shown(value: Any) -> str:
+    """A value as an error message shows it: its repr, cut after 60 characters (an integer of 400
+    digits or a list of a million ranges would drown the message)."""
+    text = repr(value)
+    return text if len(text) <= 80 else f"{text[:60]}... ({len(text):,} characters)"
+
+
 def sight_matrix(d: Any, n_rows: int, n_agents: int, max_sight_range: float, per_agent: bool = False,
                  who: str = "sight range") -> np.ndarray:
     """Validate sight ranges and broadcast them to an (n_rows, n_agents) array: the one place an env
@@ -44,31 +51,57 @@ def check_sight_range(d: Any, max_sight_range: float, who: str = "sight range", 
     set_agent_sight_ranges) reaches it through `sight_matrix`.
     """
     if d is None or isinstance(d, (str, bytes, bool, np.bool_)):
-        raise ValueError(f"{who} must be a number or a list of numbers, got {d!r}")
+        raise ValueError(f"{who} must be a number or a list of numbers, got {shown(d)}")
     if isinstance(d, (list, tuple)) and any(isinstance(x, (bool, np.bool_)) for x in np.ravel(np.asarray(d, dtype=object))):
-        raise ValueError(f"{who} must be numbers (not bool values), got {d!r}")
+        raise ValueError(f"{who} must be numbers (not bool values), got {shown(d)}")
     try:
         arr = np.asarray(d)
-    except ValueError:  # ragged nested lists
-        raise ValueError(f"{who} must be a number or a flat list of numbers, got {d!r}") from None
+        if arr.dtype == object:  # integers beyond 64 bits: compare them as floats (an overflow is +inf)
+            arr = np.asarray(d, dtype=np.float64)
+    except OverflowError:
+        raise ValueError(f"{who} {shown(d)} is above this environment's maximum sight range {max_sight_range:g}") from None
+    except (ValueError, TypeError):  # ragged nested lists, objects that are not numbers
+        raise ValueError(f"{who} must be a number or a flat list of numbers, got {shown(d)}") from None
     if arr.dtype.kind not in "iuf":
-        raise ValueError(f"{who} must be numbers (not {arr.dtype.name} values), got {d!r}")
+        raise ValueError(f"{who} must be numbers (not {arr.dtype.name} values), got {shown(d)}")
     if arr.ndim > max_ndim or (n is not None and arr.ndim == 1 and arr.shape[0] != n):
         count = f"one value or {n} (one per env)" if n is not None else "one value or a flat list"
-        raise ValueError(f"{who}: expected {count}, got {arr.shape[0] if arr.ndim == 1 else arr.shape} values: {d!r}"
+        raise ValueError(f"{who}: expected {count}, got {arr.shape[0] if arr.ndim == 1 else arr.shape} values: {shown(d)}"
                          + ("; use set_agent_sight_ranges for one range per agent" if arr.ndim > 1 else ""))
     arr = arr.astype(np.float64)
     if arr.size == 0 or not np.all(np.isfinite(arr)) or np.any(arr <= 0):
-        raise ValueError(f"{who} must be positive and finite, got {d!r}")
+        raise ValueError(f"{who} must be positive and finite, got {shown(d)}")
     if np.any(arr > max_sight_range + 1e-9):
-        raise ValueError(f"{who} {d!r} is above this environment's maximum sight range {max_sight_range:g}")
+        raise ValueError(f"{who} {shown(d)} is above this environment's maximum sight range {max_sight_range:g}")
     return arr
+
+
+MAX_N_ENVS = 1024
+"""Most envs in one `VecEnv`. The largest combat env the scenario bounds allow (64 units a side) holds
+about 4.4 MB per env (pymunk spaces, observations, states and their copies), so 1024 of them take
+about 4.5 GB of this machine's 24 GB, leaving the rest to the learner and its replay buffer."""
+MAX_BATCH_BYTES = 2 << 30
+"""Most bytes of observations and states (float32) one `VecEnv` may hold per step, for the envs whose
+single observation is large (grid worlds at long sight ranges, many agents): the whole footprint is
+about 6x this (copies, final observations, the package's own state), within 24 GB."""
 
 
 def check_n_envs(n_envs: Any) -> int:
     if isinstance(n_envs, (bool, np.bool_)) or not isinstance(n_envs, (int, np.integer)) or n_envs < 1:
         raise ValueError(f"n_envs must be a positive integer, got {n_envs!r}")
+    if n_envs > MAX_N_ENVS:
+        raise ValueError(f"n_envs must be at most {MAX_N_ENVS:,} (the bound for one VecEnv), got {int(n_envs)}")
     return int(n_envs)
+
+
+def check_batch_memory(n_envs: int, n_agents: int, obs_dim: int, state_dim: int, name: str) -> None:
+    """Refuse a batch whose observations and states would take more than MAX_BATCH_BYTES, before any
+    env is built: naming n_envs, the value and how many envs of this scenario fit."""
+    per_env = 4 * (n_agents * obs_dim + state_dim)
+    if n_envs * per_env > MAX_BATCH_BYTES:
+        raise ValueError(f"n_envs must be at most {max(MAX_BATCH_BYTES // per_env, 0):,} for {name} (each env's "
+                         f"observations and states take {per_env / 2 ** 20:.1f} MiB; the bound for one VecEnv is "
+                         f"{MAX_BATCH_BYTES / 2 ** 30:g} GiB), got {n_envs}")
 
 
 def check_seed(seed: Any, who: str = "seed") -> int | None:
@@ -254,19 +287,24 @@ class VecEnv(ABC):
                 f"expected {self.n_agents} actions per env for {self.n_envs} env(s) (shape "
                 f"({self.n_envs}, {self.n_agents})), got shape {acts.shape}")
         if acts.dtype.kind not in "iu":
-            if acts.dtype.kind == "f" and np.all(acts == np.round(acts)):
-                raise ValueError(f"actions must be integers, got floats {acts.tolist()}")
-            raise ValueError(f"actions must be integers, got dtype {acts.dtype}")
-        acts = acts.astype(np.int64)
+            whole = np.asarray(actions, dtype=object).reshape(acts.shape)
+            if not all(isinstance(x, (int, np.integer)) and not isinstance(x, (bool, np.bool_)) for x in whole.flat):
+                if acts.dtype.kind == "f" and np.all(acts == np.round(acts)):
+                    raise ValueError(f"actions must be integers, got floats {acts.tolist()}")
+                raise ValueError(f"actions must be integers, got dtype {acts.dtype}")
+            acts = whole  # integers no one numpy dtype holds (beyond 64 bits, or mixed with uint64)
         avail = self.get_avail_actions()
-        bad_range = (acts < 0) | (acts >= self.n_actions)
-        ok = ~bad_range & (np.take_along_axis(avail, np.clip(acts, 0, self.n_actions - 1)[..., None], -1)[..., 0] > 0)
+        given = acts
+        bad_range = ((acts < 0) | (acts >= self.n_actions)).astype(bool)  # on the values given, not wrapped
+        acts = np.where(bad_range, 0, acts).astype(np.int64)
+        ok = ~bad_range & (np.take_along_axis(avail, acts[..., None], -1)[..., 0] > 0)
         if not ok.all():
             e, a = map(int, np.argwhere(~ok)[0])
-            act = int(acts[e, a])
             where = f"env {e}, " if self.n_envs > 1 else ""
             if bad_range[e, a]:
-                raise ValueError(f"{where}agent {a}: action {act} is out of range 0..{self.n_actions - 1}")
+                raise ValueError(f"{where}agent {a}: action {shown(int(given[e, a]))} is out of range "
+                                 f"0..{self.n_actions - 1}")
+            act = int(acts[e, a])
             legal = np.flatnonzero(avail[e, a]).tolist()
             raise ValueError(f"{where}agent {a}: action {act} ({self.action_name(act)}) is not available; "
                              f"available actions: {legal}")
@@ -376,7 +414,8 @@ class SingleEnv:
         acts = np.asarray(actions) if not isinstance(actions, np.ndarray) else actions
         if acts.ndim != 1:
             raise ValueError(f"expected {self.n_agents} actions (one per agent), got shape {acts.shape}")
-        rewards, terminated, infos = self.vec.step(acts[None])
+        # anything but plain ints goes on as given, so that an error shows the values as given
+        rewards, terminated, infos = self.vec.step(acts[None] if acts.dtype.kind in "iu" else [actions])
         return float(rewards[0]), bool(terminated[0]), infos[0]
 
     def get_obs(self) -> np.ndarray:

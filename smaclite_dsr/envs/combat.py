@@ -19,7 +19,7 @@ from typing import Any
 
 import numpy as np
 
-from smaclite_dsr.envs.base import VecEnv, check_n_envs, check_seed
+from smaclite_dsr.envs.base import VecEnv, check_batch_memory, check_n_envs, check_seed
 from smaclite_dsr.envs.combat_features import (
     N_FIXED_ACTIONS,
     FeatureLayout,
@@ -30,7 +30,7 @@ from smaclite_dsr.envs.combat_features import (
 from smaclite_dsr.envs.combat_rules import REWARD_SCALE_RATE, battle_outcome, issue_orders
 from smaclite_dsr.envs.entity_features import EntityLayout, compute_entities, compute_obs_mask
 from smaclite_dsr.envs.rosters import DynamicRoster, FixedRoster
-from smaclite_dsr.scenario.combat import CombatScenario
+from smaclite_dsr.scenario.combat import MAX_MAP_SIZE, CombatScenario
 from smaclite_dsr.scenario.dynamic import DynamicTeamScenario
 from smaclite_dsr.sim import BattleWorld, UnitTable
 
@@ -79,8 +79,10 @@ class CombatVecEnv(VecEnv):
             type_names=scenario.unit_types, shields=self.layout.ally_shields or self.layout.enemy_shields)
         self.obs_dim = self.layout.obs_dim
         self.state_dim = (self.n_agents * self.obs_dim if state == "concat_obs" else self.layout.global_state_dim)
+        check_batch_memory(n_envs, self.n_agents, self.obs_dim, self.state_dim, self.name)
         self.episode_limit = scenario.episode_limit
-        self.max_sight_range = float("inf")
+        self.max_sight_range = MAX_MAP_SIZE
+        """The scenario files' bound: no map is wider, so no range sees more."""
         self.return_scale = scenario.return_scale
         self.onehot = np.full(len(t), -1, dtype=np.int64)
         for i, name in enumerate(scenario.unit_types):

@@ -36,7 +36,7 @@ class GridVecEnv(VecEnv):
         self._seed(seed)
 
     def _check_whole(self, d: Any) -> None:
-        arr = check_sight_range(d, self.max_sight_range)
+        arr = check_sight_range(d, self.max_sight_range, max_ndim=2)  # (envs, agents) for per-agent ranges
         if np.any(arr != np.round(arr)):
             raise ValueError(f"{self.name}: a sight range is a whole number of grid cells, got {d!r}")
 

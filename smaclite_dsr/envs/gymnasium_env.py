@@ -39,7 +39,7 @@ import gymnasium
 import numpy as np
 from gymnasium import spaces
 
-from smaclite_dsr.envs.base import SingleEnv
+from smaclite_dsr.envs.base import SingleEnv, check_seed
 
 ID_PREFIX = "smaclite_dsr/"
 ANY_SCENARIO_ID = f"{ID_PREFIX}scenario-v0"
@@ -81,7 +81,7 @@ class GymnasiumEnv(gymnasium.Env):
         if seed is None:
             seed = self._pending_seed
         self._pending_seed = None
-        super().reset(seed=seed)
+        super().reset(seed=check_seed(seed))  # the package's ValueError, not gymnasium's own error
         unknown = sorted(set(options or {}) - {"sight_range"})
         if unknown:
             raise ValueError(f"unknown reset option(s) {unknown}; the one option is 'sight_range'")
@@ -112,7 +112,7 @@ class GymnasiumEnv(gymnasium.Env):
     # ----- what frameworks read from env.unwrapped --------------------------------------------------
     def seed(self, seed: int | None = None) -> None:
         """Seed the episodes from the next reset on (gymma calls `env.unwrapped.seed(seed)`)."""
-        self._pending_seed = None if seed is None else int(seed)
+        self._pending_seed = check_seed(seed)
 
     def get_obs(self) -> np.ndarray:
         return self.env.get_obs()

@@ -28,7 +28,7 @@ from typing import Any
 import numpy as np
 from rware.warehouse import Action, Warehouse
 
-from smaclite_dsr.envs.base import check_sight_range
+from smaclite_dsr.envs.base import check_batch_memory, check_n_envs, check_sight_range
 from smaclite_dsr.envs.gridworld import GridVecEnv
 from smaclite_dsr.scenario.grid import RWAREScenario
 
@@ -62,17 +62,20 @@ class RWAREVecEnv(GridVecEnv):
         self.scenario = scenario
         self.name = scenario.name
         d = scenario.sight_range if sight_range is None else sight_range
+        largest = max(scenario.grid_size)  # from any cell, this range sees the whole warehouse
         if max_sight_range is None:
-            max_sight_range = max(scenario.sight_range, float(np.max(check_sight_range(d, float("inf")))))
+            max_sight_range = max(scenario.sight_range, float(np.max(check_sight_range(d, largest))))
         if (isinstance(max_sight_range, bool) or not isinstance(max_sight_range, (int, float, np.number))
-                or max_sight_range < 1 or max_sight_range != int(max_sight_range)):
-            raise ValueError(f"{self.name}: max_sight_range must be a whole number of grid cells >= 1, "
-                             f"got {max_sight_range!r}")
+                or not 1 <= max_sight_range <= largest or max_sight_range != int(max_sight_range)):
+            raise ValueError(f"{self.name}: max_sight_range must be a whole number of grid cells in 1..{largest} "
+                             f"(the largest side of the {'x'.join(map(str, scenario.grid_size))} warehouse sees "
+                             f"all of it), got {max_sight_range!r}")
         self.sensor_range = int(max_sight_range)
         self.n_agents = scenario.n_agents
         self.n_actions = len(Action)
         self.obs_dim = obs_length(self.sensor_range)
         self.state_dim = self.n_agents * self.obs_dim
+        check_batch_memory(check_n_envs(n_envs), self.n_agents, self.obs_dim, self.state_dim, self.name)
         self.episode_limit = scenario.episode_limit
         self.max_sight_range = float(self.sensor_range)
         self.return_scale = scenario.return_scale

@@ -48,14 +48,22 @@ MAX_EPISODE_LIMIT = 100_000
 MAX_LEVEL = 1000
 
 
-def _sight(f: Fields, default: int, largest: int | None = None) -> int:
-    """A sight range in whole grid cells (a number like 6 or 6.0), at most `largest`."""
+def _sight(f: Fields, default: int, rows: int, cols: int) -> int:
+    """A sight range in whole grid cells (a number like 6 or 6.0), at most the grid's largest side:
+    from any cell, that range already sees the whole grid (a larger one is refused, not clamped, as
+    it would see nothing more)."""
     value = f.float("sight_range", default, positive=True, max=MAX_SIDE)
     f.check(value == int(value), "sight_range", "a whole number of grid cells", f.raw("sight_range", default))
-    if largest is not None:
-        f.check(value <= largest, "sight_range", f"at most {largest} (the largest side of the field; "
-                "that range already sees the whole field)", f.raw("sight_range", default))
+    f.check(value <= max(rows, cols), "sight_range", f"at most {max(rows, cols)} (the largest side of the "
+            f"{rows}x{cols} grid; that range already sees the whole grid)", f.raw("sight_range", default))
     return int(value)
+
+
+def max_food(rows: int, cols: int) -> int:
+    """The most food lbforaging can place on a rows x cols field: it keeps food off the border and
+    never puts two food side by side or diagonally adjacent, so at most one per 2x2 block of the
+    interior."""
+    return -(-(rows - 2) // 2) * -(-(cols - 2) // 2)
 
 
 @dataclass(frozen=True)
@@ -116,11 +124,17 @@ def parse_lbf(data: dict, source: str) -> LBFScenario:
         f.fail("field_size", "an integer or a list [rows, cols] of integers", raw_size)
     # lbforaging places food in rows and columns 1..side-2, away from the border.
     f.check(3 <= min(size) and max(size) <= MAX_SIDE, "field_size", f"sides of 3 to {MAX_SIDE} cells", raw_size)
+    rows, cols = size
     players = f.int("players", min=1, max=MAX_AGENTS)
-    max_num_food = f.int("max_num_food", min=1, max=size[0] * size[1])
-    f.check(players + max_num_food <= size[0] * size[1] // 2, "players",
-            f"at most {size[0] * size[1] // 2 - max_num_food} players (with {max_num_food} food on a "
-            f"{size[0]}x{size[1]} field)", players)
+    f.check(players < rows * cols // 2, "players", f"at most {rows * cols // 2 - 1} players on a {rows}x{cols} "
+            "field (players and food take at most half of its cells)", players)
+    max_num_food = f.int("max_num_food", min=1)
+    f.check(max_num_food <= max_food(rows, cols), "max_num_food", f"at most {max_food(rows, cols)} food on a "
+            f"{rows}x{cols} field (lbforaging keeps food off the border and apart: one per 2x2 block of the "
+            "interior)", max_num_food)
+    f.check(players + max_num_food <= rows * cols // 2, "max_num_food", f"at most {rows * cols // 2 - players} "
+            f"food with {players} players (players and food take at most half of the {rows * cols} cells)",
+            max_num_food)
     force_coop = f.bool("force_coop", False)
     min_pl = f.int("min_player_level", 1, min=1, max=MAX_LEVEL)
     max_pl = f.int("max_player_level", 2, min=1, max=MAX_LEVEL)
@@ -133,7 +147,7 @@ def parse_lbf(data: dict, source: str) -> LBFScenario:
         name=name, source=source, episode_limit=episode_limit, field_size=size, players=players,
         max_num_food=max_num_food, force_coop=force_coop, min_player_level=min_pl, max_player_level=max_pl,
         min_food_level=min_fl, max_food_level=max_fl, penalty=f.float("penalty", 0.0, min=0.0, max=1e6),
-        sight_range=float(_sight(f, max(size), largest=max(size))),
+        sight_range=float(_sight(f, max(size), rows, cols)),
         return_scale=f.float("return_scale", 1.0, positive=True, max=1e9), description=f.str("description", ""),
         avail_actions=f.str("avail_actions", "valid", choices=LBF_AVAIL_ACTIONS),
     )
@@ -211,7 +225,7 @@ def parse_rware(data: dict, source: str) -> RWAREScenario:
         name=name, source=source, episode_limit=episode_limit, shelf_columns=shelf_columns,
         shelf_rows=shelf_rows, column_height=column_height, n_agents=n_agents, request_queue_size=queue,
         max_inactivity_steps=inactivity, reward_type=f.str("reward_type", "individual", choices=RWARE_REWARD_TYPES),
-        sight_range=float(_sight(f, 1, largest=MAX_SIDE)), return_scale=f.float("return_scale", 1.0, positive=True,
+        sight_range=float(_sight(f, 1, rows, cols)), return_scale=f.float("return_scale", 1.0, positive=True,
                                                                                   max=1e9),
         description=f.str("description", ""),
     )
