@@ -82,7 +82,10 @@ def check_yaml_bounds(text: str) -> None:
     parser's events (no recursion, no node built), stopping at the first bound crossed. An anchored
     node's expanded size and height are recorded when it ends, so an alias costs what its node costs;
     an alias to a node still open (a recursive structure) is refused, as nothing can expand it."""
-    size = len(text.encode("utf-8", "surrogatepass"))
+    try:
+        size = len(text.encode("utf-8"))
+    except UnicodeEncodeError as exc:  # e.g. a command-line argument of bytes that are not UTF-8
+        raise ConfigError(f"not UTF-8 text (character {exc.start + 1} cannot be encoded)") from None
     if size > MAX_YAML_BYTES:
         raise ConfigError(f"{size:,} bytes, over the bound of {MAX_YAML_BYTES:,} bytes (1 MiB) for a YAML file")
     anchors: dict[str, tuple[int, int]] = {}
@@ -134,10 +137,11 @@ def parse_yaml(text: str) -> Any:
     check_yaml_bounds(text)
     try:
         return yaml.load(text, Loader=_UniqueKeyLoader)  # noqa: S506 - a SafeLoader subclass
-    except ValueError as exc:  # Python's own refusals while constructing a value, e.g. an int of 5,000 digits
-        if isinstance(exc, ConfigError):
-            raise
-        raise ConfigError(f"a value YAML cannot construct: {exc}") from None
+    except (yaml.YAMLError, ConfigError):
+        raise
+    except Exception as exc:  # noqa: BLE001 - PyYAML's constructors on values they do not expect: an int of
+        # 5,000 digits (Python refuses it), a date 2001-13-45, `!!timestamp x` (an AttributeError inside PyYAML)
+        raise ConfigError(f"a value YAML cannot construct ({type(exc).__name__}: {exc})") from None
 
 
 def load_yaml(path: str | Path) -> dict:

@@ -204,8 +204,8 @@ def _bomb(levels, fan=10):
 
 
 @pytest.mark.parametrize("name,text,message", [
-    ("deep", "a: " + "[" * 500 + "]" * 500 + "\n", r"YAML nested deeper than 64 levels \(the bound, aliases expanded\), "
-                                                   r"at line 1"),
+    ("deep", "a: " + "[" * 500 + "]" * 500 + "\n",
+     r"YAML nested deeper than 64 levels \(the bound, aliases expanded\), at line 1"),
     ("deep-map", "".join("  " * i + f"k{i}:\n" for i in range(200)) + "  " * 200 + "x: 1\n",
      r"nested deeper than 64 levels .* at line 65"),
     ("laughs", _bomb(10), r"more than 20,000 YAML nodes once aliases are expanded \(the bound\), at line 6"),
@@ -213,7 +213,9 @@ def _bomb(levels, fan=10):
     ("tall-chain", "l0: &l0 [x]\n" + "".join(f"l{i}: &l{i} [*l{i - 1}]\n" for i in range(1, 100)),
      r"nested deeper than 64 levels \(the bound, aliases expanded\), at line 64"),
     ("recursive", "name: r\nx: &x [1, *x]\n", r"alias \*x at line 2 refers to a node that contains it"),
-    ("digits", "name: d\nepisode_limit: " + "9" * 5000 + "\n", r"a value YAML cannot construct: Exceeds the limit"),
+    ("digits", "name: d\nepisode_limit: " + "9" * 5000 + "\n",
+     r"a value YAML cannot construct \(ValueError: Exceeds the limit"),
+    ("timestamp", "name: t\nepisode_limit: !!timestamp x\n", r"a value YAML cannot construct \(AttributeError: "),
     ("huge", "name: h\ndescription: " + "x" * 5_000_000 + "\n", r"5,000,022 bytes, over the bound of 1,048,576 "
                                                                r"bytes \(1 MiB\)"),
 ])
@@ -247,6 +249,9 @@ def test_an_alias_bomb_in_a_set_override_is_refused(capsys):
     assert main(["3m", "qmix", "--set", f"env_args.junk={bomb}", "--no-progress"]) == 2
     err = capsys.readouterr().err
     assert "--set env_args.junk: more than 20,000 YAML nodes" in err and "Traceback" not in err
+    assert main(["3m", "qmix", "--set", "lr=\udcff", "--no-progress"]) == 2  # a byte that is not UTF-8
+    err = capsys.readouterr().err
+    assert "--set lr: not UTF-8 text (character 1 cannot be encoded)" in err and "Traceback" not in err
 
 
 def test_the_pure_python_loader_gives_the_same_answers():
