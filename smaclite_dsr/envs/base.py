@@ -54,25 +54,27 @@ def check_sight_range(d: Any, max_sight_range: float, who: str = "sight range", 
         raise ValueError(f"{who} must be a number or a list of numbers, got {shown(d)}")
     if isinstance(d, (list, tuple)) and any(isinstance(x, (bool, np.bool_)) for x in np.ravel(np.asarray(d, dtype=object))):
         raise ValueError(f"{who} must be numbers (not bool values), got {shown(d)}")
+    above = f"{who} {shown(d)} is above this environment's maximum sight range {max_sight_range:g}"
     try:
         arr = np.asarray(d)
         if arr.dtype == object:  # integers beyond 64 bits: compare them as floats (an overflow is +inf)
             arr = np.asarray(d, dtype=np.float64)
     except OverflowError:
-        raise ValueError(f"{who} {shown(d)} is above this environment's maximum sight range {max_sight_range:g}") from None
+        raise ValueError(above) from None
     except (ValueError, TypeError):  # ragged nested lists, objects that are not numbers
         raise ValueError(f"{who} must be a number or a flat list of numbers, got {shown(d)}") from None
     if arr.dtype.kind not in "iuf":
         raise ValueError(f"{who} must be numbers (not {arr.dtype.name} values), got {shown(d)}")
     if arr.ndim > max_ndim or (n is not None and arr.ndim == 1 and arr.shape[0] != n):
         count = f"one value or {n} (one per env)" if n is not None else "one value or a flat list"
-        raise ValueError(f"{who}: expected {count}, got {arr.shape[0] if arr.ndim == 1 else arr.shape} values: {shown(d)}"
+        got = arr.shape[0] if arr.ndim == 1 else arr.shape
+        raise ValueError(f"{who}: expected {count}, got {got} values: {shown(d)}"
                          + ("; use set_agent_sight_ranges for one range per agent" if arr.ndim > 1 else ""))
     arr = arr.astype(np.float64)
     if arr.size == 0 or not np.all(np.isfinite(arr)) or np.any(arr <= 0):
         raise ValueError(f"{who} must be positive and finite, got {shown(d)}")
     if np.any(arr > max_sight_range + 1e-9):
-        raise ValueError(f"{who} {shown(d)} is above this environment's maximum sight range {max_sight_range:g}")
+        raise ValueError(above)
     return arr
 
 
