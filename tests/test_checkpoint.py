@@ -59,8 +59,7 @@ def test_truncated_corrupted_and_unfinished_files_are_rejected_naming_the_file(t
         checkpoint.load_model(path)
     # a file whose checksum matches but that torch cannot read
     path.write_bytes(b"not a checkpoint")
-    checkpoint._write_atomic(checkpoint._checksum_path(path),
-                             f"{__import__('hashlib').sha256(b'not a checkpoint').hexdigest()}\n".encode())
+    checkpoint._checksum_path(path).write_text(f"{__import__('hashlib').sha256(b'not a checkpoint').hexdigest()}\n")
     with pytest.raises(CheckpointError, match="model_100.pt: unreadable"):
         checkpoint.load_model(path)
     checkpoint._checksum_path(path).unlink()

@@ -1,4 +1,5 @@
-"""Run test episodes from a run's latest checkpoint and print the result.
+"""Run test episodes from a run's latest checkpoint (or --model) and print the result. A damaged model
+file is refused, naming the newest intact one before it.
 
 The policy plays with its evaluation epsilon (PPO: sampling from itself) at the controller's evaluation
 range (DSR: the range with the best window mean; fixed: its range; schedule: the current phase's), unless
@@ -18,7 +19,8 @@ from pathlib import Path
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("run_dir", metavar="RUN_DIR", help="a run folder (holds config.yaml and checkpoints/)")
-    parser.add_argument("--checkpoint", metavar="PATH", help="a model_<step>.pt file (default: the latest)")
+    parser.add_argument("--model", "--checkpoint", dest="model", metavar="PATH",
+                        help="a model_<step>.pt file (default: the latest)")
     parser.add_argument("--episodes", type=int, metavar="N", help="test episodes (default: the run's test_episodes)")
     parser.add_argument("--sight", type=float, metavar="D", help="sight range (default: the controller's choice)")
     parser.add_argument("--epsilon", type=float, metavar="E",
@@ -58,7 +60,7 @@ def run(args: argparse.Namespace) -> int:
             return error(f"--gif: {exc}")
     try:
         cfg = load_run_config(args.run_dir)
-        path = Path(args.checkpoint) if args.checkpoint else checkpoint.latest_model(args.run_dir)
+        path = Path(args.model) if args.model else checkpoint.latest_model(args.run_dir)
     except (ConfigError, FileNotFoundError) as exc:
         return error(str(exc))
     if args.epsilon is not None:
@@ -79,7 +81,16 @@ def run(args: argparse.Namespace) -> int:
     except ValueError as exc:
         return error(str(exc))
     info = env.get_env_info()
-    state = checkpoint.load_model(path, device)
+    try:
+        state = checkpoint.load_model(path, device)
+    except checkpoint.CheckpointError as exc:
+        env.close()
+        match = checkpoint.MODEL_RE.search(path.name)
+        older = checkpoint.newest_intact_model(args.run_dir, before=int(match.group(1)) if match else None)
+        if older is None:
+            return error(f"{exc}; no older intact model in {checkpoint.checkpoint_dir(args.run_dir)}")
+        return error(f"{exc}; the newest intact model before it is {older[1].name} (step {older[0]:,}): "
+                     f"evaluate that one with --model {older[1]}")
     learner_cls, _ = LEARNERS[cfg.learner]
     learner = learner_cls.from_env_info(cfg.algo, info, device)
     learner.load_state_dict(state["learner"], agent_only=True)

@@ -30,7 +30,7 @@ from smaclite_dsr.scenario import known_scenarios
 from smaclite_dsr.sight import spec_from_cli
 from smaclite_dsr.sight.cost import COSTS
 from smaclite_dsr.sight.spec import CONTROLLERS
-from smaclite_dsr.train import checkpoint
+from smaclite_dsr.train import checkpoint, files
 from smaclite_dsr.train import config as config_mod
 from smaclite_dsr.train.run_lock import RunLockedError, check_free
 from smaclite_dsr.validate import ConfigError
@@ -157,7 +157,11 @@ def run(args: argparse.Namespace) -> int:
             if not args.overwrite:
                 return _error(f"{run_dir} already holds a run: continue it with --resume {run_dir}, "
                               "or pass --overwrite (or another --variant/--seed)")
-            shutil.rmtree(run_dir)
+            try:
+                with files.writing(run_dir):
+                    shutil.rmtree(run_dir)
+            except OSError as exc:
+                return _error(str(exc))
     print(f"run {run_dir}\n  {scenario_label(cfg.scenario)} | {cfg.trainer} ({cfg.learner}, {_algo_label(cfg.algo)}) | "
           f"sight {cfg.sight.variant()} | t_max {cfg.t_max:,} | "
           f"seed {cfg.seed} | {cfg.device}", file=sys.stderr)
@@ -174,6 +178,8 @@ def run(args: argparse.Namespace) -> int:
         result = train(cfg, run_dir, resume=bool(args.resume), progress=not args.no_progress)
     except ValueError as exc:
         return _error(str(exc))
+    except OSError as exc:  # a full or read-only disk, a path through a file: one line, and what to do next
+        return _error(f"{_write_error(exc)}; {_after_write_error(run_dir)}")
     line = f"step {cfg.t_max:,}: test return {result.get('test/return_mean', float('nan')):.4f}"
     if "test/win_rate" in result:
         line += f", win rate {result['test/win_rate']:.3f}"
@@ -181,6 +187,22 @@ def run(args: argparse.Namespace) -> int:
                   if k.startswith("sight/eval_range_")) or f"{result.get('sight/eval_range', float('nan')):g}"
     print(f"{line} (d = {d}); logs in {run_dir}")
     return 0
+
+
+def _write_error(exc: OSError) -> str:
+    if isinstance(exc, files.RunWriteError):
+        return str(exc)
+    return f"cannot write {exc.filename}: {exc.strerror}" if exc.filename else f"cannot write the run: {exc}"
+
+
+def _after_write_error(run_dir: Path) -> str:
+    """What to do once the disk is fixed: resume from the checkpoints (left as they were), or start over."""
+    newest = checkpoint.newest_resume(run_dir)
+    if newest is not None:
+        return (f"the checkpoints are as they were (the newest, {newest.name}); once that is fixed, continue with "
+                f"smaclite-train --resume {run_dir}")
+    again = " with --overwrite" if (run_dir / "config.yaml").exists() else ""
+    return f"no checkpoint was written yet; once that is fixed, run the command again{again}"
 
 
 def _new_config(args: argparse.Namespace):

@@ -6,8 +6,9 @@
   networks, controller, RNG states, counters, running summaries, and the replay buffer when
   `save_buffer`); the two newest are kept, the older one being the fallback.
 
-Every file is written atomically (a temporary file, flushed to disk, then renamed) and gets a
-`<file>.sha256` beside it, written the same way once the file is complete. Loading verifies the
+Every file is written atomically with a `<file>.sha256` beside it (both written to temporary files,
+flushed to disk, then renamed: `files.write_atomic`), so a full or read-only disk leaves the
+checkpoints as they were and no temporary file behind. Loading verifies the
 checksum, that torch can read the file, and that every weight and buffer value is finite; a file that
 fails is rejected with a `CheckpointError` naming it, and resuming falls back to the newest intact
 resume file with a message on stderr.
@@ -16,7 +17,6 @@ from __future__ import annotations
 
 import hashlib
 import io
-import os
 import re
 import sys
 from pathlib import Path
@@ -24,6 +24,8 @@ from typing import Any, Iterator
 
 import numpy as np
 import torch
+
+from smaclite_dsr.train import files
 
 MODEL_RE = re.compile(r"model_(\d+)\.pt$")
 RESUME_RE = re.compile(r"resume_(\d+)\.pt$")
@@ -55,27 +57,19 @@ def set_rng_state(rng: np.random.Generator, state: dict[str, Any]) -> None:
 
 
 # ----- writing ---------------------------------------------------------------------------------------
-def _write_atomic(path: Path, data: bytes) -> None:
-    tmp = path.with_name(path.name + ".tmp")
-    with open(tmp, "wb") as fh:
-        fh.write(data)
-        fh.flush()
-        os.fsync(fh.fileno())
-    os.replace(tmp, path)
-
-
 def _checksum_path(path: Path) -> Path:
     return path.with_name(path.name + ".sha256")
 
 
 def _save(obj: Any, path: Path) -> None:
-    """The file, then its checksum: a file without a matching checksum is one whose write did not finish."""
+    """The file and its checksum, both written in full before either is renamed into place: a failed
+    write (a full disk) leaves the files of that name as they were; a crash between the two renames
+    leaves a checksum that does not match, so the file reads as damaged and is skipped."""
     buf = io.BytesIO()
     torch.save(obj, buf)
     data = buf.getvalue()
-    _checksum_path(path).unlink(missing_ok=True)
-    _write_atomic(path, data)
-    _write_atomic(_checksum_path(path), f"{hashlib.sha256(data).hexdigest()}  {path.name}\n".encode())
+    checksum = f"{hashlib.sha256(data).hexdigest()}  {path.name}\n".encode()
+    files.write_atomic([(path, data), (_checksum_path(path), checksum)])
 
 
 def _tensors(arrays: dict[str, np.ndarray]) -> dict[str, torch.Tensor]:
@@ -91,16 +85,15 @@ def _prune(folder: Path, pattern: re.Pattern, keep: int) -> None:
     if keep <= 0:
         return
     for _, path in _numbered(folder, pattern)[:-keep]:
-        _checksum_path(path).unlink(missing_ok=True)
-        path.unlink(missing_ok=True)
+        files.remove(_checksum_path(path))
+        files.remove(path)
 
 
 def save(run_dir: str | Path, t_env: int, model: dict[str, Any], resume: dict[str, Any],
          buffer: dict[str, Any] | None, keep_checkpoints: int = 0) -> Path:
     """Write model_<t_env>.pt, then resume_<t_env>.pt (buffer arrays as tensors), then prune old files.
     Returns the model file."""
-    folder = checkpoint_dir(run_dir)
-    folder.mkdir(parents=True, exist_ok=True)
+    folder = files.make_dirs(checkpoint_dir(run_dir))
     model_path = folder / f"model_{t_env}.pt"
     _save({"t_env": t_env, **model}, model_path)
     payload = {"t_env": t_env, **resume}
@@ -164,7 +157,13 @@ def verify(path: str | Path, device: str | torch.device = "cpu") -> dict[str, An
 
 def has_resume(run_dir: str | Path) -> bool:
     """Whether the run has a resume file to continue from (intact or not: loading tells)."""
-    return bool(_numbered(checkpoint_dir(run_dir), RESUME_RE))
+    return newest_resume(run_dir) is not None
+
+
+def newest_resume(run_dir: str | Path) -> Path | None:
+    """The newest resume file (intact or not), None when there is none."""
+    found = _numbered(checkpoint_dir(run_dir), RESUME_RE)
+    return found[-1][1] if found else None
 
 
 def load_resume(run_dir: str | Path, device: str | torch.device = "cpu", stream=None) -> dict[str, Any]:
@@ -199,3 +198,17 @@ def latest_model(run_dir: str | Path) -> Path:
 
 def load_model(path: str | Path, device: str | torch.device = "cpu") -> dict[str, Any]:
     return verify(path, device)
+
+
+def newest_intact_model(run_dir: str | Path, before: int | None = None) -> tuple[int, Path] | None:
+    """(t_env, path) of the newest model file that verifies, among those older than step `before`
+    (all when None); None when there is none."""
+    for t_env, path in reversed(_numbered(checkpoint_dir(run_dir), MODEL_RE)):
+        if before is not None and t_env >= before:
+            continue
+        try:
+            verify(path)
+        except CheckpointError:
+            continue
+        return t_env, path
+    return None

@@ -30,6 +30,7 @@ from smaclite_dsr.learners import LEARNERS
 from smaclite_dsr.paths import trainer_dir
 from smaclite_dsr.scenario import load_scenario
 from smaclite_dsr.sight import SightSpec
+from smaclite_dsr.train import files
 from smaclite_dsr.validate import _REQUIRED, ConfigError, Fields, load_yaml, parse_yaml
 
 ENV_KINDS = ("combat", "dynamic_team", "lbf", "rware")
@@ -361,7 +362,7 @@ def load_run_config(run_dir: str | Path) -> TrainConfig:
 
 def write_run_config(cfg: TrainConfig, run_dir: str | Path) -> Path:
     path = Path(run_dir) / "config.yaml"
-    path.write_text(yaml.safe_dump(cfg.to_dict(), sort_keys=False))
+    files.write_atomic([(path, yaml.safe_dump(cfg.to_dict(), sort_keys=False).encode())])  # resume reads it
     return path
 
 

@@ -17,6 +17,8 @@ from typing import Any, Mapping
 
 import numpy as np
 
+from smaclite_dsr.train import files
+
 NAMESPACES = ("test/", "train/", "losses/", "sight/")
 METRICS_FILE, SIGHT_FILE = "metrics.jsonl", "sight.jsonl"
 
@@ -30,17 +32,21 @@ class RunLogger:
             for name in (METRICS_FILE, SIGHT_FILE):
                 self._truncate(name, purge_step)
         self.writer = None
+        self.events = self.run_dir / "events.out.tfevents.*"
+        """TensorBoard's event files, as an error names them (TensorBoard writes in its own thread and
+        raises a failed write, such as a full disk, at the next call)."""
         if tensorboard:
             from torch.utils.tensorboard import SummaryWriter
 
-            self.writer = SummaryWriter(str(self.run_dir), purge_step=purge_step)
+            with files.writing(self.events):
+                self.writer = SummaryWriter(str(self.run_dir), purge_step=purge_step)
 
     def _truncate(self, name: str, step: int) -> None:
         path = self.run_dir / name
         if not path.exists():
             return
         kept = [json.dumps(row) for row in read_jsonl(path) if row["step"] <= step]
-        path.write_text("".join(line + "\n" for line in kept))
+        files.write_atomic([(path, "".join(line + "\n" for line in kept).encode())])
 
     @staticmethod
     def _check(key: str) -> None:
@@ -50,7 +56,8 @@ class RunLogger:
     def scalar(self, key: str, value: float, step: int) -> None:
         self._check(key)
         if self.writer is not None and value is not None and math.isfinite(value):
-            self.writer.add_scalar(key, value, step)
+            with files.writing(self.events):
+                self.writer.add_scalar(key, value, step)
 
     def scalars(self, values: Mapping[str, float], step: int) -> None:
         for key, value in values.items():
@@ -60,29 +67,30 @@ class RunLogger:
         self._check(key)
         values = np.asarray(values, dtype=np.float64)
         if self.writer is not None and values.size:
-            self.writer.add_histogram(key, values, step)
+            with files.writing(self.events):
+                self.writer.add_histogram(key, values, step)
 
     def test_point(self, step: int, record: Mapping[str, Any]) -> None:
         """A test point: its scalars to TensorBoard, the whole record to metrics.jsonl."""
         for key, value in record.items():
             if key.startswith(NAMESPACES) and isinstance(value, (int, float)):
                 self.scalar(key, float(value), step)
-        with self.metrics_path.open("a") as fh:
-            fh.write(json.dumps({"step": step, **record}) + "\n")
+        files.append_line(self.metrics_path, json.dumps({"step": step, **record}))
 
     def sight_interval(self, step: int, record: Mapping[str, Any]) -> None:
         """The sight ranges chosen over a log interval (see `Run.sight_interval`), to sight.jsonl."""
-        with self.sight_path.open("a") as fh:
-            fh.write(json.dumps({"step": step, **record}) + "\n")
+        files.append_line(self.sight_path, json.dumps({"step": step, **record}))
 
     def flush(self) -> None:
         if self.writer is not None:
-            self.writer.flush()
+            with files.writing(self.events):
+                self.writer.flush()
 
     def close(self) -> None:
         if self.writer is not None:
-            self.writer.close()
-            self.writer = None
+            writer, self.writer = self.writer, None
+            with files.writing(self.events):
+                writer.close()
 
 
 def read_metrics(run_dir: str | Path) -> list[dict]:

@@ -39,7 +39,7 @@ import torch
 from smaclite_dsr.envs import make_vec_env
 from smaclite_dsr.learners import LEARNERS
 from smaclite_dsr.sight import AgentGroups, build_controller, check_servable
-from smaclite_dsr.train import checkpoint
+from smaclite_dsr.train import checkpoint, files
 from smaclite_dsr.train.buffer import EpisodeRecorder, ReplayBuffer, fields_of
 from smaclite_dsr.train.collector import CollectorProcess, finished_episode, play_step
 from smaclite_dsr.train.config import TrainConfig, write_run_config
@@ -214,7 +214,7 @@ class Run:
                 self.buffer.load_state_dict(state["buffer"])
             checkpoint.set_rng_state(self.rng, state["rng"])
             purge = self.counters.t_env + 1
-        self.run_dir.mkdir(parents=True, exist_ok=True)
+        files.make_dirs(self.run_dir)
         write_run_config(cfg, self.run_dir)  # on resume: the same, unless t_max was extended
         self.logger = RunLogger(self.run_dir, purge_step=purge, tensorboard=tensorboard)
         self.start_segment()
@@ -457,41 +457,51 @@ class Run:
         cfg, c = self.cfg, self.counters
         bar = Progress(cfg.t_max, start=c.t_env, enabled=progress)
         self.log_t0, self.log_steps0 = time.perf_counter(), c.t_env
-        while c.t_env < cfg.t_max:
-            if self.collector is not None:
-                self.overlapped_round()
-                bar.update(c.t_env, self.status())
-            elif cfg.runner == "parallel":  # a round: every env's episode, in lock-step until all have ended
-                recording = np.ones(self.n_envs, dtype=bool)
-                while recording.any():
-                    recording[self.step(recording)] = False
+        try:  # the progress line ends even if the run fails (a full disk): its error gets a line of its own
+            while c.t_env < cfg.t_max:
+                if self.collector is not None:
+                    self.overlapped_round()
                     bar.update(c.t_env, self.status())
-                self.after_episodes(np.arange(self.n_envs))
-            else:
-                done = self.step()
-                if done.size:
-                    self.after_episodes(done)
-                bar.update(c.t_env, self.status())
-            if c.updates:  # learning has begun: from here the pace is the run's (see train.progress)
-                bar.steady(c.t_env)
-        if c.last_test_step != c.t_env:
-            self.test()
-        if c.t_env > self.log_steps0:  # the steps since the last summary, if any (each step is logged once)
-            self.log_summaries(c.t_env - self.log_steps0, time.perf_counter() - self.log_t0)
-        self.save()
-        bar.update(c.t_env, self.status(), force=True)
-        bar.close()
+                elif cfg.runner == "parallel":  # a round: every env's episode, in lock-step until all have ended
+                    recording = np.ones(self.n_envs, dtype=bool)
+                    while recording.any():
+                        recording[self.step(recording)] = False
+                        bar.update(c.t_env, self.status())
+                    self.after_episodes(np.arange(self.n_envs))
+                else:
+                    done = self.step()
+                    if done.size:
+                        self.after_episodes(done)
+                    bar.update(c.t_env, self.status())
+                if c.updates:  # learning has begun: from here the pace is the run's (see train.progress)
+                    bar.steady(c.t_env)
+            if c.last_test_step != c.t_env:
+                self.test()
+            if c.t_env > self.log_steps0:  # the steps since the last summary, if any (each step is logged once)
+                self.log_summaries(c.t_env - self.log_steps0, time.perf_counter() - self.log_t0)
+            self.save()
+            bar.update(c.t_env, self.status(), force=True)
+        finally:
+            bar.close()
         return dict(self.last_test)
 
-    def close(self) -> None:
-        if self.collector is not None:
-            self.collector.close()
-        self.logger.close()
-        self.env.close()
-        self.test_env.close()
-        if self.gen_env is not None:
-            self.gen_env.close()
-        self.lock.release()
+    def close(self, after_error: bool = False) -> None:
+        """Release everything; `after_error`: the run is ending on an error, so a failure to flush the
+        logs (the same full disk) is not raised over it."""
+        try:
+            if self.collector is not None:
+                self.collector.close()
+            try:
+                self.logger.close()
+            except files.RunWriteError:
+                if not after_error:
+                    raise
+            self.env.close()
+            self.test_env.close()
+            if self.gen_env is not None:
+                self.gen_env.close()
+        finally:
+            self.lock.release()
 
 
 def finished_step(run_dir: str | Path, t_max: int) -> int | None:
@@ -513,6 +523,9 @@ def train(cfg: TrainConfig, run_dir: str | Path, resume: bool = False, progress:
         return {k: v for k, v in points[-1].items() if k != "step"} if points else {}
     run = Run(cfg, run_dir, resume=resume, tensorboard=tensorboard)
     try:
-        return run.train(progress=progress)
-    finally:
-        run.close()
+        result = run.train(progress=progress)
+    except BaseException:
+        run.close(after_error=True)
+        raise
+    run.close()
+    return result

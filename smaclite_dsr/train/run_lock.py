@@ -22,6 +22,8 @@ import time
 from pathlib import Path
 from typing import Any
 
+from smaclite_dsr.train import files
+
 LOCK_FILE = "run.lock"
 
 
@@ -103,13 +105,14 @@ class RunLock:
         self.held = False
 
     def acquire(self) -> RunLock:
-        self.run_dir.mkdir(parents=True, exist_ok=True)
+        files.make_dirs(self.run_dir)
         record = {"pid": os.getpid(), "host": socket.gethostname(), "started": time.time(),
                   "command": " ".join(sys.argv)}
         tmp = self.path.with_name(f"{LOCK_FILE}.{os.getpid()}.tmp")
         try:
-            tmp.write_text(json.dumps(record) + "\n")
-            with _guard(self.run_dir):
+            with files.writing(self.path):
+                tmp.write_text(json.dumps(record) + "\n")
+            with files.writing(self.path), _guard(self.run_dir):
                 try:
                     os.link(tmp, self.path)  # fails if the lock exists: exclusive, and complete when seen
                 except FileExistsError:
@@ -123,11 +126,14 @@ class RunLock:
             self.held = True
             return self
         finally:
-            tmp.unlink(missing_ok=True)
+            with contextlib.suppress(OSError):  # a read-only disk: there is no temporary file either
+                tmp.unlink(missing_ok=True)
 
     def release(self) -> None:
         if self.held:
             holder = read_holder(self.run_dir)
             if holder and holder.get("pid") == os.getpid() and holder.get("host") == socket.gethostname():
-                self.path.unlink(missing_ok=True)
+                # a lock left by a disk that refuses this is stale once this process ends: taken over
+                with contextlib.suppress(OSError):
+                    self.path.unlink(missing_ok=True)
             self.held = False
