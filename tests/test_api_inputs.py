@@ -169,16 +169,6 @@ def test_huge_n_envs_are_refused_at_once(name, n):
     assert time.perf_counter() - start < 2.0
 
 
-def test_n_envs_of_a_large_env_are_bounded_by_their_memory(tmp_path):
-    path = tmp_path / "lbf-big.yaml"  # 64 players and 3,969 food slots: 12,099 values per observation
-    path.write_text("name: lbf-big\nkind: lbf\nfield_size: 128\nplayers: 64\nmax_num_food: 3969\n")
-    with pytest.raises(ValueError, match=r"n_envs must be at most 346 for lbf-big \(each env's observations and states "
-                                         r"take 5\.9 MiB; the bound for one VecEnv is 2 GiB\), got 1024"):
-        smaclite_dsr.make_vec_env(str(path), 1024)
-    with pytest.raises(ConfigError, match=r"field 'max_num_food': expected at most 3969 food on a 128x128 field"):
-        smaclite_dsr.make_vec_env(str(path), 1, max_num_food=3970)
-
-
 @pytest.mark.parametrize("d", [2 ** 63, 2 ** 70, 1e308, 128, 1000, 12])
 def test_grid_sight_beyond_the_grid_is_refused(d):
     start = time.perf_counter()
@@ -226,6 +216,9 @@ def test_lbf_food_and_players_are_bounded_with_sense(name, food, message):
     with pytest.raises(ConfigError, match=r"field 'max_num_food': expected at most 10 food with 40 players \(players and "
                                           r"food take at most half of the 100 cells\), got 16"):
         smaclite_dsr.load_scenario("lbf-10x10-4p-2f", players=40, max_num_food=16)
+    with pytest.raises(ConfigError, match=r"field 'min_food_level': expected at most 3 with max_food_level null \(food "
+                                          r"levels are drawn up to the sum of the 3 lowest player levels, which can be 3\)"):
+        smaclite_dsr.load_scenario("lbf-10x10-4p-2f", min_food_level=4)  # lbforaging's reset: "low >= high"
 
 
 @pytest.mark.parametrize("name", ["3m", "dt-sz", "lbf-8x8-2p-2f-coop", "rware-tiny-2ag"])
@@ -266,3 +259,25 @@ def test_gymnasium_seeds_are_refused_with_a_value_error(seed):
         env.reset(seed=seed)
     with pytest.raises(ValueError, match=rf"seed must be None or a non-negative integer, got {seed!r}"):
         env.unwrapped.seed(seed)
+
+
+def test_grid_worlds_refuse_more_observation_work_than_a_step_can_do_in_milliseconds():
+    """rware builds each robot's (2R+1)^2 window and lbforaging each player's observation in Python:
+    64 robots at R = 5 took 40 ms a step and 64 players with 3,969 food 190 ms, so a 20-step episode of
+    2 envs would take seconds. The bounds keep every registered task of the packages."""
+    with pytest.raises(ConfigError, match=r"field 'sight_range': expected at most 4,096 observation cells a step "
+                                          r"\(n_agents x \(2R\+1\)\^2, here 64 x 121 = 7,744\): with 64 robots, a "
+                                          r"range of at most 3, got 5"):
+        smaclite_dsr.load_scenario("rware-tiny-2ag", n_agents=64)
+    assert smaclite_dsr.load_scenario("rware-small-2ag", n_agents=19, sight_range=6).n_agents == 19
+    with pytest.raises(ValueError, match=r"rware-small-2ag: max_sight_range \(the sensor range the env is built at: "
+                                         r"the larger of the scenario's and the sight range asked for\) 11: at most "
+                                         r"4,096 observation cells a step"):
+        smaclite_dsr.make_env("rware-small-2ag", n_agents=19, sight_range=11)
+    with pytest.raises(ConfigError, match=r"field 'players': expected players x \(players \+ max_num_food\) at most "
+                                          r"2,048 \(here 49 x 50 = 2,450; lbforaging"):
+        smaclite_dsr.load_scenario("lbf-10x10-4p-2f", players=49, max_num_food=1)
+    with pytest.raises(ConfigError, match=r"field 'max_num_food': expected players x \(players \+ max_num_food\) at "
+                                          r"most 2,048 \(here 32 x 96 = 3,072"):
+        smaclite_dsr.load_scenario("lbf-10x10-4p-2f", players=32, max_num_food=64, field_size=30)
+    assert smaclite_dsr.load_scenario("lbf-10x10-4p-2f", players=9, max_num_food=9, field_size=20).players == 9

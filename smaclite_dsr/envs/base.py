@@ -82,10 +82,6 @@ MAX_N_ENVS = 1024
 """Most envs in one `VecEnv`. The largest combat env the scenario bounds allow (64 units a side) holds
 about 4.4 MB per env (pymunk spaces, observations, states and their copies), so 1024 of them take
 about 4.5 GB of this machine's 24 GB, leaving the rest to the learner and its replay buffer."""
-MAX_BATCH_BYTES = 2 << 30
-"""Most bytes of observations and states (float32) one `VecEnv` may hold per step, for the envs whose
-single observation is large (grid worlds at long sight ranges, many agents): the whole footprint is
-about 6x this (copies, final observations, the package's own state), within 24 GB."""
 
 
 def check_n_envs(n_envs: Any) -> int:
@@ -94,16 +90,6 @@ def check_n_envs(n_envs: Any) -> int:
     if n_envs > MAX_N_ENVS:
         raise ValueError(f"n_envs must be at most {MAX_N_ENVS:,} (the bound for one VecEnv), got {int(n_envs)}")
     return int(n_envs)
-
-
-def check_batch_memory(n_envs: int, n_agents: int, obs_dim: int, state_dim: int, name: str) -> None:
-    """Refuse a batch whose observations and states would take more than MAX_BATCH_BYTES, before any
-    env is built: naming n_envs, the value and how many envs of this scenario fit."""
-    per_env = 4 * (n_agents * obs_dim + state_dim)
-    if n_envs * per_env > MAX_BATCH_BYTES:
-        raise ValueError(f"n_envs must be at most {max(MAX_BATCH_BYTES // per_env, 0):,} for {name} (each env's "
-                         f"observations and states take {per_env / 2 ** 20:.1f} MiB; the bound for one VecEnv is "
-                         f"{MAX_BATCH_BYTES / 2 ** 30:g} GiB), got {n_envs}")
 
 
 def check_seed(seed: Any, who: str = "seed") -> int | None:

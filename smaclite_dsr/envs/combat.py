@@ -19,7 +19,7 @@ from typing import Any
 
 import numpy as np
 
-from smaclite_dsr.envs.base import VecEnv, check_batch_memory, check_n_envs, check_seed
+from smaclite_dsr.envs.base import VecEnv, check_n_envs, check_seed
 from smaclite_dsr.envs.combat_features import (
     N_FIXED_ACTIONS,
     FeatureLayout,
@@ -79,7 +79,6 @@ class CombatVecEnv(VecEnv):
             type_names=scenario.unit_types, shields=self.layout.ally_shields or self.layout.enemy_shields)
         self.obs_dim = self.layout.obs_dim
         self.state_dim = (self.n_agents * self.obs_dim if state == "concat_obs" else self.layout.global_state_dim)
-        check_batch_memory(n_envs, self.n_agents, self.obs_dim, self.state_dim, self.name)
         self.episode_limit = scenario.episode_limit
         self.max_sight_range = MAX_MAP_SIZE
         """The scenario files' bound: no map is wider, so no range sees more."""

@@ -34,7 +34,7 @@ from typing import Any
 import numpy as np
 from lbforaging.foraging.environment import Action, ForagingEnv
 
-from smaclite_dsr.envs.base import check_batch_memory, check_n_envs, check_sight_range
+from smaclite_dsr.envs.base import check_sight_range
 from smaclite_dsr.envs.gridworld import GridVecEnv
 from smaclite_dsr.scenario.grid import LBFScenario
 
@@ -56,7 +56,6 @@ class LBFVecEnv(GridVecEnv):
         self.n_actions = len(Action)
         self.obs_dim = 3 * scenario.max_num_food + 3 * scenario.players
         self.state_dim = self.n_agents * self.obs_dim
-        check_batch_memory(check_n_envs(n_envs), self.n_agents, self.obs_dim, self.state_dim, self.name)
         self.episode_limit = scenario.episode_limit
         # With d >= the largest side every cell is seen and the observation no longer changes.
         self.max_sight_range = float(max(scenario.field_size))

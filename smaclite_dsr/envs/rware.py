@@ -28,9 +28,9 @@ from typing import Any
 import numpy as np
 from rware.warehouse import Action, Warehouse
 
-from smaclite_dsr.envs.base import check_batch_memory, check_n_envs, check_sight_range
+from smaclite_dsr.envs.base import check_sight_range
 from smaclite_dsr.envs.gridworld import GridVecEnv
-from smaclite_dsr.scenario.grid import RWAREScenario
+from smaclite_dsr.scenario.grid import RWAREScenario, check_rware_cells
 
 SELF_FEATURES = 8
 """x, y, carrying_shelf, direction one-hot (4), on_highway."""
@@ -71,11 +71,14 @@ class RWAREVecEnv(GridVecEnv):
                              f"(the largest side of the {'x'.join(map(str, scenario.grid_size))} warehouse sees "
                              f"all of it), got {max_sight_range!r}")
         self.sensor_range = int(max_sight_range)
+        too_many = check_rware_cells(scenario.n_agents, self.sensor_range)
+        if too_many is not None:
+            raise ValueError(f"{self.name}: max_sight_range (the sensor range the env is built at: the larger of "
+                             f"the scenario's and the sight range asked for) {self.sensor_range}: {too_many}")
         self.n_agents = scenario.n_agents
         self.n_actions = len(Action)
         self.obs_dim = obs_length(self.sensor_range)
         self.state_dim = self.n_agents * self.obs_dim
-        check_batch_memory(check_n_envs(n_envs), self.n_agents, self.obs_dim, self.state_dim, self.name)
         self.episode_limit = scenario.episode_limit
         self.max_sight_range = float(self.sensor_range)
         self.return_scale = scenario.return_scale

@@ -46,6 +46,24 @@ MAX_AGENTS = 64
 """Most agents of a grid task."""
 MAX_EPISODE_LIMIT = 100_000
 MAX_LEVEL = 1000
+MAX_LBF_PAIRS = 2048
+"""Most players x (players + max_num_food) of an LBF task: lbforaging builds each player's observation
+by looping over the players and the food in Python, about 6 us a pair of players here, so this keeps a
+step under about 15 ms (the package's registered tasks have at most 9 players and 9 food: 162)."""
+MAX_RWARE_CELLS = 4096
+"""Most n_agents x (2R+1)^2 of an RWARE task at sensor range R: rware builds each robot's window cell by
+cell in Python, about 5 us a cell here, so this keeps a step under about 25 ms (the package registers
+up to 19 robots, which this admits up to R = 6; the paper's tasks have 2 robots at R = 5: 242)."""
+
+
+def check_rware_cells(n_agents: int, sensor_range: int) -> str | None:
+    """Why n_agents robots at sensor range R are too many window cells to build per step, or None."""
+    cells = n_agents * (2 * sensor_range + 1) ** 2
+    if cells <= MAX_RWARE_CELLS:
+        return None
+    widest = int(((MAX_RWARE_CELLS / n_agents) ** 0.5 - 1) // 2)
+    return (f"at most {MAX_RWARE_CELLS:,} observation cells a step (n_agents x (2R+1)^2, here {n_agents} x "
+            f"{(2 * sensor_range + 1) ** 2} = {cells:,}): with {n_agents} robots, a range of at most {widest}")
 
 
 def _sight(f: Fields, default: int, rows: int, cols: int) -> int:
@@ -135,6 +153,11 @@ def parse_lbf(data: dict, source: str) -> LBFScenario:
     f.check(players + max_num_food <= rows * cols // 2, "max_num_food", f"at most {rows * cols // 2 - players} "
             f"food with {players} players (players and food take at most half of the {rows * cols} cells)",
             max_num_food)
+    pairs = players * (players + max_num_food)
+    blame = "players" if players * (players + 1) > MAX_LBF_PAIRS else "max_num_food"  # what has to give
+    f.check(pairs <= MAX_LBF_PAIRS, blame, f"players x (players + max_num_food) at most {MAX_LBF_PAIRS:,} (here "
+            f"{players} x {players + max_num_food} = {pairs:,}; lbforaging builds every player's observation over "
+            "all players and food in Python)", players if blame == "players" else max_num_food)
     force_coop = f.bool("force_coop", False)
     min_pl = f.int("min_player_level", 1, min=1, max=MAX_LEVEL)
     max_pl = f.int("max_player_level", 2, min=1, max=MAX_LEVEL)
@@ -143,6 +166,10 @@ def parse_lbf(data: dict, source: str) -> LBFScenario:
     max_fl = f.raw("max_food_level", None)
     if max_fl is not None:
         max_fl = f.int("max_food_level", min=min_fl, max=MAX_LEVEL)
+    elif not force_coop:  # lbforaging draws food levels up to the sum of the three lowest player levels
+        lowest = min(3, players) * min_pl
+        f.check(min_fl <= lowest, "min_food_level", f"at most {lowest} with max_food_level null (food levels are "
+                f"drawn up to the sum of the {min(3, players)} lowest player levels, which can be {lowest})", min_fl)
     scenario = LBFScenario(
         name=name, source=source, episode_limit=episode_limit, field_size=size, players=players,
         max_num_food=max_num_food, force_coop=force_coop, min_player_level=min_pl, max_player_level=max_pl,
@@ -156,6 +183,14 @@ def parse_lbf(data: dict, source: str) -> LBFScenario:
 
 
 RWARE_REWARD_TYPES = ("individual", "global", "two_stage")
+
+
+def _rware_sight(f: Fields, rows: int, cols: int, n_agents: int) -> int:
+    """The sight range, also the sensor range the env is built at by default (see MAX_RWARE_CELLS)."""
+    d = _sight(f, 1, rows, cols)
+    too_many = check_rware_cells(n_agents, d)
+    f.check(too_many is None, "sight_range", too_many or "", d)
+    return d
 
 
 @dataclass(frozen=True)
@@ -225,7 +260,7 @@ def parse_rware(data: dict, source: str) -> RWAREScenario:
         name=name, source=source, episode_limit=episode_limit, shelf_columns=shelf_columns,
         shelf_rows=shelf_rows, column_height=column_height, n_agents=n_agents, request_queue_size=queue,
         max_inactivity_steps=inactivity, reward_type=f.str("reward_type", "individual", choices=RWARE_REWARD_TYPES),
-        sight_range=float(_sight(f, 1, rows, cols)), return_scale=f.float("return_scale", 1.0, positive=True,
+        sight_range=float(_rware_sight(f, rows, cols, n_agents)), return_scale=f.float("return_scale", 1.0, positive=True,
                                                                                   max=1e9),
         description=f.str("description", ""),
     )
