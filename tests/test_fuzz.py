@@ -1,7 +1,10 @@
 """Property tests (hypothesis): a scenario file with fuzzed fields either loads and plays a step with
 finite values, or is refused with a `ConfigError` naming the file; fuzzed actions either step the
 env or are refused with a `ValueError` naming what is wrong. Never another exception, never a hang.
-Then the cases of issue 12, each with the field its error must name."""
+Then the cases of issue 12, each with the field its error must name; the hostile YAML of issue 24 (deep
+nesting, alias bombs, recursive aliases, huge strings and numbers), each refused within 2 s naming the
+file and the bound; and issue 24's classes as properties (hostile files and huge API counts), each case a
+clear error or a finite episode within 2 s and 500 MB. `benchmarks/fuzz_scenarios.py` runs thousands."""
 import copy
 import subprocess
 import sys
@@ -266,3 +269,133 @@ def test_the_pure_python_loader_gives_the_same_answers():
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
     assert out.returncode == 0, out.stderr
     assert "YAML nested deeper than 64 levels" in out.stdout
+
+
+# ----- issue 24's classes as a property: a clear error or a finite episode, in 2 s and 500 MB -----------
+SLOT = "__SLOT__"
+DEEP = st.builds(lambda k, o: o * k + "1" + {"[": "]", "{a: ": "}"}[o] * k, st.integers(1, 5000),
+                 st.sampled_from(["[", "{a: "]))
+HUGE_STRINGS = st.builds(lambda n, c: '"' + c * n + '"', st.sampled_from([1, 100, 10_000, 1_000_000, 1_100_000]),
+                         st.sampled_from(["x", "é"]))
+HUGE_NUMBERS = st.one_of(st.integers(1, 6000).map(lambda n: "9" * n), st.integers(-2 ** 80, 2 ** 80).map(str),
+                         st.floats().map(repr), st.sampled_from(["1e309", "-.inf", ".nan", "-0.0", "0x7fffffffffffffff"]))
+COUNTS = st.one_of(st.integers(-3, 200), st.integers(-2 ** 70, 2 ** 70),
+                   st.sampled_from([31, 32, 33, 63, 64, 65, 127, 128, 129, 1023, 1024, 1025, 100_000, 2 ** 63]))
+
+
+def _hostile_bomb(levels, fan):
+    """Anchors to put before the file, and the alias of the largest (what a field refers to)."""
+    lines = ["lol0: &l0 [" + ", ".join(["lol"] * fan) + "]"]
+    lines += [f"lol{i}: &l{i} [" + ", ".join([f"*l{i - 1}"] * fan) + "]" for i in range(1, levels)]
+    return "\n".join(lines) + "\n", f"*l{levels - 1}"
+
+
+def _status_mb(field):
+    with open("/proc/self/status") as fh:
+        return next(int(line.split()[1]) for line in fh if line.startswith(field)) / 1024
+
+
+def _within_2s_and_500mb(run):
+    """Run `run()`; fail if it took over 2 s or raised the resident memory more than 500 MB (Linux's
+    VmHWM, reset first; no memory check where that cannot be reset)."""
+    before = _status_mb("VmRSS:")
+    try:
+        with open("/proc/self/clear_refs", "w") as fh:
+            fh.write("5")
+        measured = True
+    except OSError:
+        measured = False
+    start = time.perf_counter()
+    try:
+        return run()
+    finally:
+        seconds = time.perf_counter() - start
+        assert seconds < 2.0, f"took {seconds:.2f} s"
+        if measured:
+            assert _status_mb("VmHWM:") - before < 500, f"grew by {_status_mb('VmHWM:') - before:.0f} MB"
+
+
+def _episode(path_or_name, n_envs=2, **kwargs):
+    """Up to 20 steps of random available actions (or the episode's end), all values finite."""
+    env = smaclite_dsr.make_vec_env(str(path_or_name), n_envs, seed=0, **kwargs)
+    rng = np.random.default_rng(0)
+    values = list(env.reset())
+    for _ in range(20):
+        avail = env.get_avail_actions()
+        assert avail.any(axis=-1).all(), "an agent with no available action"
+        rewards, terminated, _ = env.step((rng.random(avail.shape) * avail).argmax(-1))
+        values += [rewards, env.get_obs(), env.get_state()]
+        if terminated.all():
+            break
+    env.close()
+    assert all(np.isfinite(v).all() for v in values), "a non-finite observation, state or reward"
+
+
+@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large],
+          derandomize=True)
+@given(base=st.sampled_from(sorted(BASES)), data=st.data())
+def test_hostile_scenario_files_fail_clearly_or_play_within_2s_and_500mb(base, data):
+    tree = copy.deepcopy(BASES[base])
+    kind = data.draw(st.sampled_from(["deep", "bomb", "string", "number", "count"]), label="class")
+    places = [p for p in _paths(tree) if p]
+    if kind == "count":
+        ints = [p for p in places if isinstance(_get(tree, p), int) and not isinstance(_get(tree, p), bool)]
+        _put(tree, data.draw(st.sampled_from(ints), label="field"), data.draw(COUNTS, label="count"))
+        prefix, snippet = "", None
+    elif kind == "bomb":
+        prefix, snippet = _hostile_bomb(data.draw(st.integers(2, 12), label="levels"),
+                                        data.draw(st.integers(2, 10), label="fan"))
+        if data.draw(st.booleans(), label="unused"):
+            snippet = None  # anchors under unused keys only
+    else:
+        prefix, snippet = "", data.draw({"deep": DEEP, "string": HUGE_STRINGS, "number": HUGE_NUMBERS}[kind],
+                                        label="value")
+    if snippet is not None:
+        where = data.draw(st.sampled_from(places + [("extra",)]), label="field")
+        if where == ("extra",):
+            tree["extra"] = None
+        _put(tree, where, SLOT)
+    path = FOLDER / "hostile.yaml"
+    path.write_text(prefix + yaml.safe_dump(tree, allow_unicode=True, width=10 ** 9).replace(SLOT, snippet or SLOT))
+
+    def run():
+        try:
+            _episode(path)
+        except ConfigError as exc:
+            assert str(exc).startswith(f"{path}: "), exc
+            event("refused")
+            return
+        event("played")
+
+    _within_2s_and_500mb(run)
+
+
+API_SIGHT = st.one_of(COUNTS, st.floats(), st.lists(COUNTS, min_size=1, max_size=4),
+                      st.lists(st.lists(st.integers(-2, 40), min_size=1, max_size=4), min_size=1, max_size=3))
+
+
+@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow], derandomize=True)
+@given(name=st.sampled_from(["3m", "dt-sz", "lbf-8x8-2p-2f-coop", "rware-tiny-2ag"]),
+       n_envs=st.one_of(st.integers(1, 4), st.integers(1025, 2 ** 80), st.sampled_from([0, -1, 2 ** 63])),
+       sight=st.one_of(st.none(), API_SIGHT), agent_sight=st.one_of(st.none(), API_SIGHT),
+       actions=st.one_of(st.none(), st.lists(COUNTS, min_size=1, max_size=6)))
+def test_hostile_api_calls_fail_clearly_or_play_within_2s_and_500mb(name, n_envs, sight, agent_sight, actions):
+    """Huge counts through the API: n_envs, sight ranges (shared and per agent), actions; each call
+    either plays or raises a ValueError that says what is wrong."""
+    def run():
+        try:
+            env = smaclite_dsr.make_vec_env(name, n_envs, sight_range=sight, seed=0)
+            env.reset()
+            if agent_sight is not None:
+                env.set_agent_sight_ranges(agent_sight)
+            if actions is not None:
+                env.step([actions] * env.n_envs)
+            _episode(name, min(n_envs, 2), sight_range=sight)
+        except ValueError as exc:
+            message = str(exc)
+            assert message and len(message) < 500 and "\n" not in message, message
+            event(type(exc).__name__)
+            return
+        event("played")
+
+    _within_2s_and_500mb(run)

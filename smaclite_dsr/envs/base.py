@@ -19,8 +19,8 @@ import numpy as np
 
 
 def shown(value: Any) -> str:
-    """A value as an error message shows it: its repr, cut after 60 characters (an integer of 400
-    digits or a list of a million ranges would drown the message)."""
+    """A value as an error message shows it: its repr, or the first 60 characters of a longer one than
+    80 (an integer of 400 digits or a list of a million ranges would drown the message)."""
     text = repr(value)
     return text if len(text) <= 80 else f"{text[:60]}... ({len(text):,} characters)"
 
@@ -79,9 +79,10 @@ def check_sight_range(d: Any, max_sight_range: float, who: str = "sight range", 
 
 
 MAX_N_ENVS = 1024
-"""Most envs in one `VecEnv`. The largest combat env the scenario bounds allow (64 units a side) holds
-about 4.4 MB per env (pymunk spaces, observations, states and their copies), so 1024 of them take
-about 4.5 GB of this machine's 24 GB, leaving the rest to the learner and its replay buffer."""
+"""Most envs in one `VecEnv`. 1024 envs of a combat map as large as the scenario bounds allow in units
+(64 a side, `benchmarks/combat_64v64.yaml`) peaked at 5.5 GB (pymunk spaces, observations, states and
+their copies) of this machine's 24 GB, leaving the rest to the learner and its replay buffer; the grid
+worlds' bounds (`scenario.grid`) keep theirs smaller."""
 
 
 def check_n_envs(n_envs: Any) -> int:

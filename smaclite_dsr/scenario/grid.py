@@ -260,8 +260,8 @@ def parse_rware(data: dict, source: str) -> RWAREScenario:
         name=name, source=source, episode_limit=episode_limit, shelf_columns=shelf_columns,
         shelf_rows=shelf_rows, column_height=column_height, n_agents=n_agents, request_queue_size=queue,
         max_inactivity_steps=inactivity, reward_type=f.str("reward_type", "individual", choices=RWARE_REWARD_TYPES),
-        sight_range=float(_rware_sight(f, rows, cols, n_agents)), return_scale=f.float("return_scale", 1.0, positive=True,
-                                                                                  max=1e9),
+        sight_range=float(_rware_sight(f, rows, cols, n_agents)),
+        return_scale=f.float("return_scale", 1.0, positive=True, max=1e9),
         description=f.str("description", ""),
     )
     f.done()

@@ -8,10 +8,10 @@
 
 Every file is written atomically with a `<file>.sha256` beside it (both written to temporary files,
 flushed to disk, then renamed: `files.write_atomic`), so a full or read-only disk leaves the
-checkpoints as they were and no temporary file behind. Loading verifies the
-checksum, that torch can read the file, and that every weight and buffer value is finite; a file that
-fails is rejected with a `CheckpointError` naming it, and resuming falls back to the newest intact
-resume file with a message on stderr.
+checkpoints as they were and no temporary file behind. Loading verifies the checksum, that torch can
+read the file, and that every weight and buffer value is finite; a file that fails is rejected with a
+`CheckpointError` naming it, and resuming falls back to the newest intact resume file with a message
+on stderr.
 """
 from __future__ import annotations
 

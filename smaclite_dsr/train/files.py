@@ -56,22 +56,23 @@ def _tmp(path: Path) -> Path:
     return path.with_name(path.name + ".tmp")
 
 
-def write_atomic(files: Sequence[tuple[Path, bytes]]) -> None:
+def write_atomic(targets: Sequence[tuple[Path, bytes]]) -> None:
     """Write each (path, data) to `<path>.tmp`, flushed to disk, then rename them in order over their
-    paths. If a write fails, every temporary file is removed and no path was touched."""
+    paths. If a write fails, every temporary file is removed and no path was touched (a rename, which
+    needs no space, failing after others leaves those done)."""
     current = None
     try:
-        for path, data in files:
+        for path, data in targets:
             current = path
             with open(_tmp(path), "wb") as fh:
                 fh.write(data)
                 fh.flush()
                 os.fsync(fh.fileno())
-        for path, _ in files:
+        for path, _ in targets:
             current = path
             os.replace(_tmp(path), path)
     except OSError as exc:
-        for path, _ in files:
+        for path, _ in targets:
             with contextlib.suppress(OSError):  # a read-only disk may refuse even this
                 _tmp(path).unlink(missing_ok=True)
         raise RunWriteError(current, exc) from None
