@@ -30,7 +30,8 @@ from smaclite_dsr.learners import LEARNERS
 from smaclite_dsr.paths import trainer_dir
 from smaclite_dsr.scenario import load_scenario
 from smaclite_dsr.sight import SightSpec
-from smaclite_dsr.validate import _REQUIRED, ConfigError, Fields, load_yaml
+from smaclite_dsr.train import files
+from smaclite_dsr.validate import _REQUIRED, ConfigError, Fields, load_yaml, parse_yaml
 
 ENV_KINDS = ("combat", "dynamic_team", "lbf", "rware")
 """Keys allowed under a trainer file's `env_overrides`."""
@@ -299,9 +300,11 @@ def parse_set(items: list[str]) -> dict[str, Any]:
         if not ok:
             raise ConfigError(f"--set {key}: no such setting; settable keys: {', '.join(sorted(keys))}")
         try:
-            out[key] = yaml.safe_load(text) if text.strip() else None
+            out[key] = parse_yaml(text) if text.strip() else None
         except yaml.YAMLError:
             out[key] = text
+        except ConfigError as exc:  # a bound crossed (an alias bomb), a duplicate key
+            raise ConfigError(f"--set {key}: {exc}") from None
     return out
 
 
@@ -359,7 +362,7 @@ def load_run_config(run_dir: str | Path) -> TrainConfig:
 
 def write_run_config(cfg: TrainConfig, run_dir: str | Path) -> Path:
     path = Path(run_dir) / "config.yaml"
-    path.write_text(yaml.safe_dump(cfg.to_dict(), sort_keys=False))
+    files.write_atomic([(path, yaml.safe_dump(cfg.to_dict(), sort_keys=False).encode())])  # resume reads it
     return path
 
 

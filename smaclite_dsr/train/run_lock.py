@@ -4,10 +4,16 @@ is refused with the holder named; a lock left by a process that no longer exists
 SIGKILL, a crash, a reboot) is stale and is taken over with a message.
 
 The lock file is written complete before it appears (a hard link of a finished temporary file), so
-two processes starting together cannot both take it, and nobody reads a half-written one.
+two processes starting together cannot both take it, and nobody reads a half-written one. Looking at
+a lock and taking it over when stale happen under an exclusive `flock` of the run folder itself, so
+two processes finding the same stale lock cannot both take it over (one would otherwise remove the
+lock the other had just written); the kernel drops that guard if its holder dies.
 """
 from __future__ import annotations
 
+import contextlib
+import errno
+import fcntl
 import json
 import os
 import socket
@@ -15,6 +21,8 @@ import sys
 import time
 from pathlib import Path
 from typing import Any
+
+from smaclite_dsr.train import files
 
 LOCK_FILE = "run.lock"
 
@@ -70,6 +78,23 @@ def check_free(run_dir: str | Path) -> None:
                              f"it (if that process is gone, delete {path})")
 
 
+@contextlib.contextmanager
+def _guard(run_dir: Path):
+    """An exclusive flock of the run folder for the time a lock is looked at and taken (see the module
+    docstring). A filesystem without flock (some network ones) goes unguarded: the lock then stays
+    exclusive for fresh runs, but two simultaneous takeovers of one stale lock could both succeed."""
+    fd = os.open(run_dir, os.O_RDONLY)
+    try:
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX)
+        except OSError as exc:
+            if exc.errno not in (errno.ENOLCK, errno.EOPNOTSUPP, errno.EINVAL, errno.EBADF):
+                raise
+        yield
+    finally:
+        os.close(fd)  # closing the descriptor drops the flock
+
+
 class RunLock:
     """Held by the process that writes a run folder, from `acquire()` to `release()`."""
 
@@ -80,34 +105,35 @@ class RunLock:
         self.held = False
 
     def acquire(self) -> RunLock:
-        self.run_dir.mkdir(parents=True, exist_ok=True)
+        files.make_dirs(self.run_dir)
         record = {"pid": os.getpid(), "host": socket.gethostname(), "started": time.time(),
                   "command": " ".join(sys.argv)}
         tmp = self.path.with_name(f"{LOCK_FILE}.{os.getpid()}.tmp")
-        tmp.write_text(json.dumps(record) + "\n")
         try:
-            for _ in range(2):
+            with files.writing(self.path):
+                tmp.write_text(json.dumps(record) + "\n")
+            with files.writing(self.path), _guard(self.run_dir):
                 try:
                     os.link(tmp, self.path)  # fails if the lock exists: exclusive, and complete when seen
-                    self.held = True
-                    return self
                 except FileExistsError:
-                    holder = read_holder(self.run_dir)
-                    if holder is None:  # released meanwhile
-                        continue
                     check_free(self.run_dir)
-                    what = _describe(holder) if holder else "an unreadable lock"
-                    print(f"{self.path}: taking over the stale lock of {what}: that process no longer runs",
-                          file=self.stream or sys.stderr, flush=True)
-                    self.path.unlink(missing_ok=True)
-            check_free(self.run_dir)
-            raise RunLockedError(f"{self.path}: could not take the lock (another process keeps taking it)")
+                    holder = read_holder(self.run_dir)
+                    if holder is not None:
+                        what = _describe(holder) if holder else "an unreadable lock"
+                        print(f"{self.path}: taking over the stale lock of {what}: that process no longer runs",
+                              file=self.stream or sys.stderr, flush=True)
+                    os.replace(tmp, self.path)  # no one else looks at the lock meanwhile (the guard)
+            self.held = True
+            return self
         finally:
-            tmp.unlink(missing_ok=True)
+            with contextlib.suppress(OSError):  # a read-only disk: there is no temporary file either
+                tmp.unlink(missing_ok=True)
 
     def release(self) -> None:
         if self.held:
             holder = read_holder(self.run_dir)
             if holder and holder.get("pid") == os.getpid() and holder.get("host") == socket.gethostname():
-                self.path.unlink(missing_ok=True)
+                # a lock left by a disk that refuses this is stale once this process ends: taken over
+                with contextlib.suppress(OSError):
+                    self.path.unlink(missing_ok=True)
             self.held = False
