@@ -27,6 +27,7 @@ from smaclite_dsr.envs import kernels
 from smaclite_dsr.experiments.methods import agent_unit_types, parse_method
 from smaclite_dsr.experiments.ray_backend import run_on_ray
 from smaclite_dsr.experiments.records import DONE_FILE, copy_record, is_finished
+from smaclite_dsr.train import files
 
 
 @dataclass(frozen=True)
@@ -115,7 +116,7 @@ def execute(spec: RunSpec, out: str | Path, results: str | Path | None = None) -
             if run_dir.exists():
                 shutil.rmtree(run_dir)  # a run that died before its first checkpoint starts over
         result = train(cfg, run_dir, resume=state == "partial", progress=False)
-        (run_dir / DONE_FILE).write_text(json.dumps({"t_max": spec.t_max, "result": result}, indent=1))
+        files.write_atomic([(run_dir / DONE_FILE, json.dumps({"t_max": spec.t_max, "result": result}, indent=1).encode())])
         keep_record(spec, out, results)
         return {**record, "state": "resumed" if state == "partial" else "done", "result": result,
                 "seconds": time.time() - t0}
