@@ -1,20 +1,21 @@
-"""Where the package's data files live: `scenarios/` and `trainers/` at the top of a source checkout,
-or inside the installed package (`smaclite_dsr/data/...`) for a wheel install."""
+"""Where the package's data files live: `smaclite_dsr/data/scenarios` and `data/trainers`. In a source
+checkout these are links to the top-level `scenarios/` and `trainers/` folders; a wheel holds the files
+themselves (pyproject.toml's package-data)."""
 from __future__ import annotations
 
 from pathlib import Path
 
-_ROOT = Path(__file__).resolve().parent.parent
+_PACKAGE = Path(__file__).resolve().parent
 
 
 def data_dir(name: str) -> Path:
-    checkout = _ROOT / name
-    if checkout.is_dir():
-        return checkout
-    installed = Path(__file__).resolve().parent / "data" / name
+    installed = _PACKAGE / "data" / name
     if installed.is_dir():
         return installed
-    raise FileNotFoundError(f"cannot find the package's {name}/ folder (looked in {checkout} and {installed})")
+    checkout = _PACKAGE.parent / name  # a checkout whose links were not made (git's core.symlinks=false)
+    if checkout.is_dir() and (_PACKAGE.parent / "pyproject.toml").is_file():
+        return checkout
+    raise FileNotFoundError(f"cannot find the package's {name}/ folder (looked in {installed} and {checkout})")
 
 
 def scenario_dir() -> Path:
