@@ -1,5 +1,7 @@
-"""The gymnasium adapter: registration, gymnasium's checker, the unavailable-action rule, and the env
-driven exactly as EPyMARL's `gymma` wrapper drives it (src/envs/gymma.py and src/envs/wrappers.py)."""
+"""The gymnasium adapter: registration (the ids that name a setting included), gymnasium's checker, the
+unavailable-action rule, the env that chooses its own sight range, and the env driven as EPyMARL drives
+it: its gymma wrapper (src/envs/gymma.py, src/envs/wrappers.py) under its episode runner
+(src/runners/episode_runner.py)."""
 from __future__ import annotations
 
 import shutil
@@ -13,21 +15,49 @@ from gymnasium.wrappers import TimeLimit
 
 import smaclite_dsr
 from smaclite_dsr.envs import GymnasiumEnv
-from smaclite_dsr.scenario import known_scenarios, scenario_path
+from smaclite_dsr.envs.gymnasium_env import shipped_scenarios
+from smaclite_dsr.gymnasium_ids import SightChoosingEnv
+from smaclite_dsr.scenario import known_scenarios, load_scenario, scenario_path
+from smaclite_dsr.sight import SlidingWindowUCB
 
 # gymnasium's checker warns that `seed()` exists; it does because gymma calls env.unwrapped.seed(seed)
 pytestmark = pytest.mark.filterwarnings("ignore:.*Official support for the `seed` function is dropped")
 
 
-def test_every_shipped_scenario_is_registered():
+def test_every_shipped_scenario_is_registered_with_its_episode_limit():
     for name in known_scenarios():
         spec = gymnasium.spec(f"smaclite_dsr/{name}-v0")
-        assert spec.kwargs == {"scenario": name}
-    assert "smaclite_dsr/scenario-v0" in gymnasium.registry
+        scen = load_scenario(name)
+        assert spec.kwargs == {"scenario": name} and spec.max_episode_steps == scen.episode_limit
+        assert shipped_scenarios()[name].kind == scen.kind
+    assert gymnasium.spec("smaclite_dsr/scenario-v0").max_episode_steps is None
+
+
+GRIDS = {"8m_vs_9m": [3, 6, 9, 12, 15, 18, 21], "dt-sz": [3, 6, 9, 12, 15, 18, 21],
+         "lbf-10x10-4p-4f-coop": [2, 4, 6, 8, 10], "lbf-8x8-2p-2f-coop": [2, 4, 6, 8], "rware-tiny-2ag": [1, 2, 3, 4, 5]}
+
+
+@pytest.mark.parametrize("name", sorted(GRIDS))
+def test_ids_name_the_papers_sight_ranges_and_dsr_sets(name):
+    # the paper's rows: 8m_vs_9m-21s, 10x10-4p-4f-coop-10s; DSR over {3, ..., d} etc.; no range the env
+    # cannot serve (LBF's 8x8 field: at most 8)
+    grid = GRIDS[name]
+    ids = {k for k in gymnasium.registry if k.startswith(f"smaclite_dsr/{name}-")}
+    assert ids == {f"smaclite_dsr/{name}-v0"} | {f"smaclite_dsr/{name}-{d}s-v0" for d in grid} | {
+        f"smaclite_dsr/{name}-dsr{d}-v0" for d in grid[1:]}
+    limit = load_scenario(name).episode_limit
+    for d in grid:
+        spec = gymnasium.spec(f"smaclite_dsr/{name}-{d}s-v0")
+        assert spec.kwargs == {"scenario": name, "sight_range": d} and spec.max_episode_steps == limit
+    spec = gymnasium.spec(f"smaclite_dsr/{name}-dsr{grid[-1]}-v0")
+    assert spec.kwargs == {"scenario": name, "ranges": grid} and spec.max_episode_steps == limit
+    fixed = gymnasium.make(f"smaclite_dsr/{name}-{grid[-1]}s-v0").unwrapped
+    plain = gymnasium.make(f"smaclite_dsr/{name}-v0").unwrapped
+    assert fixed.sight_range == grid[-1] and fixed.observation_space == plain.observation_space
 
 
 def test_make_by_module_prefixed_id_with_kwargs():
-    env = gymnasium.make("smaclite_dsr:smaclite_dsr/3s5z-v0", sight_range=6, state="global")
+    env = gymnasium.make("smaclite_dsr:smaclite_dsr/3s5z-v0", sight_range=6, state="global", action_mask_in_info=True)
     u = env.unwrapped
     assert (u.n_agents, u.sight_range, u.state_dim) == (8, 6.0, 216)  # SMAC's 3s5z global state size
     assert isinstance(env.action_space, gymnasium.spaces.Tuple) and len(env.action_space) == 8
@@ -39,12 +69,17 @@ def test_make_by_module_prefixed_id_with_kwargs():
     assert u.get_state().shape == (216,)
     obs, _ = env.reset(options={"sight_range": 3})
     assert u.sight_range == 3.0 and np.array_equal(np.stack(obs), u.get_obs())
+    plain = gymnasium.make("smaclite_dsr/3s5z-v0")
+    assert plain.reset(seed=0)[1] == {} and "action_mask" not in plain.step(plain.action_space.sample())[4]
+    with pytest.raises(ValueError, match="action_mask_in_info must be True or False, got 'yes'"):
+        gymnasium.make("smaclite_dsr/3s5z-v0", action_mask_in_info="yes")
 
 
 def test_make_from_a_yaml_path_and_scenario_overrides(tmp_path):
     path = tmp_path / "mine.yaml"
     shutil.copy(scenario_path("3m"), path)
-    env = gymnasium.make("smaclite_dsr/scenario-v0", scenario=str(path), episode_limit=4, spawn_jitter=0)
+    env = gymnasium.make("smaclite_dsr/scenario-v0", scenario=str(path), episode_limit=4, spawn_jitter=0,
+                         action_mask_in_info=True)
     env.reset(seed=1)
     steps = []
     for _ in range(4):
@@ -113,98 +148,182 @@ def test_unavailable_actions_become_the_lowest_available_one():
 
 
 class Gymma:
-    """The calls EPyMARL's GymmaWrapper makes, in its order, on the env (not a copy of its code)."""
+    """What EPyMARL's GymmaWrapper does with an id (written from its src/envs/gymma.py and wrappers.py, not
+    copied): gymnasium.make(key, **env_args), gymnasium's TimeLimit at `time_limit` (gymma's default 100),
+    each agent's observation through spaces.flatten and zero-padded to the longest, every action of an
+    agent's Discrete space available, the state the observations concatenated, `episode_limit` the
+    time limit, seeding through env.unwrapped.seed."""
 
-    def __init__(self, key, time_limit, seed, **kwargs):
-        env = gymnasium.make(key, **kwargs)
-        env = TimeLimit(env, max_episode_steps=time_limit)
-        self.inner = env
-        self.n_agents = env.unwrapped.n_agents
-        self.longest_action_space = max(env.action_space, key=lambda x: x.n)
-        self.longest_observation_space = max(env.observation_space, key=lambda x: x.shape)
+    def __init__(self, key, time_limit=100, seed=0, **env_args):
+        self.env = TimeLimit(gymnasium.make(key, **env_args), max_episode_steps=time_limit)
+        self.spaces = self.env.observation_space
+        self.n_agents = self.env.unwrapped.n_agents
+        self.episode_limit = time_limit
+        self.width = max(flatdim(s) for s in self.spaces)
+        self.n_actions = max(s.n for s in self.env.action_space)
         try:
-            env.unwrapped.seed(seed)
+            self.env.unwrapped.seed(seed)
         except Exception:
-            env.reset(seed=seed)
+            self.env.reset(seed=seed)
 
-    def _flatten(self, obs):  # EPyMARL's FlattenObservation: each agent through spaces.flatten
-        flat = tuple(flatten(s, o) for s, o in zip(self.inner.observation_space, obs))
-        width = self.longest_observation_space.shape[0]
-        return [np.pad(o, (0, width - len(o)), "constant", constant_values=0) for o in flat]
+    def _keep(self, obs):
+        flat = [flatten(space, o) for space, o in zip(self.spaces, obs)]
+        self.obs = [np.pad(o, (0, self.width - len(o))) for o in flat]
 
-    def reset(self, seed=None, options=None):
-        obs, info = self.inner.reset(seed=seed, options=options)
-        self.obs = self._flatten(obs)
+    def reset(self):
+        obs, info = self.env.reset(seed=None, options=None)
+        self._keep(obs)
         return self.obs, info
 
     def step(self, actions):
-        obs, reward, done, truncated, info = self.inner.step([int(a) for a in actions])
-        self.obs = self._flatten(obs)
-        return self.obs, reward, done, truncated, info
+        obs, reward, terminated, truncated, info = self.env.step([int(a) for a in actions])
+        self._keep(obs)
+        return self.obs, reward, terminated, truncated, info
+
+    def get_obs(self):
+        return self.obs
 
     def get_state(self):
-        return np.concatenate(self.obs, axis=0).astype(np.float32)
+        return np.concatenate(self.obs).astype(np.float32)
 
     def get_state_size(self):
-        if hasattr(self.inner.unwrapped, "state_size"):
-            return self.inner.unwrapped.state_size
-        return self.n_agents * flatdim(self.longest_observation_space)
+        return getattr(self.env.unwrapped, "state_size", self.n_agents * self.width)
 
     def get_avail_actions(self):
-        n = flatdim(self.longest_action_space)
-        return [flatdim(self.inner.action_space[a]) * [1] + [0] * (n - flatdim(self.inner.action_space[a]))
-                for a in range(self.n_agents)]
+        return [[1] * s.n + [0] * (self.n_actions - s.n) for s in self.env.action_space]
 
 
-def test_a_shorter_time_limit_cuts_episodes():
-    # gymma's TimeLimit below the scenario's limit: the wrapper truncates; this env does not know it,
-    # so that last info still holds the next step's mask (the README says to match the two limits)
-    env = Gymma("smaclite_dsr/rware-tiny-2ag-v0", 30, seed=0)
-    env.reset()
-    for t in range(30):
-        _, _, terminated, truncated, info = env.step([0, 0])
-    assert (terminated, truncated, env.inner.unwrapped.episode_limit) == (False, True, 500)
-    assert "action_mask" in info and "episode_limit" not in info
-
-
-def _run_gymma(key, time_limit, episodes, seed, **kwargs):
-    env = Gymma(key, time_limit, seed, **kwargs)
-    rng = np.random.default_rng(seed)
-    stats, returns, lengths = {}, [], []
+def run_episodes(env, episodes, rng, policy=None, stats=None):
+    """EPyMARL's episode runner (src/runners/episode_runner.py): per step it reads state, avail actions and
+    observations, acts, steps, and stores `terminated or truncated` != info["episode_limit"] as the
+    transition's terminal flag (what targets do not bootstrap through); at an episode's end it adds every
+    value of the last info into its statistics, which it logs as value / episodes."""
+    stats, episodes_played = {} if stats is None else stats, []
     for _ in range(episodes):
         env.reset()
-        assert len(env.get_state()) == env.get_state_size()
-        ret, t, done = 0.0, 0, False
-        while not done:
-            avail = np.array(env.get_avail_actions())
-            assert avail.all()  # gymma: every action available
-            actions = [int(rng.integers(len(a))) for a in avail]
+        t, ret, terminated, flags = 0, 0.0, False, []
+        while not terminated:
+            state, avail, obs = env.get_state(), np.array(env.get_avail_actions()), env.get_obs()
+            assert len(state) == env.get_state_size() and len(obs) == env.n_agents
+            actions = policy(t) if policy else [int(rng.choice(np.flatnonzero(a))) for a in avail]
             _, reward, terminated, truncated, info = env.step(actions)
-            assert isinstance(reward, float) and isinstance(terminated, bool) and isinstance(truncated, bool)
+            terminated = terminated or truncated
+            flags.append(terminated != info.get("episode_limit", False))
             ret += reward
             t += 1
-            done = terminated or truncated
-        # EPyMARL's runner adds up the last info of each episode and logs each entry's mean as a float
-        stats = {k: stats.get(k, 0) + info.get(k, 0) for k in set(stats) | set(info)}
-        returns.append(ret)
-        lengths.append(t)
-    assert all(isinstance(float(v / episodes), float) for v in stats.values())
-    return returns, lengths, stats
+        stats.update({k: stats.get(k, 0) + info.get(k, 0) for k in set(stats) | set(info)})
+        stats["n_episodes"] = 1 + stats.get("n_episodes", 0)
+        stats["ep_length"] = t + stats.get("ep_length", 0)
+        episodes_played.append({"return": ret, "length": t, "stored_terminal": flags[-1], "info": info})
+    return episodes_played, stats
+
+
+def logged(stats):
+    """The runner's log of its statistics: each value over the number of episodes, as EPyMARL's logger
+    takes it (a number)."""
+    return {k + "_mean": float(v / stats["n_episodes"]) for k, v in stats.items() if k != "n_episodes"}
+
+
+COMBAT = [n for n in known_scenarios() if load_scenario(n).kind in ("combat", "dynamic_team")]
+
+
+@pytest.mark.parametrize("name", COMBAT)
+def test_gymma_default_time_limit_leaves_only_scalars_in_the_statistics(name):
+    # gymma's default time_limit (100) on every combat map: an episode of random actions ends in a battle,
+    # one where everyone walks north is cut by gymma's TimeLimit on the maps whose limit is above 100
+    # (3s_vs_5z: 250; with seed 0 the walk outruns the enemy on every map); whatever step ends an
+    # episode, the statistics are numbers
+    env = Gymma(f"smaclite_dsr:smaclite_dsr/{name}-v0", seed=0)
+    played, stats = run_episodes(env, 1, np.random.default_rng(1))
+    north, stats = run_episodes(env, 1, None, policy=lambda t: [2] * env.n_agents, stats=stats)
+    assert all(isinstance(v, (bool, int, float, np.number, np.bool_)) for v in stats.values()), stats
+    log = logged(stats)
+    assert {"battle_won_mean", "dead_allies_mean", "dead_enemies_mean", "episode_limit_mean"} <= set(log)
+    assert log["ep_length_mean"] == (played[0]["length"] + north[0]["length"]) / 2
+    limit = load_scenario(name).episode_limit
+    assert north[0]["length"] == min(limit, 100) and north[0]["stored_terminal"] == (limit > 100)
+
+
+def test_a_gymma_cut_is_stored_as_terminal_and_the_maps_own_limit_bootstraps():
+    # gymma's TimeLimit below the map's limit: this env cannot know of the cut, so EPyMARL stores it as a
+    # terminal state (hence the README: time_limit = the map's episode limit); the map's own limit is a
+    # truncation EPyMARL bootstraps through. Everyone stops, so nothing ends the episode sooner.
+    stop = lambda t: [1, 1]  # noqa: E731
+    cut = Gymma("smaclite_dsr/rware-tiny-2ag-v0", time_limit=30)
+    (episode,), _ = run_episodes(cut, 1, None, policy=stop)
+    assert (episode["length"], episode["stored_terminal"]) == (30, True)
+    assert set(episode["info"]) <= {"episode_limit"} and "action_mask" not in episode["info"]
+    own = Gymma("smaclite_dsr/rware-tiny-2ag-v0", time_limit=30, episode_limit=30)
+    (episode,), _ = run_episodes(own, 1, None, policy=stop)
+    assert (episode["length"], episode["stored_terminal"], episode["info"]["episode_limit"]) == (30, False, True)
+    limits = {n: load_scenario(n).episode_limit for n in COMBAT}
+    assert limits["3s_vs_5z"] == 250 and limits["MMM2"] == 180  # what gymma's 100 would cut short
 
 
 @pytest.mark.parametrize("name, time_limit, kwargs", [
-    ("5m_vs_6m", 70, {"sight_range": 6}),
+    ("5m_vs_6m-6s", 70, {}),
     ("dt-sz", 150, {}),
-    ("lbf-8x8-2p-2f-coop", 25, {"sight_range": 2, "episode_limit": 25}),
+    ("lbf-8x8-2p-2f-coop-2s", 25, {"episode_limit": 25}),
     ("rware-tiny-2ag", 40, {"episode_limit": 40}),
 ])
-def test_driven_as_epymarl_gymma_drives_it(name, time_limit, kwargs):
+def test_driven_as_epymarl_drives_it_reproducibly(name, time_limit, kwargs):
     key = f"smaclite_dsr:smaclite_dsr/{name}-v0"
-    returns, lengths, stats = _run_gymma(key, time_limit, 3, seed=5, **kwargs)
-    assert max(lengths) <= time_limit and len(lengths) == 3
-    assert returns == _run_gymma(key, time_limit, 3, seed=5, **kwargs)[0]  # seeded through unwrapped.seed
-    if name in ("5m_vs_6m", "dt-sz"):
-        assert {"battle_won", "dead_allies", "dead_enemies", "episode_limit"} <= set(stats)
+    played, _ = run_episodes(Gymma(key, time_limit, seed=5, **kwargs), 3, np.random.default_rng(5))
+    assert max(p["length"] for p in played) <= time_limit
+    again, _ = run_episodes(Gymma(key, time_limit, seed=5, **kwargs), 3, np.random.default_rng(5))
+    assert [p["return"] for p in played] == [p["return"] for p in again]  # seeded through unwrapped.seed
+
+
+def test_the_dsr_env_chooses_by_sw_ucb_from_its_finished_episodes():
+    # The env's choices are those of the paper's SW-UCB told the same (range, return) pairs: each range of
+    # {2, 4, 6, 8} once in order, then the argmax of equation (3); LBF's return_scale is 1.
+    env = gymnasium.make("smaclite_dsr/lbf-8x8-2p-2f-coop-dsr8-v0").unwrapped
+    assert isinstance(env, SightChoosingEnv) and env.controller.ranges == (2.0, 4.0, 6.0, 8.0)
+    assert env.observation_space == gymnasium.make("smaclite_dsr/lbf-8x8-2p-2f-coop-8s-v0").observation_space
+    reference = SlidingWindowUCB((2, 4, 6, 8), c=2.0, window=5000, return_scale=1.0)
+    rng = np.random.default_rng(0)
+    chosen = []
+    for episode in range(12):
+        obs, info = env.reset(seed=episode)
+        d = reference.select()
+        assert info["sight_range"] == d == env.sight_range
+        chosen.append(d)
+        ret, done = 0.0, False
+        while not done:
+            _, reward, terminated, truncated, info = env.step(
+                [int(rng.choice(np.flatnonzero(a))) for a in env.get_avail_actions()])
+            ret += reward
+            done = terminated or truncated
+            assert info["sight_range"] == d
+        reference.update(d, ret)
+    assert chosen[:4] == [2.0, 4.0, 6.0, 8.0]
+    assert env.controller.stats() == reference.stats() and env.controller.window.total == 12
+
+
+def test_the_dsr_env_counts_a_cut_episode_at_the_next_reset_and_not_evaluation_episodes():
+    env = gymnasium.make("smaclite_dsr/rware-tiny-2ag-dsr3-v0").unwrapped
+    env.reset(seed=0)
+    for _ in range(5):  # a wrapper's time limit cuts the episode here
+        env.step([0, 0])
+    assert env.controller.window.total == 0
+    env.reset(options={"sight_range": 3})  # the cut episode is told now; this one is played at d = 3 ...
+    assert env.controller.stats()[1.0] == (0.0, 1) and env.sight_range == 3
+    for _ in range(5):
+        env.step([0, 0])
+    env.reset()  # ... and is not told
+    assert env.controller.window.total == 1 and env.sight_range == 2.0  # the next untried range
+    with pytest.raises(TypeError, match="chooses its sight range itself"):
+        gymnasium.make("smaclite_dsr/rware-tiny-2ag-dsr3-v0", sight_range=2)
+    with pytest.raises(ValueError, match="sight ranges must be distinct"):
+        gymnasium.make("smaclite_dsr/rware-tiny-2ag-dsr3-v0", ranges=[1, 1])
+
+
+def test_the_dsr_env_under_epymarl_logs_the_mean_chosen_range():
+    env = Gymma("smaclite_dsr:smaclite_dsr/3m-dsr9-v0", time_limit=60, seed=2)
+    played, stats = run_episodes(env, 4, np.random.default_rng(2))
+    assert [p["info"]["sight_range"] for p in played] == [3.0, 6.0, 9.0, env.env.unwrapped.sight_range]
+    assert logged(stats)["sight_range_mean"] == pytest.approx(sum(p["info"]["sight_range"] for p in played) / 4)
+    assert env.env.unwrapped.controller.window.total == 4
 
 
 def test_rgb_array_render_mode_draws_the_replay_frame():

@@ -23,4 +23,4 @@ def test_readme_gymnasium_example_runs(monkeypatch):
     namespace: dict = {}
     exec(compile(block.group(1), "README.md gymnasium example", "exec"), namespace)
     assert len(namespace["obs"]) == 8 and namespace["info"]["action_mask"].shape == (8, 14)
-    assert namespace["mine"].unwrapped.episode_limit == 40
+    assert namespace["env"].unwrapped.sight_range == 6 and namespace["mine"].unwrapped.episode_limit == 40

@@ -29,6 +29,7 @@ from smaclite_dsr.envs.combat_features import (
 )
 from smaclite_dsr.envs.combat_rules import REWARD_SCALE_RATE, battle_outcome, issue_orders
 from smaclite_dsr.envs.entity_features import EntityLayout, compute_entities, compute_obs_mask
+from smaclite_dsr.envs.kernels import compile_with_notice
 from smaclite_dsr.envs.rosters import DynamicRoster, FixedRoster
 from smaclite_dsr.scenario.combat import CombatScenario
 from smaclite_dsr.scenario.dynamic import DynamicTeamScenario
@@ -109,6 +110,7 @@ class CombatVecEnv(VecEnv):
         self.world.fresh_physics()
 
     def _reset_envs(self, env_ids: np.ndarray) -> None:
+        compile_with_notice()  # the process's first battle: on a cold numba cache, say so before compiling
         types, present, pos, attack_point = self.roster.draw(self._rngs, env_ids)
         self.world.reset_envs(env_ids, types, pos, present, attack_point)
         self._present[env_ids] = present

@@ -5,10 +5,13 @@ any framework that takes a gymnasium id) runs it unchanged:
   python src/main.py --config=qmix --env-config=gymma with env_args.key="smaclite_dsr:smaclite_dsr/3s5z-v0" \
       env_args.time_limit=150
 
-Every shipped scenario is `smaclite_dsr/<name>-v0`; `smaclite_dsr/scenario-v0` takes the scenario as a
-make-kwarg (`scenario="path/to/map.yaml"`). Other make-kwargs go to `make_env`: `sight_range`, `seed`,
-env options (`state`, `attack_requires_sight`, `split`, ...) and scenario field overrides
-(`episode_limit=50`).
+Every shipped scenario is `smaclite_dsr/<name>-v0`, registered with its episode limit as
+`max_episode_steps`; `smaclite_dsr/scenario-v0` takes the scenario as a make-kwarg
+(`scenario="path/to/map.yaml"`). Ids that name a sight range or DSR (`8m_vs_9m-21s-v0`,
+`8m_vs_9m-dsr21-v0`) are registered by `smaclite_dsr.gymnasium_ids`. Other make-kwargs go to
+`make_env`: `sight_range`, `seed`, env options (`state`, `attack_requires_sight`, `split`, ...) and
+scenario field overrides (`episode_limit=50`; above the registered limit, give `max_episode_steps` too,
+or gymnasium's TimeLimit cuts the episode there).
 
 The contract (the one gymma relies on): `action_space` is a `Tuple` of `Discrete`, `observation_space`
 a `Tuple` of `Box`, one per agent; `reset(seed=, options=)` returns (tuple of per-agent observations,
@@ -20,26 +23,34 @@ no `state_size`: gymma would take that as the size of its own state, which it al
 concatenating the observations (this package's default `state: concat_obs`); `state_dim` is the size
 of `get_state()`.
 
+The info holds only scalars (`battle_won`, `dead_allies`, `dead_enemies`, `episode_limit`, ...), since
+EPyMARL adds up every value of an episode's last info as a statistic, and that last info may come from
+a step a wrapper's time limit cut (gymma's default `time_limit` is 100). With the make-kwarg
+`action_mask_in_info=True`, the info of `reset` and of every step that does not end the episode also
+holds `action_mask` ((n_agents, n_actions) int8, the actions available at the next step).
+
 Unavailable actions. Frameworks that ignore masks (gymma treats every action as available) will pick
 impossible orders, so the env does not reject them: an unavailable action is replaced by the agent's
 lowest-numbered available action, which is the no-op where the no-op is available (dead or padded
 combat agents, LBF's NONE, as lbforaging itself treats an invalid action) and otherwise stop (a live
 combat unit: like an SC2 unit given an impossible command, it does not carry the order out).
-Frameworks that mask read `info["action_mask"]` ((n_agents, n_actions) int8, the actions available at
-the next step) or call `get_avail_actions()`. The info of the step that ends an episode holds only
-scalars (`battle_won`, `dead_allies`, `dead_enemies`, `episode_limit`, ...) and no mask: there is no
-next step, and EPyMARL sums and logs every value of that info as a statistic.
+Frameworks that mask read `info["action_mask"]` (with `action_mask_in_info=True`) or call
+`get_avail_actions()`.
 """
 from __future__ import annotations
 
+from functools import lru_cache
 from pathlib import Path
-from typing import Any
+from typing import Any, NamedTuple
 
 import gymnasium
 import numpy as np
 from gymnasium import spaces
 
 from smaclite_dsr.envs.base import SingleEnv
+from smaclite_dsr.envs.factory import make_env
+from smaclite_dsr.scenario import known_scenarios, scenario_path
+from smaclite_dsr.validate import load_yaml
 
 ID_PREFIX = "smaclite_dsr/"
 ANY_SCENARIO_ID = f"{ID_PREFIX}scenario-v0"
@@ -53,14 +64,15 @@ class GymnasiumEnv(gymnasium.Env):
     metadata = {"render_modes": ["rgb_array"], "render_fps": 8}
 
     def __init__(self, scenario: str | Path | None = None, sight_range: Any = None, seed: int | None = None,
-                 render_mode: str | None = None, **kwargs: Any):
-        from smaclite_dsr.envs.factory import make_env
-
+                 render_mode: str | None = None, action_mask_in_info: bool = False, **kwargs: Any):
         if scenario is None:
             raise TypeError(f"{ANY_SCENARIO_ID} needs the scenario as a make-kwarg: "
                             f"gymnasium.make({ANY_SCENARIO_ID!r}, scenario='path/to/map.yaml')")
         if render_mode not in (None, "rgb_array"):
             raise ValueError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
+        if not isinstance(action_mask_in_info, (bool, np.bool_)):
+            raise ValueError(f"action_mask_in_info must be True or False, got {action_mask_in_info!r}")
+        self.action_mask_in_info = bool(action_mask_in_info)
         self.env: SingleEnv = make_env(scenario, sight_range=sight_range, seed=seed, **kwargs)
         vec = self.env.vec
         self.render_mode = render_mode
@@ -87,7 +99,8 @@ class GymnasiumEnv(gymnasium.Env):
             raise ValueError(f"unknown reset option(s) {unknown}; the one option is 'sight_range'")
         self.env.reset(seed=seed, sight_range=(options or {}).get("sight_range"))
         self._over = False
-        return self._observations(), {"action_mask": self.get_avail_actions().copy()}
+        info = {"action_mask": self.get_avail_actions().copy()} if self.action_mask_in_info else {}
+        return self._observations(), info
 
     def step(self, actions):
         if self._over:
@@ -97,7 +110,7 @@ class GymnasiumEnv(gymnasium.Env):
         out = {k: v for k, v in info.items() if isinstance(v, (bool, int, float, np.number, np.bool_))}
         if done:
             self._over = True
-        else:
+        elif self.action_mask_in_info:
             out["action_mask"] = self.get_avail_actions().copy()
         return self._observations(), float(reward), done and not timeout, done and timeout, out
 
@@ -156,13 +169,36 @@ class GymnasiumEnv(gymnasium.Env):
         return acts
 
 
-def register_envs() -> None:
-    """Register `smaclite_dsr/<scenario>-v0` for every shipped scenario and `smaclite_dsr/scenario-v0`."""
-    from smaclite_dsr.scenario import known_scenarios
+class ScenarioFacts(NamedTuple):
+    kind: str
+    episode_limit: int
+    field_side: int | None
+    """LBF: the larger side of the field (the env's largest sight range); None for other kinds."""
 
+
+@lru_cache(maxsize=None)
+def shipped_scenarios() -> dict[str, ScenarioFacts]:
+    """What registering an id needs of each shipped scenario, read from its file without building it
+    (a few milliseconds each, at import; `tests/test_gymnasium.py` checks them against the loaded records)."""
+    facts = {}
+    for name in known_scenarios():
+        data = load_yaml(scenario_path(name))
+        side = data.get("field_size")
+        facts[name] = ScenarioFacts(data.get("kind", "combat"), int(data["episode_limit"]),
+                                    None if side is None else int(np.max(side)))
+    return facts
+
+
+def register_envs() -> None:
+    """Register `smaclite_dsr/<scenario>-v0` for every shipped scenario (its episode limit as
+    `max_episode_steps`) and `smaclite_dsr/scenario-v0` (any YAML file: no registered limit)."""
     entry = f"{__name__}:GymnasiumEnv"
-    ids = {f"{ID_PREFIX}{name}-v0": {"scenario": name} for name in known_scenarios()}
-    ids[ANY_SCENARIO_ID] = {}
-    for env_id, kwargs in ids.items():
-        if env_id not in gymnasium.registry:
-            gymnasium.register(id=env_id, entry_point=entry, kwargs=kwargs, disable_env_checker=False)
+    for name, facts in shipped_scenarios().items():
+        register(f"{ID_PREFIX}{name}-v0", entry, {"scenario": name}, facts.episode_limit)
+    register(ANY_SCENARIO_ID, entry, {}, None)
+
+
+def register(env_id: str, entry_point: str, kwargs: dict, max_episode_steps: int | None) -> None:
+    if env_id not in gymnasium.registry:
+        gymnasium.register(id=env_id, entry_point=entry_point, kwargs=kwargs, max_episode_steps=max_episode_steps,
+                           disable_env_checker=False)

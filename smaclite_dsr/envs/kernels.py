@@ -1,10 +1,14 @@
-"""Whether the combat envs' numba kernels are in numba's on-disk cache. A first run compiles them (tens
-of seconds on a laptop core) and every later process loads them in a fraction of a second, so a
-command can say it is compiling instead of sitting silent."""
+"""Whether the combat envs' numba kernels are in numba's on-disk cache. A first run compiles them (about
+10 s of one core) and every later process loads them in a fraction of a second, so the first combat
+reset of a process says that it is compiling instead of sitting silent."""
 from __future__ import annotations
 
 import importlib
 import os
+import sys
+import time
+
+from smaclite_dsr.envs.factory import make_vec_env
 
 ENTRY_KERNELS = (
     ("smaclite_dsr.sim.combat", "tick"),
@@ -14,6 +18,12 @@ ENTRY_KERNELS = (
     ("smaclite_dsr.envs.combat_rules", "issue_orders"),
 )
 """Kernels a combat step calls from Python (the helpers they inline are compiled with them)."""
+
+KINDS = ("combat", "dynamic_team")
+"""Scenario kinds whose envs run the kernels."""
+
+_checked = False
+"""Whether this process has already checked the cache (and compiled, if it was cold)."""
 
 
 def kernels_cached() -> bool:
@@ -34,10 +44,6 @@ def warm_up() -> None:
     """Compile (or load) every kernel a combat or dynamic-team run uses, by stepping one small env of
     each with valid actions: done once before a pool of runs starts, so the workers load the cache
     instead of each compiling the same kernels at once."""
-    import numpy as np
-
-    from smaclite_dsr.envs.factory import make_vec_env
-
     for name in ("3m", "dt-sz"):
         env = make_vec_env(name, 1, seed=0)
         env.reset()
@@ -48,16 +54,16 @@ def warm_up() -> None:
         env.close()
 
 
-KINDS = ("combat", "dynamic_team")
-"""Scenario kinds whose envs run the kernels."""
-
-
-def compile_with_notice(stream) -> None:
-    """On a cold cache: say so on `stream`, compile every kernel, and say how long it took."""
-    import time
-
+def compile_with_notice(stream=None) -> None:
+    """Once per process (the first combat reset calls it; commands call it before their progress line):
+    on a cold cache, say so on `stream` (default stderr), compile every kernel, and say how long it took."""
+    global _checked
+    if _checked:
+        return
+    _checked = True
     if kernels_cached():
         return
+    stream = sys.stderr if stream is None else stream
     t0 = time.perf_counter()
     print("compiling the simulator's numba kernels (first run only: about 10 s of one core; cached for every "
           "later run) ...", file=stream, flush=True)

@@ -19,13 +19,12 @@
 """
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 from typing import Any, Mapping
 
 from smaclite_dsr.sight import SightSpec
 from smaclite_dsr.sight.cost import COSTS
-from smaclite_dsr.sight.spec import CONTROLLERS, parse_ranges
+from smaclite_dsr.sight.spec import CONTROLLERS, paper_set, parse_ranges
 
 SWITCHES: dict[str, dict[str, Any]] = {
     "cama": {"cama_ranking": True},
@@ -34,8 +33,6 @@ SWITCHES: dict[str, dict[str, Any]] = {
 """Modifiers that are plain trainer settings."""
 UCB_KEYS = {"ucb_c": float, "ucb_window": int}
 """Modifiers that set the SW-UCB controller's constants (DSR only), as `sight.<key>` settings."""
-DSR_STEP = {"combat": 3.0, "dynamic_team": 3.0, "lbf": 2.0, "rware": 1.0}
-"""The spacing of the paper's DSR sets, per scenario kind (section 4.1)."""
 
 
 @dataclass(frozen=True)
@@ -81,15 +78,6 @@ def agent_unit_types(scenario: Any) -> tuple[str, ...]:
     if scenario.kind == "dynamic_team":
         return tuple(t for t in scenario.unit_types if any(t in g.types for g in scenario.groups))
     return ()
-
-
-def paper_set(kind: str, d: float) -> tuple[float, ...]:
-    """The paper's DSR set ending at d: multiples of the kind's spacing up to d (and d itself)."""
-    step = DSR_STEP.get(kind, 1.0)
-    out = [step * k for k in range(1, int(math.floor(d / step + 1e-9)) + 1)]
-    if not out or abs(out[-1] - d) > 1e-9:
-        out.append(float(d))
-    return tuple(out)
 
 
 def parse_method(text: str) -> Method:

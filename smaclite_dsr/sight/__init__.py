@@ -16,11 +16,12 @@ from smaclite_dsr.sight.groups import AgentGroups
 from smaclite_dsr.sight.halving import SuccessiveHalving
 from smaclite_dsr.sight.joint import JointSWUCB
 from smaclite_dsr.sight.schedule import Schedule
-from smaclite_dsr.sight.spec import (SightSpec, build_controller, check_servable, parse_per_type, parse_ranges,
-                                     spec_from_cli)
+from smaclite_dsr.sight.spec import (SightSpec, build_controller, check_servable, paper_set, parse_per_type,
+                                     parse_ranges, spec_from_cli)
 from smaclite_dsr.sight.swucb import SlidingWindowUCB
 from smaclite_dsr.sight.thompson import SlidingWindowThompson
 
 __all__ = ["AgentGroups", "CostAware", "DiscountedUCB", "EXP3", "FactoredSWUCB", "Fixed", "JointSWUCB", "ReturnWindow",
            "Schedule", "SensingCost", "SightController", "SightSpec", "SlidingWindowThompson", "SlidingWindowUCB",
-           "SuccessiveHalving", "build_controller", "check_servable", "parse_per_type", "parse_ranges", "spec_from_cli"]
+           "SuccessiveHalving", "build_controller", "check_servable", "paper_set", "parse_per_type", "parse_ranges",
+           "spec_from_cli"]

@@ -12,6 +12,7 @@
 from __future__ import annotations
 
 import dataclasses
+import math
 from dataclasses import dataclass
 from typing import Any, Mapping, Sequence
 
@@ -37,6 +38,20 @@ DEFAULT_UCB_WINDOW = 5000
 DEFAULTS = {"ducb_gamma": 0.999, "ts_sigma": 0.3, "exp3_gamma": 0.1, "exp3_alpha": 0.001, "halving_budget": 1000}
 PARAM_OF = {"ducb": "ducb_gamma", "swts": "ts_sigma", "exp3": "exp3_gamma", "halving": "halving_budget"}
 SHORT = {"ducb_gamma": "g", "ts_sigma": "s", "exp3_gamma": "g", "halving_budget": "b"}
+DSR_STEP = {"combat": 3.0, "dynamic_team": 3.0, "lbf": 2.0, "rware": 1.0}
+"""The spacing of the paper's DSR sets, per scenario kind (section 4.1)."""
+PAPER_LARGEST = {"combat": 21.0, "dynamic_team": 21.0, "lbf": 10.0, "rware": 5.0}
+"""The largest sight range of the paper's settings, per scenario kind (section 4.1: SMAC's d = 9, 15, 21;
+LBF's 6, 10; RWARE's 3, 5)."""
+
+
+def paper_set(kind: str, d: float) -> tuple[float, ...]:
+    """The paper's DSR set ending at d: multiples of the kind's spacing up to d (and d itself)."""
+    step = DSR_STEP.get(kind, 1.0)
+    out = [step * k for k in range(1, int(math.floor(d / step + 1e-9)) + 1)]
+    if not out or abs(out[-1] - d) > 1e-9:
+        out.append(float(d))
+    return tuple(out)
 
 
 @dataclass(frozen=True)
