@@ -19,7 +19,7 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any, Sequence
 
-from smaclite_dsr.envs.gymnasium_env import ID_PREFIX, GymnasiumEnv, register, shipped_scenarios
+from smaclite_dsr.envs.gymnasium_env import ID_PREFIX, GymnasiumEnv, register_id, shipped_scenarios
 from smaclite_dsr.sight import SlidingWindowUCB
 from smaclite_dsr.sight.base import check_ranges
 from smaclite_dsr.sight.spec import DEFAULT_UCB_C, DEFAULT_UCB_WINDOW, PAPER_LARGEST, paper_set
@@ -88,7 +88,8 @@ def register_ids() -> None:
                                                                                  facts.field_side)
         grid = paper_set(facts.kind, largest)
         for d in grid:
-            register(f"{ID_PREFIX}{name}-{d:g}s-v0", fixed, {"scenario": name, "sight_range": d}, facts.episode_limit)
+            register_id(f"{ID_PREFIX}{name}-{d:g}s-v0", fixed, {"scenario": name, "sight_range": d},
+                        facts.episode_limit)
         for d in grid[1:]:
-            register(f"{ID_PREFIX}{name}-dsr{d:g}-v0", choosing,
+            register_id(f"{ID_PREFIX}{name}-dsr{d:g}-v0", choosing,
                      {"scenario": name, "ranges": list(paper_set(facts.kind, d))}, facts.episode_limit)

@@ -34,7 +34,8 @@ def test_every_shipped_scenario_is_registered_with_its_episode_limit():
 
 
 GRIDS = {"8m_vs_9m": [3, 6, 9, 12, 15, 18, 21], "dt-sz": [3, 6, 9, 12, 15, 18, 21],
-         "lbf-10x10-4p-4f-coop": [2, 4, 6, 8, 10], "lbf-8x8-2p-2f-coop": [2, 4, 6, 8], "rware-tiny-2ag": [1, 2, 3, 4, 5]}
+         "lbf-10x10-4p-4f-coop": [2, 4, 6, 8, 10], "lbf-8x8-2p-2f-coop": [2, 4, 6, 8],
+         "rware-tiny-2ag": [1, 2, 3, 4, 5]}
 
 
 @pytest.mark.parametrize("name", sorted(GRIDS))

@@ -194,11 +194,11 @@ def register_envs() -> None:
     `max_episode_steps`) and `smaclite_dsr/scenario-v0` (any YAML file: no registered limit)."""
     entry = f"{__name__}:GymnasiumEnv"
     for name, facts in shipped_scenarios().items():
-        register(f"{ID_PREFIX}{name}-v0", entry, {"scenario": name}, facts.episode_limit)
-    register(ANY_SCENARIO_ID, entry, {}, None)
+        register_id(f"{ID_PREFIX}{name}-v0", entry, {"scenario": name}, facts.episode_limit)
+    register_id(ANY_SCENARIO_ID, entry, {}, None)
 
 
-def register(env_id: str, entry_point: str, kwargs: dict, max_episode_steps: int | None) -> None:
+def register_id(env_id: str, entry_point: str, kwargs: dict, max_episode_steps: int | None) -> None:
     if env_id not in gymnasium.registry:
         gymnasium.register(id=env_id, entry_point=entry_point, kwargs=kwargs, max_episode_steps=max_episode_steps,
                            disable_env_checker=False)
