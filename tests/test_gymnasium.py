@@ -95,6 +95,20 @@ def test_make_from_a_yaml_path_and_scenario_overrides(tmp_path):
         env.unwrapped.step([1, 1, 1])
 
 
+def test_a_longer_episode_limit_needs_max_episode_steps_too():
+    # LBF's registered limit is 50; players who never move eat nothing, so only a limit ends the episode
+    def length(env):
+        env.reset(seed=0)
+        for t in range(1, 100):
+            _, _, terminated, truncated, info = env.step([0, 0])
+            if terminated or truncated:
+                return t, info.get("episode_limit", False)
+
+    assert length(gymnasium.make("smaclite_dsr/lbf-8x8-2p-2f-coop-v0", episode_limit=60)) == (50, False)
+    assert length(gymnasium.make("smaclite_dsr/lbf-8x8-2p-2f-coop-v0", episode_limit=60,
+                                 max_episode_steps=60)) == (60, True)
+
+
 @pytest.mark.parametrize("name", ["lbf-8x8-2p-2f-coop", "rware-tiny-2ag"])
 def test_gymnasium_checker_passes(name):
     check_env(gymnasium.make(f"smaclite_dsr/{name}-v0").unwrapped, skip_render_check=True)
