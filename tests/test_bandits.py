@@ -1,15 +1,17 @@
-"""The other meta-controllers (D-UCB, SW Thompson sampling, EXP3/EXP3.S, successive halving), per-type
-DSR (factored, joint) and the sensing cost: hand-worked updates, synthetic return streams with known
-answers, checkpoints that continue identically."""
+"""The other meta-controllers (D-UCB, SW Thompson sampling, EXP3/EXP3.S, successive halving, learning
+progress, R-ed-UCB), per-type DSR (factored, joint) and the sensing cost: hand-worked updates,
+synthetic return streams with known answers, checkpoints that continue identically."""
 import math
 
 import numpy as np
 import pytest
 
-from smaclite_dsr.sight import (EXP3, AgentGroups, CostAware, DiscountedUCB, FactoredSWUCB, JointSWUCB, SensingCost,
-                                SightSpec, SlidingWindowThompson, SlidingWindowUCB, SuccessiveHalving,
-                                build_controller, parse_per_type, parse_ranges, spec_from_cli)
-from smaclite_dsr.sight.streams import RANGES, STREAMS, best_share, means, play
+from smaclite_dsr.sight import (EXP3, AgentGroups, CostAware, DiscountedUCB, FactoredSWUCB, JointSWUCB,
+                                LearningProgress, RisingUCB, Schedule, SensingCost, SightSpec, SlidingWindowThompson,
+                                SlidingWindowUCB, SuccessiveHalving, build_controller, parse_per_type, parse_ranges,
+                                spec_from_cli)
+from smaclite_dsr.sight.streams import (RANGES, RISING_STREAMS, STREAMS, best_share, means, oracle, oracle_choices, play,
+                                        rising_means)
 
 T = 2000
 CONTROLLERS = {
@@ -132,12 +134,97 @@ def test_parallel_starts_spread_over_untried_ranges():
         assert sorted(ctl.select() for _ in range(3)) == [3, 6, 9], ctl
 
 
+# ----- returns that rise with training: learning progress, R-ed-UCB, the rising streams -------------------
+def _early_late(t: int) -> np.ndarray:
+    """Range 3 rises 0.1 -> 0.6 over episodes 0-1000, then stays; 6 stays at 0.3; 9 stays at 0.1 until
+    episode 1500, then rises to 0.9 by episode 3000."""
+    return np.array([0.1 + 0.5 * min(t, 1000) / 1000, 0.3, 0.1 + 0.8 * np.clip((t - 1500) / 1500, 0, 1)])
+
+
+def test_progress_moves_from_the_early_rising_range_to_the_late_one():
+    for seed in range(3):
+        rng = np.random.default_rng(seed)
+        ctl = LearningProgress(RANGES, window=200, epsilon=0.1, seed=seed)
+        chosen = []
+        for start in range(0, 3500, 10):  # 10 envs start together, as MAPPO's parallel runner
+            picks = [ctl.select() for _ in range(10)]
+            for j, d in enumerate(picks):
+                ctl.update(d, _early_late(start + j)[RANGES.index(d)] + 0.1 * rng.standard_normal())
+            chosen += [RANGES.index(d) for d in picks]
+        chosen = np.array(chosen)
+        # epsilon = 0.1 spreads a fifteenth of the episodes over the other two ranges
+        assert np.mean(chosen[200:1000] == 0) > 0.75, seed  # while 3 rises
+        assert np.mean(chosen[1800:3000] == 2) > 0.75, seed  # while 9 rises
+        assert ctl.best() == 9.0  # by then the best recent mean (0.9 against 0.6 and 0.3)
+
+
+def test_progress_slope_by_hand():
+    ctl = LearningProgress(RANGES, window=3, epsilon=0.0)
+    for d, r in ((3, 0.1), (3, 0.3), (6, 0.5), (3, 0.2)):  # at episode indices 0, 1, 2, 3
+        ctl.update(d, r)
+    # range 3: x = 0, 1, 3, y = 0.1, 0.3, 0.2: sum dx dy = 0.1, sum dx^2 = 42/9, slope 3/140
+    q = ctl.progress()
+    assert q[0] == pytest.approx(3 / 140) and np.isnan(q[1]) and np.isnan(q[2])
+    assert [ctl.select() for _ in range(2)] == [6.0, 9.0]  # no slope yet: tried first, the least recent first
+    ctl.update(3, 1.3)  # x = 4; the ring keeps the last 3: x = 1, 3, 4, y = 0.3, 0.2, 1.3
+    assert ctl.progress()[0] == pytest.approx(np.polyfit([1, 3, 4], [0.3, 0.2, 1.3], 1)[0])
+    assert ctl.best() == 3.0  # recent means: 3 -> (0.3 + 0.2 + 1.3) / 3 = 0.6, 6 -> 0.5
+    for d, r in ((6, 0.4), (9, 0.0), (9, 0.5)):
+        ctl.update(d, r)
+    q = ctl.progress()
+    assert int(np.argmax(np.abs(q))) == 2 and ctl.select() == 9.0  # 0.5 per episode against 0.28 and -1/30
+    with pytest.raises(ValueError, match="window K must be an integer >= 2"):
+        LearningProgress(RANGES, window=1)
+
+
+def test_rising_picks_the_range_of_highest_projected_value_by_hand():
+    ctl = RisingUCB(RANGES, epsilon=0.5, sigma=0.0)
+    for d, r in ((3, .5), (6, .1), (9, .6), (3, .5), (6, .2), (9, .6), (3, .5), (6, .3), (3, .5), (6, .4)):
+        ctl.update(d, r)
+    # t = 11. Range 3: N = 4, h = 2, flat: mu = 0.5. Range 6: N = 4, h = 2, last 0.3, 0.4 at l = 3, 4,
+    # slope (X_l - X_{l-2}) / 2 = 0.1: mu = ((0.3 + 8 * 0.1) + (0.4 + 7 * 0.1)) / 2 = 1.1. Range 9: N = 2,
+    # h = 1, flat: mu = 0.6. The lowest recent mean (0.35) has the highest projected value.
+    np.testing.assert_allclose(ctl.scores(), [0.5, 1.1, 0.6])
+    assert ctl.select() == 6.0
+    assert ctl.best() == 9.0  # evaluation: the best mean of the last h returns (0.6 against 0.5 and 0.35)
+    # sigma = 0.1: beta = 0.1 (t - N + h - 1) sqrt(10 * 4 log t / h^3), 8 sqrt(5 log 11) / 10 for N = 4,
+    # 9 sqrt(40 log 11) / 10 for range 9 (N = 2, h = 1), whose few returns make it the most uncertain
+    bonus = RisingUCB(RANGES, epsilon=0.5, sigma=0.1)
+    bonus.load_state_dict({**ctl.state_dict(), "sigma": 0.1})
+    np.testing.assert_allclose(bonus.scores(), [3.2700658607612, 3.8700658607612, 9.4142955951492])
+    assert bonus.select() == 9.0
+    fresh = RisingUCB(RANGES, epsilon=0.25)  # h = 0 until 4 returns: untried, spread over the ranges
+    assert sorted(fresh.select() for _ in range(3)) == [3, 6, 9]
+    with pytest.raises(ValueError, match=r"epsilon must be in \(0, 1/2\]"):
+        RisingUCB(RANGES, epsilon=0.6)
+
+
+def test_rising_streams_and_their_oracle():
+    # a range's mean grows with its own plays and, by beta, with the others' (one shared policy)
+    np.testing.assert_allclose(rising_means("rising", np.array([100, 0, 0]), 5000),
+                               [0.6 * (1 - math.exp(-100 / 80)), 0.75 * (1 - math.exp(-70 / 400)),
+                                0.95 * (1 - math.exp(-70 / 1200))])
+    total, order, switches = oracle("rising", 5000)
+    assert order == (0, 1, 2) and switches == (750, 2050)  # small early, large late
+    n = np.zeros(3, dtype=np.int64)
+    replay = 0.0
+    for i in oracle_choices("rising", 5000):  # the closed form equals the sum along its plays
+        replay += rising_means("rising", n, 5000)[i]
+        n[i] += 1
+    assert replay == pytest.approx(total)
+    assert oracle("late", 5000)[1:] == ((0, 1, 2), (1400, 5000))  # never worth training range 9
+    _, regret = play(Schedule(RANGES, 5000), "late", 5000)
+    assert regret > 300  # the hand schedule's thirds are wrong there
+
+
 # ----- checkpoints -----------------------------------------------------------------------------------
 FACTORIES = {
     "ducb": lambda: DiscountedUCB(RANGES, gamma=0.9),
     "swts": lambda: SlidingWindowThompson(RANGES, window=20, seed=1),
     "exp3": lambda: EXP3(RANGES, alpha=0.01, seed=2),
     "halving": lambda: SuccessiveHalving(RANGES, budget=12),
+    "progress": lambda: LearningProgress(RANGES, window=5, epsilon=0.3, seed=3),
+    "rising": lambda: RisingUCB(RANGES, epsilon=0.25, sigma=0.05),
     "factored": lambda: FactoredSWUCB({"marine": RANGES, "medivac": (6, 9)}, c=0.5, window=20),
     "joint": lambda: JointSWUCB({"marine": RANGES, "medivac": (6, 9)}, c=0.5, window=20),
     "cost": lambda: CostAware(SlidingWindowUCB(RANGES, c=0.5), SensingCost("area", 0.01), 1.0),
@@ -262,9 +349,14 @@ def test_cost_trades_sight_for_return_on_a_stream():
 # ----- specs, CLI forms ---------------------------------------------------------------------------------
 def test_specs_build_every_controller():
     built = {c: build_controller(SightSpec("dsr", RANGES, controller=c), 20.0, 100, seed=1)
-             for c in ("swucb", "ducb", "swts", "exp3", "halving")}
+             for c in ("swucb", "ducb", "swts", "exp3", "halving", "progress", "rising")}
     assert [type(v).__name__ for v in built.values()] == ["SlidingWindowUCB", "DiscountedUCB", "SlidingWindowThompson",
-                                                          "EXP3", "SuccessiveHalving"]
+                                                          "EXP3", "SuccessiveHalving", "LearningProgress", "RisingUCB"]
+    spec = SightSpec("dsr", RANGES, controller="rising", rising_epsilon=0.1, rising_sigma=0.01)
+    ctl = build_controller(spec, 20.0, 100)
+    assert (ctl.epsilon, ctl.sigma, ctl.return_scale) == (0.1, 0.01, 20.0)
+    assert spec.variant() == "dsr3-6-9_risinge0.1s0.01"
+    assert SightSpec("dsr", RANGES, controller="progress", progress_window=50).variant() == "dsr3-6-9_progressk50"
     spec = spec_from_cli(per_type=["marine=3,6,9", "medivac=6,9,12"], joint=True, cost="area", cost_lambda=0.001)
     assert spec.ranges == (3, 6, 9, 12) and spec.groups == {"marine": (3, 6, 9), "medivac": (6, 9, 12)}
     assert spec.variant() == "dsrtype_marine3-6-9_medivac6-9-12_joint_cost-area0.001"
@@ -283,6 +375,11 @@ def test_specs_build_every_controller():
     (dict(mode="dsr", ranges=RANGES, joint=True), "joint needs per-type"),
     (dict(mode="dsr", per_type=(("marine", (3,)),), controller="exp3"), "per-type DSR is SW-UCB"),
     (dict(mode="dsr", ranges=RANGES, exp3_alpha=1.0), "exp3_alpha"),
+    (dict(mode="dsr", ranges=RANGES, controller="progress", progress_window=1), "progress_window must be at least 2"),
+    (dict(mode="dsr", ranges=RANGES, progress_epsilon=1.5), r"progress_epsilon must be in \[0, 1\], got 1.5"),
+    (dict(mode="dsr", ranges=RANGES, rising_epsilon=0.7), r"rising_epsilon must be in \(0, 0.5\], got 0.7"),
+    (dict(mode="dsr", ranges=RANGES, rising_sigma=-1), "rising_sigma must be >= 0, got -1"),
+    (dict(mode="schedule", ranges=RANGES, controller="rising"), "controller 'rising' chooses among ranges"),
 ])
 def test_bad_specs_are_rejected_by_name(kwargs, message):
     with pytest.raises(ValueError, match=message):

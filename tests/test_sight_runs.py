@@ -74,12 +74,16 @@ def test_per_type_errors_name_the_group(tmp_path, capsys):
     assert not any(tmp_path.rglob("config.yaml"))
 
 
-@pytest.mark.parametrize("controller", ["ducb", "swts", "exp3", "halving"])
+@pytest.mark.parametrize("controller", ["ducb", "swts", "exp3", "halving", "progress", "rising"])
 def test_other_controllers_train(tmp_path, controller):
+    constant = {"progress": ("progress_window", 10, "k10"), "rising": ("rising_sigma", 0.5, "s0.5")}.get(controller)
+    sets = ["--set", f"sight.{constant[0]}={constant[1]}"] if constant else []
     assert main(["lbf-8x8-2p-2f-coop", "qmix", "--dsr", "2:8:2", "--controller", controller, "--t-max", "300",
-                 "--out", str(tmp_path), *TINY]) == 0
+                 "--out", str(tmp_path), *TINY, *sets]) == 0
     run = next(tmp_path.rglob("config.yaml")).parent
-    assert run.parent.name == f"dsr2-4-6-8_{controller}"
+    assert run.parent.name == f"dsr2-4-6-8_{controller}" + (constant[2] if constant else "")
+    if constant:
+        assert getattr(load_run_config(run).sight, constant[0]) == constant[1]
     assert read_metrics(run)[-1]["sight/eval_range"] in (2, 4, 6, 8)
 
 
@@ -167,6 +171,28 @@ def test_per_type_dsr_is_compared_with_shared_dsr():
 
     assert improvement_pairs(["mappo+dsr", "mappo+dsr_type", "mappo+sight=9"]) == [
         ("mappo+dsr", "mappo+sight=9"), ("mappo+dsr_type", "mappo+sight=9"), ("mappo+dsr_type", "mappo+dsr")]
+
+
+def test_other_controllers_are_compared_with_the_papers_dsr():
+    from smaclite_dsr.experiments.report import improvement_pairs
+
+    methods = ["mappo+sight=10+dsr", "mappo+sight=10+dsr+controller=rising", "mappo+schedule=2,4,6,8,10",
+               "mappo+sight=6"]
+    assert improvement_pairs(methods) == [
+        ("mappo+sight=10+dsr", "mappo+schedule=2,4,6,8,10"), ("mappo+sight=10+dsr", "mappo+sight=6"),
+        ("mappo+sight=10+dsr+controller=rising", "mappo+schedule=2,4,6,8,10"),
+        ("mappo+sight=10+dsr+controller=rising", "mappo+sight=6"),
+        ("mappo+sight=10+dsr+controller=rising", "mappo+sight=10+dsr")]
+
+
+def test_rising_constants_reach_the_run_from_settings():
+    cfg = build_config(RunSpec("lbf-10x10-4p-2f-coop", "mappo+sight=10+dsr+controller=progress", 0, 1000,
+                               (("sight.progress_window", 50), ("sight.progress_epsilon", 0.2))))
+    assert (cfg.sight.controller, cfg.sight.progress_window, cfg.sight.progress_epsilon) == ("progress", 50, 0.2)
+    assert cfg.sight.ranges == (2, 4, 6, 8, 10) and cfg.sight.variant() == "dsr2-4-6-8-10_progressk50e0.2"
+    cfg = build_config(RunSpec("lbf-10x10-4p-2f-coop", "mappo+sight=10+dsr+controller=rising", 0, 1000,
+                               (("sight.rising_sigma", 0.5),)))
+    assert (cfg.sight.controller, cfg.sight.rising_sigma) == ("rising", 0.5)
 
 
 def test_compare_splits_methods_around_range_sets():

@@ -10,7 +10,8 @@
     im_qatten+qatten     Yang et al.'s Qatten mixer (`mixer: qatten`)
     qmix+dsr+ucb_c=1     DSR with SW-UCB's exploration constant c = 1 (default 2)
     qmix+dsr+ucb_window=1000   DSR with a sliding window of 1000 episodes (default 5000)
-    qmix+dsr+controller=ducb   DSR with another bandit (ducb, swts, exp3, halving; see sight/)
+    qmix+dsr+controller=ducb   DSR with another bandit (ducb, swts, exp3, halving, progress,
+                         rising; see sight/)
     qmix+dsr_type        per-type DSR: one SW-UCB per unit type of the team, each over the paper's set
     qmix+dsr_type=marine:3,6,9+dsr_type=medivac:6,9,12   per-type DSR over explicit sets (one
                          modifier per group: a unit type or agent<i>)

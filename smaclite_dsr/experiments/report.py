@@ -276,9 +276,10 @@ def write_report(settings: Sequence[Setting], folder: str | Path, title: str,
 
 
 def improvement_pairs(methods: Sequence[str]) -> list[tuple[str, str]]:
-    """(X, Y) for every DSR method X (SW-UCB choosing the range) and every other method Y of the same
-    scenario that does not choose by DSR: fixed ranges, schedules, attention selection (CAMA); and
-    every per-type DSR method X against every shared-range DSR method Y."""
+    """(X, Y) for every DSR method X (a bandit choosing the range) and every other method Y of the same
+    scenario that does not choose by DSR: fixed ranges, schedules, attention selection (CAMA); every
+    per-type DSR method X against every shared-range DSR method Y; and every shared-range DSR method
+    with another controller X (`+controller=rising`, ...) against every one with the paper's SW-UCB Y."""
     from smaclite_dsr.experiments.methods import parse_method
 
     def parsed(m: str):
@@ -291,7 +292,10 @@ def improvement_pairs(methods: Sequence[str]) -> list[tuple[str, str]]:
     dsr = [m for m, p in kinds.items() if p is not None and p.mode == "dsr"]
     per_type = [m for m in dsr if kinds[m].per_type is not None]
     shared = [m for m in dsr if kinds[m].per_type is None]
-    return [(x, y) for x in dsr for y in methods if y not in dsr] + [(x, y) for x in per_type for y in shared]
+    other = [m for m in shared if dict(kinds[m].options).get("controller", "swucb") != "swucb"]
+    paper = [m for m in shared if m not in other]
+    return ([(x, y) for x in dsr for y in methods if y not in dsr] + [(x, y) for x in per_type for y in shared]
+            + [(x, y) for x in other for y in paper])
 
 
 GENERALISATION = {"test/win_rate": "test/gen_win_rate", "test/return_mean": "test/gen_return_mean"}

@@ -72,7 +72,8 @@ def build_config(spec: RunSpec):
     scen = load_scenario(spec.scenario)
     # the method owns mode, ranges, groups, controller and cost; the bandits' constants come from the
     # settings (+ucb_c=, --set sight.ucb_c=, sight.ducb_gamma, ...)
-    keep = ("ucb_c", "ucb_window", "ducb_gamma", "ts_sigma", "exp3_gamma", "exp3_alpha", "halving_budget", "cost_table")
+    keep = ("ucb_c", "ucb_window", "ducb_gamma", "ts_sigma", "exp3_gamma", "exp3_alpha", "halving_budget",
+            "progress_window", "progress_epsilon", "rising_epsilon", "rising_sigma", "cost_table")
     spec = method.sight_spec(scen.kind, scen.sight_range, agent_unit_types(scen),
                              {k: getattr(cfg.sight, k) for k in keep})
     cfg = config_mod.replace(cfg, sight=spec)

@@ -1,5 +1,6 @@
 """Sight-range controllers: `Fixed`, `SlidingWindowUCB` (DSR, the default), `Schedule`, the other
-bandits (`DiscountedUCB`, `SlidingWindowThompson`, `EXP3`, `SuccessiveHalving`), per-type DSR
+bandits (`DiscountedUCB`, `SlidingWindowThompson`, `EXP3`, `SuccessiveHalving`), the controllers for
+returns that rise with training (`LearningProgress`, `RisingUCB`), per-type DSR
 (`FactoredSWUCB`, `JointSWUCB`) and the sensing cost (`CostAware`); no torch, no env internals.
 
 Each is asked `select(t_env) -> d` at an episode start, told `update(d, episode_return)` at its end,
@@ -15,12 +16,15 @@ from smaclite_dsr.sight.fixed import Fixed
 from smaclite_dsr.sight.groups import AgentGroups
 from smaclite_dsr.sight.halving import SuccessiveHalving
 from smaclite_dsr.sight.joint import JointSWUCB
+from smaclite_dsr.sight.progress import LearningProgress
+from smaclite_dsr.sight.rising import RisingUCB
 from smaclite_dsr.sight.schedule import Schedule
 from smaclite_dsr.sight.spec import (SightSpec, build_controller, check_servable, parse_per_type, parse_ranges,
                                      spec_from_cli)
 from smaclite_dsr.sight.swucb import SlidingWindowUCB
 from smaclite_dsr.sight.thompson import SlidingWindowThompson
 
-__all__ = ["AgentGroups", "CostAware", "DiscountedUCB", "EXP3", "FactoredSWUCB", "Fixed", "JointSWUCB", "ReturnWindow",
-           "Schedule", "SensingCost", "SightController", "SightSpec", "SlidingWindowThompson", "SlidingWindowUCB",
-           "SuccessiveHalving", "build_controller", "check_servable", "parse_per_type", "parse_ranges", "spec_from_cli"]
+__all__ = ["AgentGroups", "CostAware", "DiscountedUCB", "EXP3", "FactoredSWUCB", "Fixed", "JointSWUCB", "LearningProgress",
+           "ReturnWindow", "RisingUCB", "Schedule", "SensingCost", "SightController", "SightSpec",
+           "SlidingWindowThompson", "SlidingWindowUCB", "SuccessiveHalving", "build_controller", "check_servable",
+           "parse_per_type", "parse_ranges", "spec_from_cli"]

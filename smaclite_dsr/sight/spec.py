@@ -2,7 +2,7 @@
 
     --sight 21                      Fixed(21)
     --dsr 3,6,9,12,15,18,21         SlidingWindowUCB over that set (c = --ucb-c, w = --ucb-window)
-    --dsr 1:21:0.5 --controller halving    another bandit (ducb, swts, exp3, halving) over a set;
+    --dsr 1:21:0.5 --controller halving    another bandit (ducb, swts, exp3, halving, progress, rising);
                                     A:B[:STEP] is the grid A, A+STEP, ..., B (step 1 by default)
     --dsr-per-type marine=3,6,9 medivac=6,9,12     one SW-UCB per unit type (or agent<i>) group;
                                     with --dsr-joint, one SW-UCB over the product of the sets
@@ -25,18 +25,27 @@ from smaclite_dsr.sight.factored import FactoredSWUCB
 from smaclite_dsr.sight.fixed import Fixed
 from smaclite_dsr.sight.halving import SuccessiveHalving
 from smaclite_dsr.sight.joint import JointSWUCB
+from smaclite_dsr.sight.progress import LearningProgress
+from smaclite_dsr.sight.rising import RisingUCB
 from smaclite_dsr.sight.schedule import Schedule
 from smaclite_dsr.sight.swucb import SlidingWindowUCB
 from smaclite_dsr.sight.thompson import SlidingWindowThompson
 
 MODES = ("fixed", "dsr", "schedule")
-CONTROLLERS = ("swucb", "ducb", "swts", "exp3", "halving")
-"""The bandits of mode dsr: the paper's SW-UCB (default), D-UCB, SW Thompson sampling, EXP3, halving."""
+CONTROLLERS = ("swucb", "ducb", "swts", "exp3", "halving", "progress", "rising")
+"""The bandits of mode dsr: the paper's SW-UCB (default), D-UCB, SW Thompson sampling, EXP3, halving,
+learning progress (teacher-student curriculum) and R-ed-UCB (rising bandits)."""
 DEFAULT_UCB_C = 2.0
 DEFAULT_UCB_WINDOW = 5000
-DEFAULTS = {"ducb_gamma": 0.999, "ts_sigma": 0.3, "exp3_gamma": 0.1, "exp3_alpha": 0.001, "halving_budget": 1000}
-PARAM_OF = {"ducb": "ducb_gamma", "swts": "ts_sigma", "exp3": "exp3_gamma", "halving": "halving_budget"}
-SHORT = {"ducb_gamma": "g", "ts_sigma": "s", "exp3_gamma": "g", "halving_budget": "b"}
+DEFAULTS = {"ducb_gamma": 0.999, "ts_sigma": 0.3, "exp3_gamma": 0.1, "exp3_alpha": 0.001, "halving_budget": 1000,
+            "progress_window": 400, "progress_epsilon": 0.1, "rising_epsilon": 0.5, "rising_sigma": 0.003}
+"""Controllers' defaults; progress's and rising's were chosen on the rising streams of `streams`
+(experiments/rising-controllers.yaml says how)."""
+PARAM_OF = {"ducb": ("ducb_gamma",), "swts": ("ts_sigma",), "exp3": ("exp3_gamma",), "halving": ("halving_budget",),
+            "progress": ("progress_window", "progress_epsilon"), "rising": ("rising_epsilon", "rising_sigma")}
+"""The constants of each controller that its variant name shows when not the default."""
+SHORT = {"ducb_gamma": "g", "ts_sigma": "s", "exp3_gamma": "g", "halving_budget": "b", "progress_window": "k",
+         "progress_epsilon": "e", "rising_epsilon": "e", "rising_sigma": "s"}
 
 
 @dataclass(frozen=True)
@@ -50,7 +59,7 @@ class SightSpec:
     ucb_window: int = DEFAULT_UCB_WINDOW
     """SW-UCB sliding window w, in episodes (paper: 5000); also SW Thompson sampling's."""
     controller: str = "swucb"
-    """The bandit of mode dsr: swucb (the paper's), ducb, swts, exp3 or halving."""
+    """The bandit of mode dsr: swucb (the paper's), ducb, swts, exp3, halving, progress or rising."""
     ducb_gamma: float = DEFAULTS["ducb_gamma"]
     """D-UCB's discount per episode (memory about 1 / (1 - gamma) episodes)."""
     ts_sigma: float = DEFAULTS["ts_sigma"]
@@ -61,6 +70,14 @@ class SightSpec:
     """EXP3.S's weight sharing alpha (0: plain EXP3, which does not follow a switch)."""
     halving_budget: int = DEFAULTS["halving_budget"]
     """Successive halving: episodes of one pass (then as many on its winner)."""
+    progress_window: int = DEFAULTS["progress_window"]
+    """Learning progress: K, the last returns of each range whose regression slope is its progress."""
+    progress_epsilon: float = DEFAULTS["progress_epsilon"]
+    """Learning progress: share of episodes at a uniformly drawn range (epsilon-greedy)."""
+    rising_epsilon: float = DEFAULTS["rising_epsilon"]
+    """R-ed-UCB: window h = floor(epsilon N) of a range's last N returns, epsilon in (0, 1/2]."""
+    rising_sigma: float = DEFAULTS["rising_sigma"]
+    """R-ed-UCB: sub-Gaussian scale of one episode's scaled return (weight of the bonus)."""
     per_type: tuple[tuple[str, tuple[float, ...]], ...] = ()
     """Per-type DSR: (group, ranges) pairs, a group being a unit type or agent<i>; YAML: a mapping."""
     joint: bool = False
@@ -121,6 +138,14 @@ class SightSpec:
             raise ValueError(f"exp3_alpha must be in [0, 1), got {self.exp3_alpha}")
         if self.halving_budget < 1:
             raise ValueError(f"halving_budget must be a positive number of episodes, got {self.halving_budget}")
+        if self.progress_window < 2:
+            raise ValueError(f"progress_window must be at least 2 episodes (a slope needs two), got {self.progress_window}")
+        if not 0 <= self.progress_epsilon <= 1:
+            raise ValueError(f"progress_epsilon must be in [0, 1], got {self.progress_epsilon}")
+        if not 0 < self.rising_epsilon <= 0.5:
+            raise ValueError(f"rising_epsilon must be in (0, 0.5], got {self.rising_epsilon}")
+        if not self.rising_sigma >= 0:
+            raise ValueError(f"rising_sigma must be >= 0, got {self.rising_sigma}")
         if self.cost not in COSTS:
             raise ValueError(f"cost must be one of {list(COSTS)}, got {self.cost!r}")
         if not np.isfinite(self.cost_lambda) or self.cost_lambda < 0:
@@ -170,10 +195,10 @@ class SightSpec:
             name += "_joint" * self.joint
         if self.mode == "dsr":
             if self.controller != "swucb":
-                param = PARAM_OF[self.controller]
                 name += f"_{self.controller}"
-                if getattr(self, param) != DEFAULTS[param]:
-                    name += f"{SHORT[param]}{getattr(self, param):g}"
+                for param in PARAM_OF[self.controller]:
+                    if getattr(self, param) != DEFAULTS[param]:
+                        name += f"{SHORT[param]}{getattr(self, param):g}"
             if self.ucb_c != DEFAULT_UCB_C and self.controller in ("swucb", "ducb"):
                 name += f"_c{self.ucb_c:g}"
             if self.ucb_window != DEFAULT_UCB_WINDOW and self.controller in ("swucb", "swts"):
@@ -266,7 +291,7 @@ def spec_from_cli(sight: str | None = None, dsr: str | None = None, schedule: st
 def build_controller(spec: SightSpec, return_scale: float, t_max: int, seed: int = 0,
                      group_shares: Sequence[float] | None = None) -> SightController:
     """The controller of a resolved spec (ranges filled in). `seed` seeds the randomised bandits
-    (swts, exp3); `group_shares` (each group's share of the agents) weighs a per-type sensing cost."""
+    (swts, exp3, progress); `group_shares` (each group's share of the agents) weighs a per-type sensing cost."""
     if not spec.ranges:
         raise ValueError("resolve the spec's default range first (SightSpec.resolved)")
     if spec.mode == "fixed":
@@ -286,8 +311,14 @@ def build_controller(spec: SightSpec, return_scale: float, t_max: int, seed: int
     elif spec.controller == "exp3":
         controller = EXP3(spec.ranges, gamma=spec.exp3_gamma, alpha=spec.exp3_alpha, return_scale=rs, seed=seed,
                           window=w)
-    else:
+    elif spec.controller == "halving":
         controller = SuccessiveHalving(spec.ranges, budget=spec.halving_budget, return_scale=rs, window=w)
+    elif spec.controller == "progress":
+        controller = LearningProgress(spec.ranges, window=spec.progress_window, epsilon=spec.progress_epsilon,
+                                      return_scale=rs, seed=seed, stats_window=w)
+    else:
+        controller = RisingUCB(spec.ranges, epsilon=spec.rising_epsilon, sigma=spec.rising_sigma, return_scale=rs,
+                               window=w)
     if spec.cost != "none":
         cost = SensingCost(spec.cost, spec.cost_lambda, dict(spec.cost_table), group_shares)
         controller = CostAware(controller, cost, rs)
