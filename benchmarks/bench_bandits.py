@@ -61,8 +61,9 @@ def main() -> None:
           + ", ".join(f"{s} {uniform[s]:.0f}" for s in STREAMS))
     for s in RISING_STREAMS:
         total, order, (s1, s2) = oracle(s, a.episodes)
-        print(f"{s}: best phase schedule plays {', '.join(f'{RANGES[i]:g}' for i in order)} switching at episodes "
-              f"{s1} and {s2} (total mean return {total:.0f})")
+        blocks = [(RANGES[i], b, e) for i, b, e in zip(order, (0, s1, s2), (s1, s2, a.episodes)) if e > b]
+        print(f"{s}: best phase schedule " + ", then ".join(f"{d:g} for episodes {b}-{e}" for d, b, e in blocks)
+              + f" (total mean return {total:.0f})")
     head = f"{'controller':34s}" + "".join(f"{s + ' regret':>18s}{'best share':>11s}" for s in streams)
     print(head)
     print("-" * len(head))

@@ -84,15 +84,15 @@ def test_report_on_records_alone_equals_report_on_the_run_folders(tmp_path):
     path.write_text(EXPERIMENT)
     runs = tmp_path / "runs"
     assert main(["sweep", str(path), "--out", str(runs), "--workers", "2", "--no-report"]) == 0
-    records = tmp_path / "records"
+    records = tmp_path / "study" / "runs"  # a study's records, its report written beside them
     for run in discover(runs):
         copy_record(run.run_dir, records / run.run_dir.relative_to(runs))
     shutil.copy(runs / "sweep_rec.json", records / "sweep_rec.json")
     assert not list(records.glob("**/events.out.tfevents.*")) and not list(records.glob("**/*.pt"))
     full = write_sweep_report(runs, tmp_path / "full")
-    alone = write_sweep_report(records, tmp_path / "alone")
+    alone = write_sweep_report(records, tmp_path / "study")
     assert _tables(full.parent) == _tables(alone.parent)
-    assert (tmp_path / "alone" / f"{LBF}_sight_ranges.png").is_file()
+    assert (tmp_path / "study" / f"{LBF}_sight_ranges.png").is_file()
     a, b = (discover(runs)[1], discover(records)[1])
     assert a.sight_log == b.sight_log and np.array_equal(a.steps, b.steps)
 

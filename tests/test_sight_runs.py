@@ -173,6 +173,17 @@ def test_per_type_dsr_is_compared_with_shared_dsr():
         ("mappo+dsr", "mappo+sight=9"), ("mappo+dsr_type", "mappo+sight=9"), ("mappo+dsr_type", "mappo+dsr")]
 
 
+def test_range_shares_leave_no_bin_empty_when_intervals_end_late():
+    from smaclite_dsr.experiments.report import range_shares
+
+    # two runs logging every 20k steps; the second's intervals end a little late (on an episode end)
+    a = (np.array([20000, 40000, 60000]), {2.0: np.array([10, 0, 0]), 4.0: np.array([0, 10, 10])})
+    b = (np.array([20000, 40464, 60317]), {2.0: np.array([10, 10, 0]), 4.0: np.array([0, 0, 10])})
+    values, centres, share = range_shares([a, b])
+    assert values == [2.0, 4.0] and len(centres) == 3
+    np.testing.assert_allclose(share, [[1.0, 0.5, 0.0], [0.0, 0.5, 1.0]])
+
+
 def test_other_controllers_are_compared_with_the_papers_dsr():
     from smaclite_dsr.experiments.report import improvement_pairs
 

@@ -136,12 +136,16 @@ def load_run(run_dir: str | Path, scenario: str, method: str, seed: int) -> RunD
 
 def discover(root: str | Path, exclude: Path | None = None) -> list[RunData]:
     """Every run under `root` laid out as <scenario>/<method...>/seed<k>/ (a folder with config.yaml),
-    whether a full run folder or a record alone; none under `exclude` (a report folder inside root)."""
+    whether a full run folder or a record alone; none under `exclude` when it is a folder inside root
+    (a report folder there), but all of them when it holds root (a study's report beside its runs/)."""
     root = Path(root)
+    skip = Path(exclude).resolve() if exclude is not None else None
+    if skip is not None and root.resolve() not in skip.parents:
+        skip = None
     runs = []
     for cfg in sorted(root.glob(f"**/{CONFIG_FILE}")):
         run_dir = cfg.parent
-        if exclude is not None and Path(exclude) in run_dir.parents:
+        if skip is not None and skip in run_dir.resolve().parents:
             continue
         rel = run_dir.relative_to(root).parts
         if len(rel) < 3 or not rel[-1].startswith("seed") or not rel[-1][4:].isdigit():

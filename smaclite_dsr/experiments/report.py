@@ -175,6 +175,26 @@ def plot_curves(settings: Sequence[Setting], metric: str, path: Path, title: str
     return save_png(fig, path)
 
 
+def range_shares(runs: Sequence[tuple[np.ndarray, dict[float, np.ndarray]]],
+                 bins: int = 20) -> tuple[list[float], np.ndarray, np.ndarray]:
+    """(ranges, bin centres, share of the episodes at each range per bin) pooled over runs' per-interval
+    counts. An interval's episodes go to the bin of its midpoint, so runs whose log intervals end a
+    few steps past the nominal point (an interval ends with an episode) leave no bin empty."""
+    values = sorted({v for _, counts in runs for v in counts})
+    last = max((int(steps.max()) for steps, _ in runs if steps.size), default=1)
+    n_bins = max(1, min(bins, max(steps.size for steps, _ in runs)))
+    edges = np.linspace(0, max(last, 1), n_bins + 1)
+    share = np.zeros((len(values), n_bins))
+    for steps, counts in runs:
+        mids = (np.concatenate([[0], steps[:-1]]) + steps) / 2
+        which = np.clip(np.searchsorted(edges, mids, side="right") - 1, 0, n_bins - 1)
+        for j, v in enumerate(values):
+            if v in counts:
+                share[j] += np.bincount(which, weights=counts[v], minlength=n_bins)
+    share /= np.maximum(share.sum(axis=0, keepdims=True), 1)
+    return values, (edges[:-1] + edges[1:]) / 2, share
+
+
 def plot_sight_choices(settings: Sequence[Setting], path: Path, bins: int = 20) -> Path | None:
     """Per method that varied its range: the share of training episodes at each range over training,
     pooled over seeds (from each run's per-interval counts); per-type DSR gets one panel per group."""
@@ -197,18 +217,7 @@ def plot_sight_choices(settings: Sequence[Setting], path: Path, bins: int = 20) 
 
     fig, axes = plt.subplots(len(panels), 1, figsize=(6.4, 2.6 * len(panels)), dpi=100, squeeze=False)
     for ax, (title, runs) in zip(axes[:, 0], panels):
-        values = sorted({v for _, counts in runs for v in counts})
-        last = max((int(steps.max()) for steps, _ in runs if steps.size), default=1)
-        n_bins = max(1, min(bins, max(steps.size for steps, _ in runs)))
-        edges = np.linspace(0, max(last, 1), n_bins + 1)
-        share = np.zeros((len(values), n_bins))
-        for steps, counts in runs:  # an interval's episodes go to the bin its end step falls in
-            which = np.clip(np.searchsorted(edges, steps, side="left") - 1, 0, n_bins - 1)
-            for j, v in enumerate(values):
-                if v in counts:
-                    share[j] += np.bincount(which, weights=counts[v], minlength=n_bins)
-        share /= np.maximum(share.sum(axis=0, keepdims=True), 1)
-        centres = (edges[:-1] + edges[1:]) / 2
+        values, centres, share = range_shares(runs, bins)
         ax.stackplot(centres, share, labels=[f"d={v:g}" for v in values], alpha=0.85)
         ax.set_ylim(0, 1)
         ax.set_ylabel("share of episodes")

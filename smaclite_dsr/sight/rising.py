@@ -1,6 +1,6 @@
 """`RisingUCB`: R-ed-UCB, the optimistic index for rested rising bandits of Metelli, Trovo, Pirola &
-Restelli 2022 ("Stochastic Rising Bandits", ICML, section 4 and its regret bound for the rested case),
-with sight ranges as the arms.
+Restelli 2022 ("Stochastic Rising Bandits", ICML; the rested-case algorithm, whose regret is
+O~(T^(2/3)) under conditions on the arms' curves), with sight ranges as the arms.
 
 A rising bandit's arms have expected rewards that do not decrease as they are played: in training, a
 range's return rises with the episodes trained at it. A constant-mean bandit (SW-UCB) then
@@ -14,9 +14,11 @@ chosen (returns recorded so far + 1):
 
 and the choice is argmax_i mu_i(t) + beta_i(t): the mean of the last h returns plus their slope per
 play (the difference of the last two windows of h, over h) projected over the t - l plays to come,
-plus a bonus for the noise of that projection. epsilon < 1/2 trades the estimate's bias (a short,
+plus a bonus for the noise of that projection. epsilon <= 1/2 trades the estimate's bias (a short,
 recent window) against its variance; sigma is the sub-Gaussian scale of one episode's scaled return.
-delta_t = t^-4 as in the authors' experiments (github.com/albertometelli/stochastic-rising-bandits).
+delta_t = t^-4 as in the authors' experiments; mu_i and beta_i as in their code
+(github.com/albertometelli/stochastic-rising-bandits, src/algorithms/R_ed_UCB.py), the paper's
+equation numbers not checked here.
 A range with h = 0 (fewer than 1 / epsilon episodes) has an infinite index: it is tried first, the
 least recently selected of them first (parallel envs spread over them); ties go to the range given
 first. Evaluation (`best`): the range of the best mean over its last max(h, 1) returns.
