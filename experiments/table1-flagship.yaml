@@ -23,7 +23,11 @@
 # Section 2, the dilemma on that task with the fast learner (group `dilemma`): MAPPO as the CPU study
 # (trainers/mappo.yaml with standardise_rewards: true, 50 test episodes, the package's valid-action LBF
 # mask) on lbf-10x10-4p-4f-coop: d = 2, 6, 10, DSR over {2, ..., 10} (c = 2, w = 5000), the fixed
-# schedule over {2, ..., 10}, and the controllers for rising returns (issue 21), 5 seeds each.
+# schedule over {2, ..., 10}, and the controllers for rising returns (issue 21: learning progress and
+# R-ed-UCB, their constants as chosen there on synthetic streams), 5 seeds each (35 runs, about 3-6
+# minutes each here):
+#   smaclite-train sweep experiments/table1-flagship.yaml --only dilemma --order seed --workers 2 \
+#       --out ~/smaclite-runs/table1-flagship --results docs/results/table1-flagship/runs
 # Budget, chosen before the study from a one-seed pilot (seed 100, not a study seed) of d = 6 and d = 10
 # run to 500k steps with a test point (50 episodes) every 100k (2026-12-16, this 2-core machine):
 #   step       100k   200k   300k   400k   500k
@@ -47,6 +51,7 @@ groups:
   - name: dilemma
     scenarios: [lbf-10x10-4p-4f-coop]
     trainers: [mappo]
-    variants: [sight=2, sight=6, sight=10, sight=10+dsr, "schedule=2,4,6,8,10"]
+    variants: [sight=2, sight=6, sight=10, sight=10+dsr, "schedule=2,4,6,8,10", sight=10+dsr+controller=progress,
+               sight=10+dsr+controller=rising]
     t_max: 400000
     overrides: {standardise_rewards: true, test_episodes: 50, test_interval: 40000, log_interval: 40000}
