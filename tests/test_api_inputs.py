@@ -250,6 +250,10 @@ def test_out_of_range_actions_show_the_value_given(actions, shown):
         env.step(actions)
     with pytest.raises(ValueError, match=rf"action {shown} is out of range"):
         env.vec.step(np.asarray([actions], dtype=object))
+    gym_env = gymnasium.make("smaclite_dsr/3m-v0")  # the gymnasium env (gymma's) says the same
+    gym_env.reset(seed=0)
+    with pytest.raises(ValueError, match=rf"agent {agent}: action {shown} is out of range 0\.\.8$"):
+        gym_env.step(actions)
 
 
 @pytest.mark.parametrize("seed", ["x", -1, 1.5, True])

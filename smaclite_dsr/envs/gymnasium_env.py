@@ -153,15 +153,15 @@ class GymnasiumEnv(gymnasium.Env):
     def _playable(self, actions) -> np.ndarray:
         """The agents' actions with each unavailable one replaced by the agent's lowest available action."""
         try:
-            acts = np.asarray([int(a) for a in actions], dtype=np.int64)
+            given = [int(a) for a in actions]  # Python ints: a huge action is shown as given, not wrapped
         except (TypeError, ValueError):
             raise ValueError(f"expected {self.n_agents} integer actions (one per agent), got {actions!r}") from None
-        if acts.shape != (self.n_agents,):
-            raise ValueError(f"expected {self.n_agents} actions (one per agent), got {len(acts)}")
-        out_of_range = np.flatnonzero((acts < 0) | (acts >= self.n_actions))
-        if out_of_range.size:
-            a = int(out_of_range[0])
-            raise ValueError(f"agent {a}: action {int(acts[a])} is out of range 0..{self.n_actions - 1}")
+        if len(given) != self.n_agents:
+            raise ValueError(f"expected {self.n_agents} actions (one per agent), got {len(given)}")
+        for agent, a in enumerate(given):
+            if not 0 <= a < self.n_actions:
+                raise ValueError(f"agent {agent}: action {a} is out of range 0..{self.n_actions - 1}")
+        acts = np.asarray(given, dtype=np.int64)
         avail = self.get_avail_actions()
         blocked = avail[np.arange(self.n_agents), acts] == 0
         if blocked.any():
