@@ -96,6 +96,12 @@ class ReturnWindow:
         self.total = int(state["total"])
 
 
+def best_range(ranges: tuple[float, ...], means: np.ndarray) -> float:
+    """The evaluation range of a controller that tracks means: the highest mean's range (the first
+    range while none has been played)."""
+    return ranges[0] if np.all(np.isnan(means)) else ranges[int(np.nanargmax(means))]
+
+
 def range_index(ranges: tuple[float, ...], d: float) -> int:
     try:
         return ranges.index(float(d))

@@ -45,10 +45,7 @@ class DiscountedUCB:
             return np.where(tried, self.sums / np.where(tried, self.counts, 1) + bonus, np.inf)
 
     def select(self, t_env: int = 0) -> float:
-        scores = self.scores()
-        untried = np.flatnonzero(np.isinf(scores))
-        i = self.order.pick_untried(untried) if untried.size else int(np.argmax(scores))
-        return self.ranges[self.order.chosen(i)]
+        return self.ranges[self.order.highest(self.scores())]
 
     def update(self, d: float, episode_return: float) -> None:
         i = range_index(self.ranges, d)

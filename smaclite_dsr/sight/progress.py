@@ -24,7 +24,7 @@ from typing import Any, Sequence
 
 import numpy as np
 
-from smaclite_dsr.sight.base import ReturnWindow, check_ranges, range_index, window_stats
+from smaclite_dsr.sight.base import ReturnWindow, best_range, check_ranges, range_index, window_stats
 from smaclite_dsr.sight.untried import SelectionOrder
 
 
@@ -88,10 +88,7 @@ class LearningProgress:
         self.window.add(i, value)
 
     def best(self) -> float:
-        means = self.recent_means()
-        if np.all(np.isnan(means)):
-            return self.ranges[0]
-        return self.ranges[int(np.nanargmax(means))]
+        return best_range(self.ranges, self.recent_means())
 
     def stats(self) -> dict[float, tuple[float, int]]:
         return window_stats(self.ranges, self.window)

@@ -30,7 +30,7 @@ from typing import Any, Sequence
 
 import numpy as np
 
-from smaclite_dsr.sight.base import ReturnWindow, check_ranges, range_index, window_stats
+from smaclite_dsr.sight.base import ReturnWindow, best_range, check_ranges, range_index, window_stats
 from smaclite_dsr.sight.untried import SelectionOrder
 
 DELTA_EXPONENT = 4
@@ -74,10 +74,7 @@ class RisingUCB:
         return out
 
     def select(self, t_env: int = 0) -> float:
-        scores = self.scores()
-        untried = np.flatnonzero(np.isinf(scores))
-        i = self.order.pick_untried(untried) if untried.size else int(np.argmax(scores))
-        return self.ranges[self.order.chosen(i)]
+        return self.ranges[self.order.highest(self.scores())]
 
     def update(self, d: float, episode_return: float) -> None:
         i = range_index(self.ranges, d)
@@ -90,10 +87,7 @@ class RisingUCB:
         return np.array([np.mean(xs[-max(self._h(len(xs)), 1):]) if xs else np.nan for xs in self.history])
 
     def best(self) -> float:
-        means = self.recent_means()
-        if np.all(np.isnan(means)):
-            return self.ranges[0]
-        return self.ranges[int(np.nanargmax(means))]
+        return best_range(self.ranges, self.recent_means())
 
     def stats(self) -> dict[float, tuple[float, int]]:
         return window_stats(self.ranges, self.window)

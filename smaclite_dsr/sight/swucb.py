@@ -22,7 +22,7 @@ from typing import Any, Sequence
 
 import numpy as np
 
-from smaclite_dsr.sight.base import ReturnWindow, check_ranges, range_index, window_stats
+from smaclite_dsr.sight.base import ReturnWindow, best_range, check_ranges, range_index, window_stats
 
 
 class SlidingWindowUCB:
@@ -62,10 +62,7 @@ class SlidingWindowUCB:
         self.window.add(range_index(self.ranges, d), float(episode_return) / self.return_scale)
 
     def best(self) -> float:
-        means = self.window.means()
-        if np.all(np.isnan(means)):
-            return self.ranges[0]
-        return self.ranges[int(np.nanargmax(means))]
+        return best_range(self.ranges, self.window.means())
 
     def stats(self) -> dict[float, tuple[float, int]]:
         return window_stats(self.ranges, self.window)

@@ -14,7 +14,7 @@ from typing import Any, Sequence
 
 import numpy as np
 
-from smaclite_dsr.sight.base import ReturnWindow, check_ranges, range_index, window_stats
+from smaclite_dsr.sight.base import ReturnWindow, best_range, check_ranges, range_index, window_stats
 from smaclite_dsr.sight.untried import SelectionOrder
 
 
@@ -43,8 +43,7 @@ class SlidingWindowThompson:
         self.window.add(range_index(self.ranges, d), float(episode_return) / self.return_scale)
 
     def best(self) -> float:
-        means = self.window.means()
-        return self.ranges[0] if np.all(np.isnan(means)) else self.ranges[int(np.nanargmax(means))]
+        return best_range(self.ranges, self.window.means())
 
     def stats(self) -> dict[float, tuple[float, int]]:
         return window_stats(self.ranges, self.window)

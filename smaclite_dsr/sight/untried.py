@@ -1,4 +1,4 @@
-"""What the index bandits share (D-UCB, SW Thompson sampling): untried ranges go first, the least
+"""What the index bandits share (D-UCB, SW Thompson sampling, learning progress, R-ed-UCB): untried ranges go first, the least
 recently selected of them first, so N envs starting together spread over them (as SW-UCB does)."""
 from __future__ import annotations
 
@@ -15,6 +15,12 @@ class SelectionOrder:
     def pick_untried(self, untried: np.ndarray) -> int:
         """The least recently selected of `untried` (then the one given first)."""
         return int(untried[np.argmin(self.last_selected[untried])])
+
+    def highest(self, scores: np.ndarray) -> int:
+        """An index bandit's pick: an untried range (score +inf) first, else the highest score;
+        recorded as chosen."""
+        untried = np.flatnonzero(np.isinf(scores))
+        return self.chosen(self.pick_untried(untried) if untried.size else int(np.argmax(scores)))
 
     def chosen(self, i: int) -> int:
         self.last_selected[i] = self.n_selected
