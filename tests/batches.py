@@ -6,7 +6,7 @@ import numpy as np
 
 import smaclite_dsr
 from smaclite_dsr.train.buffer import EpisodeRecorder, ReplayBuffer, fields_of
-from smaclite_dsr.train.evaluation import step_values
+from smaclite_dsr.train.rollout import step_values
 
 
 @functools.lru_cache(maxsize=None)

@@ -10,7 +10,7 @@ from smaclite_dsr.sight import (EXP3, AgentGroups, CostAware, DiscountedUCB, Fac
                                 LearningProgress, RisingUCB, Schedule, SensingCost, SightSpec, SlidingWindowThompson,
                                 SlidingWindowUCB, SuccessiveHalving, build_controller, parse_per_type, parse_ranges,
                                 spec_from_cli)
-from smaclite_dsr.sight.streams import (RANGES, RISING_STREAMS, STREAMS, best_share, means, oracle, oracle_choices, play,
+from smaclite_dsr.sight.streams import (RANGES, STREAMS, best_share, means, oracle, oracle_choices, play,
                                         rising_means)
 
 T = 2000

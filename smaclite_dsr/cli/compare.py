@@ -41,7 +41,8 @@ def run(args: argparse.Namespace) -> int:
     from smaclite_dsr.experiments.records import discover
     from smaclite_dsr.experiments.report import write_report
     from smaclite_dsr.experiments.settings import group
-    from smaclite_dsr.experiments.runner import RunSpec, build_config, run_all, scenario_name, summary_line
+    from smaclite_dsr.experiments.runner import RunSpec, build_config, run_all, summary_line
+    from smaclite_dsr.scenario import scenario_label
     from smaclite_dsr.train.config import parse_set
 
     methods = split_methods(args.methods)
@@ -61,14 +62,14 @@ def run(args: argparse.Namespace) -> int:
     out = Path(args.out)
     records = []
     if not args.report_only:
-        print(f"{len(specs)} runs: {len(methods)} methods x {args.seeds} seeds on {scenario_name(args.scenario)}, "
+        print(f"{len(specs)} runs: {len(methods)} methods x {args.seeds} seeds on {scenario_label(args.scenario)}, "
               f"t_max {args.t_max:,}, into {out}", file=sys.stderr)
         records = run_all(specs, out, workers=args.workers)
         print(f"runs: {summary_line(records)}", file=sys.stderr)
         for r in records:
             if r["state"] == "failed":
                 print(f"  failed {r['run']}: {r['error']}", file=sys.stderr)
-    scen = scenario_name(args.scenario)
+    scen = scenario_label(args.scenario)
     runs = [r for r in discover(out) if r.scenario == scen and r.method in methods]
     settings = sorted(group(r for r in runs), key=lambda s: methods.index(s.method))
     report = write_report(settings, out / scen / "report", f"{scen}: {', '.join(methods)}", expected_seeds=args.seeds,

@@ -44,7 +44,7 @@ def run(args: argparse.Namespace) -> int:
     from smaclite_dsr.train import checkpoint
     from smaclite_dsr.train.config import load_run_config
     from smaclite_dsr.train.evaluation import record_episode, run_test_episodes
-    from smaclite_dsr.train.loop import make_envs
+    from smaclite_dsr.train.rollout import make_envs
     from smaclite_dsr.validate import ConfigError
 
     def error(message: str) -> int:

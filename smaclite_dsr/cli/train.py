@@ -93,7 +93,8 @@ def _yaml(value) -> str:
 
 def settings_epilog(scenario: str, trainer: str) -> str:
     """Every setting of TRAINER on SCENARIO with its resolved value (all layers but the command line)."""
-    from smaclite_dsr.train.loop import resolve_sight, scenario_label
+    from smaclite_dsr.scenario import scenario_label
+    from smaclite_dsr.train.loop import resolve_sight
 
     cfg = resolve_sight(config_mod.resolve_config(scenario, trainer))
     docs = {**config_mod.known_keys(), **config_mod.field_docs(type(cfg.algo))}  # this learner's own docs
@@ -134,7 +135,8 @@ def _error(message: str) -> int:
 
 
 def run(args: argparse.Namespace) -> int:
-    from smaclite_dsr.train.loop import finished_step, resolve_sight, run_dir_for, scenario_label, train
+    from smaclite_dsr.scenario import scenario_label
+    from smaclite_dsr.train.loop import finished_step, resolve_sight, run_dir_for, train
 
     try:
         if args.resume:

@@ -9,7 +9,6 @@ battle is over and lost, a truncation.
 """
 from __future__ import annotations
 
-import numpy as np
 from numba import njit
 
 from smaclite_dsr.sim.orders import ATTACK, HEAL, MOVE, STOP

@@ -24,6 +24,7 @@ from pathlib import Path
 from typing import Any, Iterable
 
 from smaclite_dsr.envs import kernels
+from smaclite_dsr.scenario import scenario_label
 from smaclite_dsr.experiments.methods import agent_unit_types, parse_method
 from smaclite_dsr.experiments.ray_backend import run_on_ray
 from smaclite_dsr.experiments.records import DONE_FILE, copy_record, is_finished
@@ -41,10 +42,10 @@ class RunSpec:
 
     @property
     def name(self) -> str:
-        return f"{scenario_name(self.scenario)}/{self.method}/seed{self.seed}"
+        return f"{scenario_label(self.scenario)}/{self.method}/seed{self.seed}"
 
     def run_dir(self, out: str | Path) -> Path:
-        return Path(out) / scenario_name(self.scenario) / self.method / f"seed{self.seed}"
+        return Path(out) / scenario_label(self.scenario) / self.method / f"seed{self.seed}"
 
 
 def _kind(scenario: str) -> str:
@@ -54,10 +55,6 @@ def _kind(scenario: str) -> str:
         return load_scenario(scenario).kind
     except ValueError:  # a bad scenario: its run reports the error
         return ""
-
-
-def scenario_name(scenario: str) -> str:
-    return Path(scenario).stem if str(scenario).endswith((".yaml", ".yml")) else str(scenario)
 
 
 def build_config(spec: RunSpec):

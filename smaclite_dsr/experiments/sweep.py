@@ -38,7 +38,8 @@ from pathlib import Path
 from typing import Any, Iterable, Sequence
 
 from smaclite_dsr.experiments.methods import parse_method
-from smaclite_dsr.experiments.runner import RunSpec, build_config, scenario_name
+from smaclite_dsr.experiments.runner import RunSpec, build_config
+from smaclite_dsr.scenario import scenario_label
 from smaclite_dsr.validate import ConfigError, Fields, load_yaml
 
 SCALED_KEYS = ("test_interval", "log_interval", "epsilon_anneal_time", "sight.ucb_window")
@@ -300,7 +301,7 @@ def write_plan(exp: Experiment, runs: Sequence[PlannedRun], out: str | Path, sca
         except (OSError, ValueError):
             old = {}
     for r in runs:
-        old[r.name] = {**old.get(r.name, {}), "index": r.index, "name": r.name, "group": r.group, "scenario": scenario_name(r.spec.scenario),
+        old[r.name] = {**old.get(r.name, {}), "index": r.index, "name": r.name, "group": r.group, "scenario": scenario_label(r.spec.scenario),
                        "method": r.spec.method, "seed": r.spec.seed, "t_max": r.spec.t_max}
     plan = {"experiment": exp.name, "file": exp.source, "description": exp.description, "scale": scale,
             "runs": sorted(old.values(), key=lambda r: r["index"])}

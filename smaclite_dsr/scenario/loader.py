@@ -43,3 +43,8 @@ def load_scenario(name_or_path: str | Path, **overrides: Any):
         raise ConfigError(f"{path}: field 'kind': expected one of {sorted(PARSERS)}, got {kind!r}")
     source = str(path) if not overrides else f"{path} (with overrides {sorted(overrides)})"
     return apply_overrides(data, overrides, lambda d: PARSERS[kind](d, source))
+
+
+def scenario_label(scenario: str | Path) -> str:
+    """A scenario's name as run folders and reports show it: a YAML path's stem, or the name itself."""
+    return Path(scenario).stem if str(scenario).endswith((".yaml", ".yml")) else str(scenario)

@@ -1,5 +1,4 @@
-"""Playing the training envs: one step of every env (`play_step`, used by the loop in its own process),
-and `CollectorProcess`, which plays the parallel runner's rounds in a second process so that the next
+"""`CollectorProcess`, which plays the parallel runner's rounds in a second process so that the next
 round is collected while the learner updates on the last one (`overlap_collection`).
 
 Why a process: a thread beside the update overlaps nothing on CPU, because both halves spend most of
@@ -21,32 +20,11 @@ import torch
 
 from smaclite_dsr.learners import LEARNERS
 from smaclite_dsr.train.buffer import EpisodeRecorder, fields_of
-from smaclite_dsr.train.evaluation import step_values
-
-
-def play_step(env: Any, learner: Any, recorder: EpisodeRecorder, acting: Any, fields: tuple[str, ...], t_env: int,
-              rng: np.random.Generator, timeout_as_terminal: bool) -> tuple[np.ndarray, list[dict]]:
-    """One step of every env under the learner's policy, recorded; returns (terminated [n_envs], infos)."""
-    values, avail = step_values(env, fields), env.get_avail_actions()
-    recorder.observe(values, avail)
-    actions = learner.act(acting, values, avail, t_env, False, rng)
-    rewards, terminated, infos = env.step(actions)
-    timeout = np.array([bool(terminated[i] and infos[i].get("episode_limit", False)) for i in range(env.n_envs)])
-    if timeout_as_terminal:  # EPyMARL's (and so the paper's) treatment of time limits
-        timeout[:] = False
-    recorder.act(actions, rewards, terminated & ~timeout)  # a timeout is not a terminal: bootstrap
-    return terminated, infos
-
-
-def finished_episode(recorder: EpisodeRecorder, fields: tuple[str, ...], env: int, info: dict) -> dict:
-    """The record of env's ended episode (views into the recorder: copy before the env steps again)."""
-    final = {name: info[f"final_{name}"] for name in fields}
-    return recorder.finish(env, final, info["final_avail_actions"])
+from smaclite_dsr.train.rollout import finished_episode, make_envs, play_step, step_values
 
 
 def _serve(conn: Any, cfg: Any, fields: tuple[str, ...]) -> None:
     """The collector's side: builds its own envs and acting network, then plays rounds on request."""
-    from smaclite_dsr.train.loop import make_envs  # the loop's env builder (the loop imports this module)
 
     try:
         torch.set_num_threads(1)

@@ -10,10 +10,7 @@ from typing import Any
 
 import numpy as np
 
-
-def step_values(env: Any, names: tuple[str, ...]) -> dict[str, np.ndarray]:
-    """The env's current values of the named step fields (`env.get_<name>()`)."""
-    return {name: getattr(env, f"get_{name}")() for name in names}
+from smaclite_dsr.train.rollout import step_values
 
 
 def run_test_episodes(learner: Any, env: Any, n_episodes: int, sight_range: Any, seed: int) -> dict[str, Any]:

@@ -38,12 +38,14 @@ import torch
 
 from smaclite_dsr.envs import make_vec_env
 from smaclite_dsr.learners import LEARNERS
+from smaclite_dsr.scenario import scenario_label
 from smaclite_dsr.sight import AgentGroups, build_controller, check_servable
 from smaclite_dsr.train import checkpoint, files
 from smaclite_dsr.train.buffer import EpisodeRecorder, ReplayBuffer, fields_of
-from smaclite_dsr.train.collector import CollectorProcess, finished_episode, play_step
+from smaclite_dsr.train.collector import CollectorProcess
 from smaclite_dsr.train.config import TrainConfig, write_run_config
-from smaclite_dsr.train.evaluation import run_test_episodes, step_values
+from smaclite_dsr.train.evaluation import run_test_episodes
+from smaclite_dsr.train.rollout import finished_episode, make_envs, play_step, step_values
 from smaclite_dsr.train.logger import RunLogger, read_metrics
 from smaclite_dsr.train.progress import Progress
 from smaclite_dsr.train.run_lock import RunLock
@@ -65,10 +67,6 @@ def range_counts(ranges) -> dict[str, int]:
     """{'2': 14, '4': 3}: how many episodes played each range, keyed by the range as text."""
     values, counts = np.unique(np.asarray(ranges, dtype=np.float64), return_counts=True)
     return {f"{v:g}": int(n) for v, n in zip(values, counts)}
-
-
-def scenario_label(scenario: str) -> str:
-    return Path(scenario).stem if str(scenario).endswith((".yaml", ".yml")) else str(scenario)
 
 
 def resolve_sight(cfg: TrainConfig) -> TrainConfig:
@@ -93,19 +91,6 @@ def resolve_sight(cfg: TrainConfig) -> TrainConfig:
 def run_dir_for(cfg: TrainConfig, out: str | Path = "runs", variant: str | None = None) -> Path:
     """runs/<scenario>/<trainer>/<variant>/seed<k>."""
     return Path(out) / scenario_label(cfg.scenario) / cfg.trainer / (variant or cfg.sight.variant()) / f"seed{cfg.seed}"
-
-
-def make_envs(cfg: TrainConfig, n_envs: int, seed: int, autoreset: bool = True, **options: Any):
-    """An env of the run's scenario, built at the largest range of its set (checked first); `options`
-    override the run's env_args (the generalisation test's split)."""
-    try:
-        return make_vec_env(cfg.scenario, n_envs, sight_range=max(cfg.sight.ranges), seed=seed, autoreset=autoreset,
-                            **{**cfg.env_args, **options})
-    except ValueError as exc:
-        if "maximum sight range" in str(exc):
-            raise ValueError(f"{scenario_label(cfg.scenario)} cannot serve the sight ranges "
-                             f"{list(cfg.sight.ranges)}: {exc}") from None
-        raise
 
 
 @dataclass
