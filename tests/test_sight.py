@@ -104,7 +104,7 @@ def test_cli_forms_and_variants():
     assert spec_from_cli(sight="21") == SightSpec("fixed", (21.0,))
     dsr = spec_from_cli(dsr="3,6,9,12,15,18,21")
     assert dsr.mode == "dsr" and dsr.ranges == (3, 6, 9, 12, 15, 18, 21) and dsr.variant() == "dsr3-6-9-12-15-18-21"
-    # --sight may name the setting of a DSR run when it is the set's largest range (DESIGN.md's example)
+    # --sight may name the setting of a DSR run when it is the set's largest range (docs/architecture.md's example)
     assert spec_from_cli(sight="21", dsr="3,6,9,12,15,18,21") == dsr
     with pytest.raises(ValueError, match="largest"):
         spec_from_cli(sight="9", dsr="3,6,12")

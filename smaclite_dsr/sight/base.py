@@ -1,9 +1,9 @@
 """What every sight-range controller is: asked for d at an episode start, told the return at its end.
 
-A controller never sees networks or environments (DESIGN.md, "The one idea"): the training loop calls
-`select(t_env)` when an episode starts, `update(d, episode_return)` when it ends, and `best()` for
-evaluation. `ReturnWindow` keeps the last `window` (range, scaled return) pairs; SW-UCB decides from
-it, and the other controllers keep one only to report the same per-range statistics.
+A controller never sees networks or environments (docs/architecture.md, "The one idea"): the training
+loop calls `select(t_env)` when an episode starts, `update(d, episode_return)` when it ends, and
+`best()` for evaluation. `ReturnWindow` keeps the last `window` (range, scaled return) pairs; SW-UCB
+decides from it, and the other controllers keep one only to report the same per-range statistics.
 """
 from __future__ import annotations
 
