@@ -4,7 +4,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from smaclite_dsr.scenario.units import load_unit_table
+from smaclite_dsr.scenario.unit_stats import load_unit_table
 from smaclite_dsr.sim import BattleWorld, UnitTable
 from smaclite_dsr.sim.orders import Order
 

@@ -7,19 +7,19 @@ import os
 import subprocess
 import sys
 
-from smaclite_dsr.envs import kernels
+from smaclite_dsr.envs.combat import kernel_cache
 
 
 def test_warm_cache_is_detected_and_silent():
-    kernels.warm_up()  # compiles or loads every kernel
-    assert kernels.kernels_cached()
+    kernel_cache.warm_up()  # compiles or loads every kernel
+    assert kernel_cache.kernels_cached()
     out = io.StringIO()
-    kernels.compile_with_notice(out)
+    kernel_cache.compile_with_notice(out)
     assert out.getvalue() == ""
 
 
 def test_cold_cache_is_detected(tmp_path):
-    code = "from smaclite_dsr.envs.kernels import kernels_cached; print(kernels_cached())"
+    code = "from smaclite_dsr.envs.combat.kernel_cache import kernels_cached; print(kernels_cached())"
     env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path)}
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, timeout=120)
     assert out.stdout.strip() == "False", out.stderr[-2000:]
@@ -30,8 +30,8 @@ def test_first_combat_reset_of_a_cold_cache_says_once_that_it_compiles(monkeypat
     # and compiles everything at once (here loading the warm cache); later resets say nothing
     import smaclite_dsr
 
-    monkeypatch.setattr(kernels, "_checked", False)
-    monkeypatch.setattr(kernels, "kernels_cached", lambda: False)
+    monkeypatch.setattr(kernel_cache, "_checked", False)
+    monkeypatch.setattr(kernel_cache, "kernels_cached", lambda: False)
     smaclite_dsr.make_env("3m", seed=0).reset()
     smaclite_dsr.make_env("5m_vs_6m", seed=0).reset()
     err = capsys.readouterr().err

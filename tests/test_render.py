@@ -9,7 +9,7 @@ import pytest
 import smaclite_dsr
 from smaclite_dsr.envs import render
 from smaclite_dsr.envs.policies import FocusFire
-from smaclite_dsr.scenario.units import load_unit_table
+from smaclite_dsr.scenario.unit_stats import load_unit_table
 
 
 def _count(frame, colour, rows):

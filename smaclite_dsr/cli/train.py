@@ -171,11 +171,11 @@ def run(args: argparse.Namespace) -> int:
         print(f"{run_dir} is finished: its last checkpoint is at step {done:,} (t_max {cfg.t_max:,}); nothing to do "
               f"(give a larger --t-max to train it further)")
         return 0
-    from smaclite_dsr.envs import kernels
+    from smaclite_dsr.envs.combat import kernel_cache
     from smaclite_dsr.scenario import load_scenario
 
-    if load_scenario(cfg.scenario).kind in kernels.KINDS:
-        kernels.compile_with_notice(sys.stderr)
+    if load_scenario(cfg.scenario).kind in kernel_cache.KINDS:
+        kernel_cache.compile_with_notice(sys.stderr)
     try:
         result = train(cfg, run_dir, resume=bool(args.resume), progress=not args.no_progress)
     except ValueError as exc:

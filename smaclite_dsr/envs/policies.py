@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from smaclite_dsr.envs.combat_features import N_FIXED_ACTIONS
+from smaclite_dsr.envs.combat.features import N_FIXED_ACTIONS
 
 
 class RandomPolicy:

@@ -23,7 +23,7 @@ from multiprocessing.connection import wait as connection_wait
 from pathlib import Path
 from typing import Any, Iterable
 
-from smaclite_dsr.envs import kernels
+from smaclite_dsr.envs.combat import kernel_cache
 from smaclite_dsr.scenario import scenario_label
 from smaclite_dsr.experiments.methods import agent_unit_types, parse_method
 from smaclite_dsr.experiments.ray_backend import run_on_ray
@@ -210,8 +210,8 @@ def run_all(specs: Iterable[RunSpec], out: str | Path, workers: int | None = Non
     if backend not in ("local", "ray"):
         raise ValueError(f"backend must be 'local' or 'ray', got {backend!r}")
     progress = Progress(specs, out, stream, labels, results=results)
-    if backend == "local" and any(_kind(scenario) in kernels.KINDS for scenario in {s.scenario for s in specs}):
-        kernels.compile_with_notice(progress.stream)  # once here, so the workers load the cache rather than each compile
+    if backend == "local" and any(_kind(scenario) in kernel_cache.KINDS for scenario in {s.scenario for s in specs}):
+        kernel_cache.compile_with_notice(progress.stream)  # once here, so the workers load the cache rather than each compile
     records: dict[int, dict[str, Any]] = {}
     for i, spec in enumerate(specs):  # finished runs are skipped here, without starting a worker
         if run_state(spec, out, results) == "done":

@@ -1,5 +1,5 @@
 """Scenario files: load and validate YAML into typed records (no pymunk, no torch)."""
-from smaclite_dsr.scenario.combat import CombatScenario, UnitGroup, parse_combat
+from smaclite_dsr.scenario.combat_map import CombatScenario, UnitGroup, parse_combat
 from smaclite_dsr.scenario.dynamic import DynamicTeamScenario, parse_dynamic
 from smaclite_dsr.scenario.loader import known_scenarios, load_scenario, register_kind, scenario_label, scenario_path
 

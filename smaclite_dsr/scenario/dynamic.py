@@ -23,9 +23,9 @@ import math
 from dataclasses import dataclass
 from typing import Mapping
 
-from smaclite_dsr.scenario.combat import MAX_EPISODE_LIMIT, MAX_MAP_SIZE, parse_common, parse_map
-from smaclite_dsr.scenario.units import load_unit_table
-from smaclite_dsr.sim.units import UnitType
+from smaclite_dsr.scenario.combat_map import MAX_EPISODE_LIMIT, MAX_MAP_SIZE, parse_common, parse_map
+from smaclite_dsr.scenario.unit_stats import load_unit_table
+from smaclite_dsr.sim.unit_types import UnitType
 from smaclite_dsr.validate import Fields
 
 

@@ -14,7 +14,7 @@ import numpy as np
 from numba import njit
 
 from smaclite_dsr.sim.orders import ATTACK, ATTACK_MOVE, HEAL, MOVE, STOP
-from smaclite_dsr.sim.units import C_AIR, C_HEAL, C_HP, C_RADIUS, C_RANGE, C_SCAN, can_hit
+from smaclite_dsr.sim.unit_types import C_AIR, C_HEAL, C_HP, C_RADIUS, C_RANGE, C_SCAN, can_hit
 
 FOLLOW_DISTANCE = 1.5
 
@@ -28,62 +28,66 @@ def _gap(pos, e, u, v, stats, type_id):
 
 
 @njit(cache=True)
-def choose_orders(e, pos, alive, team, type_id, hp, order, target, goal, last_attacker, stats, attack_point,
-                  scripted_team):
-    n_units = pos.shape[1]
-    for u in range(n_units):
-        if not alive[e, u] or team[e, u] != scripted_team:
-            continue
-        tu = type_id[e, u]
-        scan = stats[tu, C_SCAN]
-        if stats[tu, C_HEAL] > 0:
-            best, best_frac = -1, 1.0
-            for v in range(n_units):
-                tv = type_id[e, v]
-                if (v == u or not alive[e, v] or team[e, v] != scripted_team or stats[tv, C_AIR] > 0
-                        or stats[tv, C_HEAL] > 0):
-                    continue
-                frac = hp[e, v] / stats[tv, C_HP]
-                if frac < best_frac and _gap(pos, e, u, v, stats, type_id) <= scan:
-                    best, best_frac = v, frac
-            if best >= 0:
-                order[e, u] = HEAL
-                target[e, u] = best
+def choose_orders(s, stats, scripted_team):
+    """The scripted side's orders of every env for this loop, written into `s.order`, `s.target`, `s.goal`
+    (`s` is the world's `BattleState`, `stats` the unit types' stats matrix)."""
+    pos, alive, team, type_id, hp = s.pos, s.alive, s.team, s.type_id, s.hp
+    order, target, goal, last_attacker, attack_point = s.order, s.target, s.goal, s.last_attacker, s.attack_point
+    n_envs, n_units = alive.shape
+    for e in range(n_envs):
+        for u in range(n_units):
+            if not alive[e, u] or team[e, u] != scripted_team:
                 continue
-            near, near_d = -1, np.inf
-            for v in range(n_units):
-                if v == u or not alive[e, v] or team[e, v] != scripted_team or stats[type_id[e, v], C_HEAL] > 0:
+            tu = type_id[e, u]
+            scan = stats[tu, C_SCAN]
+            if stats[tu, C_HEAL] > 0:
+                best, best_frac = -1, 1.0
+                for v in range(n_units):
+                    tv = type_id[e, v]
+                    if (v == u or not alive[e, v] or team[e, v] != scripted_team or stats[tv, C_AIR] > 0
+                            or stats[tv, C_HEAL] > 0):
+                        continue
+                    frac = hp[e, v] / stats[tv, C_HP]
+                    if frac < best_frac and _gap(pos, e, u, v, stats, type_id) <= scan:
+                        best, best_frac = v, frac
+                if best >= 0:
+                    order[e, u] = HEAL
+                    target[e, u] = best
                     continue
-                d = _gap(pos, e, u, v, stats, type_id)
-                if d < near_d:
-                    near, near_d = v, d
-            if near >= 0 and near_d > FOLLOW_DISTANCE:
-                order[e, u] = MOVE
-                goal[e, u, 0] = pos[e, near, 0]
-                goal[e, u, 1] = pos[e, near, 1]
+                near, near_d = -1, np.inf
+                for v in range(n_units):
+                    if v == u or not alive[e, v] or team[e, v] != scripted_team or stats[type_id[e, v], C_HEAL] > 0:
+                        continue
+                    d = _gap(pos, e, u, v, stats, type_id)
+                    if d < near_d:
+                        near, near_d = v, d
+                if near >= 0 and near_d > FOLLOW_DISTANCE:
+                    order[e, u] = MOVE
+                    goal[e, u, 0] = pos[e, near, 0]
+                    goal[e, u, 1] = pos[e, near, 1]
+                else:
+                    order[e, u] = STOP
+                continue
+            t = target[e, u] if order[e, u] == ATTACK else -1
+            keep = False
+            if t >= 0 and alive[e, t] and can_hit(stats, tu, type_id[e, t]):
+                keep = last_attacker[e, u] == t or _gap(pos, e, u, t, stats, type_id) <= stats[tu, C_RANGE]
+            if not keep:
+                t, best_d = -1, np.inf
+                for v in range(n_units):
+                    if not alive[e, v] or team[e, v] == scripted_team or not can_hit(stats, tu, type_id[e, v]):
+                        continue
+                    d = _gap(pos, e, u, v, stats, type_id)
+                    if d <= scan and d < best_d:
+                        t, best_d = v, d
+                if t < 0:
+                    a = last_attacker[e, u]
+                    if a >= 0 and alive[e, a] and can_hit(stats, tu, type_id[e, a]):
+                        t = a
+            if t >= 0:
+                order[e, u] = ATTACK
+                target[e, u] = t
             else:
-                order[e, u] = STOP
-            continue
-        t = target[e, u] if order[e, u] == ATTACK else -1
-        keep = False
-        if t >= 0 and alive[e, t] and can_hit(stats, tu, type_id[e, t]):
-            keep = last_attacker[e, u] == t or _gap(pos, e, u, t, stats, type_id) <= stats[tu, C_RANGE]
-        if not keep:
-            t, best_d = -1, np.inf
-            for v in range(n_units):
-                if not alive[e, v] or team[e, v] == scripted_team or not can_hit(stats, tu, type_id[e, v]):
-                    continue
-                d = _gap(pos, e, u, v, stats, type_id)
-                if d <= scan and d < best_d:
-                    t, best_d = v, d
-            if t < 0:
-                a = last_attacker[e, u]
-                if a >= 0 and alive[e, a] and can_hit(stats, tu, type_id[e, a]):
-                    t = a
-        if t >= 0:
-            order[e, u] = ATTACK
-            target[e, u] = t
-        else:
-            order[e, u] = ATTACK_MOVE
-            goal[e, u, 0] = attack_point[e, 0]
-            goal[e, u, 1] = attack_point[e, 1]
+                order[e, u] = ATTACK_MOVE
+                goal[e, u, 0] = attack_point[e, 0]
+                goal[e, u, 1] = attack_point[e, 1]

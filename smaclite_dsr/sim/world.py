@@ -7,24 +7,73 @@ Physics time never depends on the number of units or envs: dt and loops per step
 """
 from __future__ import annotations
 
-import numpy as np
+from typing import NamedTuple
 
-from smaclite_dsr.sim.clock import LOOP_SECONDS, LOOPS_PER_STEP, PHYSICS_LOOPS
-from smaclite_dsr.sim.combat import tick
+import numpy as np
 from numba import njit
 
+from smaclite_dsr.sim.clock import LOOP_SECONDS, LOOPS_PER_STEP, PHYSICS_LOOPS
+from smaclite_dsr.sim.dispatch import FixedTypes
+from smaclite_dsr.sim.game_loop import tick
 from smaclite_dsr.sim.orders import STOP, Order
 from smaclite_dsr.sim.physics import PhysicsWorld
-from smaclite_dsr.sim.units import C_HP, C_SHIELD, UnitTable
+from smaclite_dsr.sim.unit_types import C_HP, C_SHIELD, UnitTable
 
-__all__ = ["BattleWorld", "Order"]
+__all__ = ["BattleState", "BattleWorld", "Order"]
+
+
+class BattleState(NamedTuple):
+    """The world's arrays as every numba kernel takes them: one struct (SMAX's `State`), built once per
+    world. Unit arrays are (n_envs, n_units), positions and vectors (n_envs, n_units, 2); the kernels
+    write them in place, so `BattleWorld`'s attributes of the same names are these very arrays."""
+
+    pos: np.ndarray
+    vel: np.ndarray
+    """Velocity of the next physics step (the rules' wanted velocity, or the solver's while unchanged)."""
+    cmd_vel: np.ndarray
+    """The velocity the rules last wanted."""
+    alive: np.ndarray
+    team: np.ndarray
+    type_id: np.ndarray
+    hp: np.ndarray
+    shield: np.ndarray
+    energy: np.ndarray
+    cooldown: np.ndarray
+    """Game loops until the next volley."""
+    shield_delay: np.ndarray
+    """Game loops until shields regenerate."""
+    heal_active: np.ndarray
+    order: np.ndarray
+    target: np.ndarray
+    goal: np.ndarray
+    last_attacker: np.ndarray
+    killed: np.ndarray
+    """Units that died in the current physics step (cleared once pymunk is told)."""
+    attack_point: np.ndarray
+    """(n_envs, 2): where the scripted side attack-moves."""
+
+    @classmethod
+    def empty(cls, n_envs: int, team: np.ndarray) -> "BattleState":
+        shape = (n_envs, len(team))
+        return cls(
+            pos=np.zeros(shape + (2,)), vel=np.zeros(shape + (2,)), cmd_vel=np.zeros(shape + (2,)),
+            alive=np.zeros(shape, dtype=np.bool_),
+            team=np.broadcast_to(np.asarray(team, dtype=np.int64), shape).copy(),
+            type_id=np.zeros(shape, dtype=np.int64), hp=np.zeros(shape), shield=np.zeros(shape),
+            energy=np.zeros(shape), cooldown=np.zeros(shape), shield_delay=np.zeros(shape),
+            heal_active=np.zeros(shape, dtype=np.bool_), order=np.zeros(shape, dtype=np.int64),
+            target=np.full(shape, -1, dtype=np.int64), goal=np.zeros(shape + (2,)),
+            last_attacker=np.full(shape, -1, dtype=np.int64), killed=np.zeros(shape, dtype=np.bool_),
+            attack_point=np.zeros((n_envs, 2)))
 
 
 class BattleWorld:
     """N envs of `n_units` unit slots each; `team[u]` is 0 for the controlled side, 1 for the scripted.
 
     Every unit attribute is an (n_envs, n_units) array (positions (n_envs, n_units, 2)); slots that an
-    episode does not use are dead from its start (dynamic teams pad to the largest team).
+    episode does not use are dead from its start (dynamic teams pad to the largest team). `state` holds
+    the same arrays as one `BattleState` and `types` the unit types as one `TypeArrays`: the kernels'
+    two struct arguments, built once.
     """
 
     def __init__(self, n_envs: int, team: np.ndarray, table: UnitTable,
@@ -32,30 +81,13 @@ class BattleWorld:
         n_units = len(team)
         self.n_envs, self.n_units = n_envs, n_units
         self.table = table
-        self.stats = table.stats_matrix()
-        self.bonus = np.ascontiguousarray(table.bonus)
+        self.types = table.arrays
         self.scripted_team = scripted_team
         self.playable = playable
         self._playable = np.array(playable, dtype=np.float64)
-        shape = (n_envs, n_units)
-        self.team = np.broadcast_to(np.asarray(team, dtype=np.int64), shape).copy()
-        self.type_id = np.zeros(shape, dtype=np.int64)
-        self.pos = np.zeros(shape + (2,))
-        self.vel = np.zeros(shape + (2,))
-        self.cmd_vel = np.zeros(shape + (2,))
-        self.alive = np.zeros(shape, dtype=np.bool_)
-        self.hp = np.zeros(shape)
-        self.shield = np.zeros(shape)
-        self.energy = np.zeros(shape)
-        self.cooldown = np.zeros(shape)
-        self.shield_delay = np.zeros(shape)
-        self.heal_active = np.zeros(shape, dtype=np.bool_)
-        self.order = np.zeros(shape, dtype=np.int64)
-        self.target = np.full(shape, -1, dtype=np.int64)
-        self.goal = np.zeros(shape + (2,))
-        self.last_attacker = np.full(shape, -1, dtype=np.int64)
-        self.killed = np.zeros(shape, dtype=np.bool_)
-        self.attack_point = np.zeros((n_envs, 2))
+        self.state = BattleState.empty(n_envs, team)
+        vars(self).update(self.state._asdict())  # world.hp is world.state.hp: one set of arrays, never rebound
+        self._tick = FixedTypes(tick)
         self.loops = np.zeros(n_envs, dtype=np.int64)
         self.physics = PhysicsWorld(n_envs, n_units, playable)
         self._physics_used = False
@@ -77,10 +109,7 @@ class BattleWorld:
         """Start battles in `env_ids`: units of type `type_id` at `pos`, full health, idle."""
         ids = np.asarray(env_ids, dtype=np.int64)
         t = self.table
-        reset_units(ids, type_id, pos, present, attack_point, self.stats, self.type_id, self.pos, self.vel,
-                    self.cmd_vel, self.alive, self.hp, self.shield, self.energy, self.cooldown, self.shield_delay,
-                    self.heal_active, self.order, self.target, self.goal, self.last_attacker, self.killed,
-                    self.attack_point, t.start_energy)
+        reset_units(self.state, self.types, ids, type_id, pos, present, attack_point)
         self.loops[ids] = 0
         self.physics.place(ids, t.radius[type_id], t.air[type_id], present, self.pos, self.vel)
 
@@ -90,11 +119,7 @@ class BattleWorld:
             raise ValueError(f"n_loops must be a multiple of {PHYSICS_LOOPS}, got {n_loops}")
         dt = PHYSICS_LOOPS * LOOP_SECONDS
         for _ in range(n_loops // PHYSICS_LOOPS):
-            n_killed = tick(self.pos, self.vel, self.alive, self.team, self.type_id, self.hp, self.shield,
-                            self.energy, self.cooldown, self.shield_delay, self.heal_active, self.order,
-                            self.target, self.goal, self.last_attacker, self.cmd_vel, self.killed, self.stats,
-                            self.bonus, self.attack_point, self.scripted_team, PHYSICS_LOOPS, dt,
-                            self._playable)
+            n_killed = self._tick(self.state, self.types, self._playable, self.scripted_team, PHYSICS_LOOPS, dt)
             if n_killed:
                 for e, u in np.argwhere(self.killed):
                     self.physics.kill(int(e), int(u))
@@ -105,31 +130,30 @@ class BattleWorld:
 
 
 @njit(cache=True)
-def reset_units(ids, type_id, pos, present, attack_point, stats, w_type, w_pos, w_vel, w_cmd, w_alive, w_hp,
-                w_shield, w_energy, w_cooldown, w_shield_delay, w_heal_active, w_order, w_target, w_goal,
-                w_last_attacker, w_killed, w_attack_point, start_energy):
+def reset_units(s, types, ids, type_id, pos, present, attack_point):
     """Full health, idle units at their spawn, for the envs `ids` (row k of the inputs is env ids[k])."""
+    stats, start_energy = types.stats, types.start_energy
     for k in range(ids.shape[0]):
         e = ids[k]
-        w_attack_point[e, 0] = attack_point[k, 0]
-        w_attack_point[e, 1] = attack_point[k, 1]
+        s.attack_point[e, 0] = attack_point[k, 0]
+        s.attack_point[e, 1] = attack_point[k, 1]
         for u in range(type_id.shape[1]):
             t = type_id[k, u]
             on = present[k, u]
-            w_type[e, u] = t
+            s.type_id[e, u] = t
             for c in range(2):
-                w_pos[e, u, c] = pos[k, u, c]
-                w_goal[e, u, c] = pos[k, u, c]
-                w_vel[e, u, c] = 0.0
-                w_cmd[e, u, c] = 0.0
-            w_alive[e, u] = on
-            w_hp[e, u] = stats[t, C_HP] if on else 0.0
-            w_shield[e, u] = stats[t, C_SHIELD] if on else 0.0
-            w_energy[e, u] = start_energy[t] if on else 0.0
-            w_cooldown[e, u] = 0.0
-            w_shield_delay[e, u] = 0.0
-            w_heal_active[e, u] = False
-            w_order[e, u] = STOP
-            w_target[e, u] = -1
-            w_last_attacker[e, u] = -1
-            w_killed[e, u] = False
+                s.pos[e, u, c] = pos[k, u, c]
+                s.goal[e, u, c] = pos[k, u, c]
+                s.vel[e, u, c] = 0.0
+                s.cmd_vel[e, u, c] = 0.0
+            s.alive[e, u] = on
+            s.hp[e, u] = stats[t, C_HP] if on else 0.0
+            s.shield[e, u] = stats[t, C_SHIELD] if on else 0.0
+            s.energy[e, u] = start_energy[t] if on else 0.0
+            s.cooldown[e, u] = 0.0
+            s.shield_delay[e, u] = 0.0
+            s.heal_active[e, u] = False
+            s.order[e, u] = STOP
+            s.target[e, u] = -1
+            s.last_attacker[e, u] = -1
+            s.killed[e, u] = False

@@ -11,7 +11,7 @@ Departures from SMAC, each deliberate:
 Dynamic-team scenarios (REFIL's SMAC-DT) run on the same env: slots are padded to the largest team,
 unused slots are dead from the start (their agents can only take the no-op), and `split` picks the
 training or the test team sizes. Every combat map also offers REFIL's entity view
-(`get_entities`, `get_obs_mask`, `get_entity_mask`; see `entity_features`).
+(`get_entities`, `get_obs_mask`, `get_entity_mask`; see `smaclite_dsr.envs.combat.entity_features`).
 """
 from __future__ import annotations
 
@@ -20,20 +20,22 @@ from typing import Any
 import numpy as np
 
 from smaclite_dsr.envs.base import VecEnv, check_n_envs, check_seed
-from smaclite_dsr.envs.combat_features import (
+from smaclite_dsr.envs.combat.entity_features import EntityLayout, compute_entities, compute_obs_mask
+from smaclite_dsr.envs.combat.features import (
     N_FIXED_ACTIONS,
     FeatureLayout,
+    MapConstants,
     compute_avail,
     compute_global_state,
     compute_obs,
 )
-from smaclite_dsr.envs.combat_rules import REWARD_SCALE_RATE, battle_outcome, issue_orders
-from smaclite_dsr.envs.entity_features import EntityLayout, compute_entities, compute_obs_mask
-from smaclite_dsr.envs.kernels import compile_with_notice
-from smaclite_dsr.envs.rosters import DynamicRoster, FixedRoster
-from smaclite_dsr.scenario.combat import MAX_MAP_SIZE, CombatScenario
+from smaclite_dsr.envs.combat.kernel_cache import compile_with_notice
+from smaclite_dsr.envs.combat.rosters import DynamicRoster, FixedRoster
+from smaclite_dsr.envs.combat.rules import REWARD_SCALE_RATE, StepOutcome, battle_outcome, issue_orders
+from smaclite_dsr.scenario.combat_map import MAX_MAP_SIZE, CombatScenario
 from smaclite_dsr.scenario.dynamic import DynamicTeamScenario
 from smaclite_dsr.sim import BattleWorld, UnitTable
+from smaclite_dsr.sim.dispatch import FixedTypes
 
 STATES = ("concat_obs", "global")
 ACTION_NAMES = ["no-op", "stop", "move north", "move south", "move east", "move west"]
@@ -91,11 +93,18 @@ class CombatVecEnv(VecEnv):
         self.reward_scale = self.max_reward / REWARD_SCALE_RATE
         team = np.array([0] * self.n_agents + [1] * self.n_enemies)
         self.world = BattleWorld(n_envs, team, t, scenario.playable)
-        self._playable = np.array(scenario.playable, dtype=np.float64)
         mw, mh = scenario.map_size
         x0, y0, x1, y1 = scenario.playable
-        self._centre = np.array([mw / 2, mh / 2])
-        self._extent = np.array([x1 - x0, y1 - y0])
+        lay = self.layout
+        self.consts = MapConstants(
+            n_agents=self.n_agents, n_enemies=self.n_enemies, n_actions=self.n_actions, onehot=self.onehot,
+            n_bits=len(lay.type_names), ally_shields=int(lay.ally_shields), enemy_shields=int(lay.enemy_shields),
+            shields=int(self.entity_layout.shields), playable=np.array(scenario.playable, dtype=np.float64),
+            centre=np.array([mw / 2, mh / 2]), extent=np.array([x1 - x0, y1 - y0], dtype=np.float64))
+        # the kernels of every step, dispatched on their first call only (`smaclite_dsr.sim.dispatch`)
+        self._issue_orders, self._battle_outcome, self._avail_kernel, self._obs_kernel, self._state_kernel = map(
+            FixedTypes, (issue_orders, battle_outcome, compute_avail, compute_obs, compute_global_state))
+        self._entities_kernel, self._obs_mask_kernel = FixedTypes(compute_entities), FixedTypes(compute_obs_mask)
         self._present = np.zeros((n_envs, self.n_agents + self.n_enemies), dtype=bool)
         self._last_action = np.full((n_envs, self.n_agents), -1, dtype=np.int64)
         self._steps = np.zeros(n_envs, dtype=np.int64)
@@ -124,46 +133,37 @@ class CombatVecEnv(VecEnv):
 
     def _step(self, actions: np.ndarray):
         w, A, n = self.world, self.n_agents, self.n_envs
-        issue_orders(actions, w.alive, w.type_id, self.table.healer, w.pos, w.order, w.target, w.goal, A)
+        self._issue_orders(w.state, w.types, self.consts, np.ascontiguousarray(actions))  # C order, as bound
         self._last_action[:] = actions
         before = w.hp[:, A:] + w.shield[:, A:]
         alive_before = w.alive[:, A:].copy()
         w.step()
         self._steps += 1
-        reward = np.zeros(n, dtype=np.float32)
-        won, terminated, timeout = (np.zeros(n, dtype=np.bool_) for _ in range(3))
-        dead_allies, dead_enemies = np.zeros(n, dtype=np.int64), np.zeros(n, dtype=np.int64)
-        battle_outcome(before, alive_before, w.hp, w.shield, w.alive, w.type_id, self.table.healer, self._steps,
-                       self.episode_limit, self.reward_scale, A, reward, won, terminated, timeout, dead_allies,
-                       dead_enemies)
-        infos = [{"battle_won": bool(won[e]), "dead_allies": int(dead_allies[e]),
-                  "dead_enemies": int(dead_enemies[e]), "episode_limit": bool(timeout[e])} for e in range(n)]
-        return reward, terminated, infos
+        out = StepOutcome.empty(n)
+        self._battle_outcome(w.state, w.types, self.consts, before, alive_before, self._steps, self.episode_limit,
+                             self.reward_scale, out)
+        infos = [{"battle_won": bool(out.won[e]), "dead_allies": int(out.dead_allies[e]),
+                  "dead_enemies": int(out.dead_enemies[e]), "episode_limit": bool(out.timeout[e])} for e in range(n)]
+        return out.reward, out.terminated, infos
 
     def _compute_avail(self) -> np.ndarray:
         w = self.world
         out = np.zeros((self.n_envs, self.n_agents, self.n_actions), dtype=np.int8)
-        compute_avail(w.pos, w.alive, w.type_id, self.table.healer, self._playable, self._sight,
-                      self.attack_requires_sight, self.n_agents, self.n_enemies, out)
+        self._avail_kernel(w.state, w.types, self.consts, self._sight, self.attack_requires_sight, out)
         return out
 
     def _compute_obs(self) -> np.ndarray:
-        w, lay = self.world, self.layout
+        w = self.world
         out = np.zeros((self.n_envs, self.n_agents, self.obs_dim), dtype=np.float32)
-        compute_obs(w.pos, w.alive, w.type_id, w.hp, w.shield, self.get_avail_actions(), self._sight,
-                    self.table.hp, self.table.shield, self.onehot, len(lay.type_names), int(lay.ally_shields),
-                    int(lay.enemy_shields), self.n_agents, self.n_enemies, out)
+        self._obs_kernel(w.state, w.types, self.consts, self.get_avail_actions(), self._sight, out)
         return out
 
     def _compute_state(self) -> np.ndarray:
         if self.state_kind == "concat_obs":
             return self.get_obs().reshape(self.n_envs, -1)
-        w, lay, t = self.world, self.layout, self.table
+        w = self.world
         out = np.zeros((self.n_envs, self.state_dim), dtype=np.float32)
-        compute_global_state(w.pos, w.alive, w.type_id, w.hp, w.shield, w.cooldown, w.energy, self._last_action,
-                             t.hp, t.shield, t.cooldown_norm, t.healer, self.onehot, len(lay.type_names),
-                             int(lay.ally_shields), int(lay.enemy_shields), self._centre, self._extent,
-                             self.n_agents, self.n_enemies, self.n_actions, out)
+        self._state_kernel(w.state, w.types, self.consts, self._last_action, out)
         return out
 
     # ----- the entity view (REFIL's scheme) --------------------------------------------------------
@@ -171,12 +171,9 @@ class CombatVecEnv(VecEnv):
         """(n_envs, n_entities, entity_dim) float32 entity features; `entity_layout.names()` names them."""
         if self._entities is None:
             self._check_open()
-            w, t, lay = self.world, self.table, self.entity_layout
+            w, lay = self.world, self.entity_layout
             out = np.zeros((self.n_envs, lay.n_entities, lay.entity_dim), dtype=np.float32)
-            compute_entities(w.pos, w.alive, self._present, w.type_id, w.hp, w.shield, w.energy, w.cooldown,
-                             self.get_avail_actions(), t.hp, t.shield, t.energy, t.cooldown_norm, t.healer,
-                             self.onehot, len(lay.type_names), int(lay.shields), self._centre, self._extent,
-                             self.n_agents, self.n_actions, out)
+            self._entities_kernel(w.state, w.types, self.consts, self._present, self.get_avail_actions(), out)
             self._entities = out
         return self._entities
 
@@ -186,7 +183,7 @@ class CombatVecEnv(VecEnv):
             self._check_open()
             w = self.world
             out = np.zeros((self.n_envs, self.n_agents, self.n_agents + self.n_enemies), dtype=np.int8)
-            compute_obs_mask(w.pos, w.alive, self._present, self._sight, self.n_agents, out)
+            self._obs_mask_kernel(w.state, self.consts, self._present, self._sight, out)
             self._obs_mask = out
         return self._obs_mask
 

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from smaclite_dsr.paths import scenario_dir
-from smaclite_dsr.sim.units import UnitType
+from smaclite_dsr.sim.unit_types import UnitType
 from smaclite_dsr.validate import Fields, load_yaml
 
 ATTRIBUTES = ("light", "armored", "biological", "mechanical", "massive", "psionic", "structure")

@@ -10,8 +10,8 @@ import math
 
 import numpy as np
 
-from smaclite_dsr.envs.combat_rules import REWARD_DEATH, REWARD_WIN
-from smaclite_dsr.scenario.combat import SPAWN_GAP, CombatScenario
+from smaclite_dsr.envs.combat.rules import REWARD_DEATH, REWARD_WIN
+from smaclite_dsr.scenario.combat_map import SPAWN_GAP, CombatScenario
 from smaclite_dsr.scenario.dynamic import DynamicTeamScenario
 from smaclite_dsr.sim import UnitTable
 

@@ -11,11 +11,11 @@ import time
 from smaclite_dsr.envs.factory import make_vec_env
 
 ENTRY_KERNELS = (
-    ("smaclite_dsr.sim.combat", "tick"),
+    ("smaclite_dsr.sim.game_loop", "tick"),
     ("smaclite_dsr.sim.enemy_ai", "choose_orders"),
     ("smaclite_dsr.sim.world", "reset_units"),
-    ("smaclite_dsr.envs.combat_features", "compute_obs"),
-    ("smaclite_dsr.envs.combat_rules", "issue_orders"),
+    ("smaclite_dsr.envs.combat.features", "compute_obs"),
+    ("smaclite_dsr.envs.combat.rules", "issue_orders"),
 )
 """Kernels a combat step calls from Python (the helpers they inline are compiled with them)."""
 

@@ -9,8 +9,8 @@ Every unit slot is an entity (allies first, then enemies) with one feature row:
   (allies only), position relative to the map centre and to the centre of mass of the live units,
   divided by the playable area's size. A dead unit keeps only its tag and type.
 The observability mask (1 = hidden) of agent a over entity j is 1 when j is dead, absent, or at
-distance >= its own d (`sight` is (E, A), one range per agent); an agent always sees itself. The sight range changes only this mask. The entity mask
-(1 = absent) marks padded slots.
+distance >= its own d (`sight` is (E, A), one range per agent); an agent always sees itself. The sight
+range changes only this mask. The entity mask (1 = absent) marks padded slots.
 """
 from __future__ import annotations
 
@@ -44,10 +44,12 @@ class EntityLayout:
 
 
 @njit(cache=True)
-def compute_entities(pos, alive, present, type_id, hp, shield, energy, cooldown, avail, hp_max, shield_max,
-                     energy_max, cd_norm, healer, onehot, n_bits, shields, centre, extent, n_agents, n_actions,
-                     out):
+def compute_entities(s, types, m, present, avail, out):
     """(E, n_entities, entity_dim) float32 entity features into `out`."""
+    pos, alive, type_id, hp, shield, energy, cooldown = s.pos, s.alive, s.type_id, s.hp, s.shield, s.energy, s.cooldown
+    hp_max, shield_max, energy_max, cd_norm, healer = types.hp, types.shield, types.energy, types.cooldown_norm, types.healer
+    onehot, n_bits, shields, centre, extent = m.onehot, m.n_bits, m.shields, m.centre, m.extent
+    n_agents, n_actions = m.n_agents, m.n_actions
     n_envs, n_ent = pos.shape[0], pos.shape[1]
     out[:] = 0.0
     avail_at = n_ent
@@ -91,8 +93,9 @@ def compute_entities(pos, alive, present, type_id, hp, shield, energy, cooldown,
 
 
 @njit(cache=True)
-def compute_obs_mask(pos, alive, present, sight, n_agents, out):
+def compute_obs_mask(s, m, present, sight, out):
     """(E, n_agents, n_entities) int8, 1 = entity hidden from the agent under its sight range d."""
+    pos, alive, n_agents = s.pos, s.alive, m.n_agents
     n_envs, n_ent = pos.shape[0], pos.shape[1]
     for e in range(n_envs):
         for a in range(n_agents):

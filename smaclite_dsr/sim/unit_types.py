@@ -3,7 +3,7 @@ combat kernels index by type id (SMAX's layout: stats are tables, units are rows
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Mapping, Sequence
+from typing import Mapping, NamedTuple, Sequence
 
 import numpy as np
 from numba import njit
@@ -13,6 +13,23 @@ from smaclite_dsr.sim.clock import LOOP_SECONDS, seconds_to_loops
 # columns of `UnitTable.stats_matrix()`, the kernels' view of the unit types
 (C_HP, C_SHIELD, C_ARMOR, C_DAMAGE, C_ATTACKS, C_COOLDOWN, C_RANGE, C_SPEED, C_RADIUS, C_AIR, C_HITS_GROUND,
  C_HITS_AIR, C_HEAL, C_ENERGY, C_BEAM_W, C_BEAM_D, C_SCAN) = range(17)
+
+
+class TypeArrays(NamedTuple):
+    """The unit types as every numba kernel reads them: one struct argument instead of a column each
+    (numba passes a NamedTuple of arrays as one typed struct, and caches kernels that take one)."""
+
+    stats: np.ndarray
+    """(n_types, 17) float64, columns C_HP ... C_SCAN (`UnitTable.stats_matrix`)."""
+    bonus: np.ndarray
+    """(n_types, n_types) float64: extra damage per attack of type a against type b."""
+    hp: np.ndarray
+    shield: np.ndarray
+    energy: np.ndarray
+    start_energy: np.ndarray
+    cooldown_norm: np.ndarray
+    healer: np.ndarray
+    """(n_types,) bool."""
 
 
 @dataclass(frozen=True)
@@ -100,6 +117,9 @@ class UnitTable:
         # bonus[a, b]: extra damage per attack of type a against type b
         self.bonus = np.array([[sum(a.bonus.get(attr, 0.0) for attr in b.attributes) for b in t] for a in t],
                               dtype=np.float64).reshape(len(t), len(t))
+        self.arrays = TypeArrays(self.stats_matrix(), np.ascontiguousarray(self.bonus), self.hp, self.shield,
+                                 self.energy, self.start_energy, self.cooldown_norm, self.healer)
+        """The kernels' view, built once: the same arrays as the attributes above."""
 
     def stats_matrix(self) -> np.ndarray:
         """(n_types, 17) float64 matrix, columns C_HP ... C_SCAN."""

@@ -23,8 +23,8 @@ from typing import Mapping
 
 import numpy as np
 
-from smaclite_dsr.scenario.units import load_unit_table
-from smaclite_dsr.sim.units import UnitType
+from smaclite_dsr.scenario.unit_stats import load_unit_table
+from smaclite_dsr.sim.unit_types import UnitType
 from smaclite_dsr.validate import Fields
 
 SPAWN_GAP = 0.05

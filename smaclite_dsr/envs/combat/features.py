@@ -6,10 +6,14 @@ other ally (ids in order, own id skipped), then its own features. A unit is visi
 distance < its own d; distances and offsets are divided by 9 (SMAC's sight range) whatever d is, so the
 layout and scale never depend on d. Rows of hidden units, and the whole observation of a dead agent,
 are zero. Feature names come from `FeatureLayout`; the kernels write them in that order.
+
+Every kernel takes the world's `BattleState`, the unit types' `TypeArrays` and the env's `MapConstants`
+as three struct arguments.
 """
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 from numba import njit
@@ -22,6 +26,29 @@ MOVE_CHECK = 1.0
 """A move is available when the point MOVE_CHECK ahead is inside the playable area (SMAC: move_amount/2)."""
 N_FIXED_ACTIONS = 6
 """0 no-op (dead agents only), 1 stop, 2-5 move north, south, east, west; targets start at 6."""
+
+
+class MapConstants(NamedTuple):
+    """What the observation, state, mask and order kernels read besides the world and the unit types,
+    fixed for an env's life: the slot counts, the feature switches and the map's geometry."""
+
+    n_agents: int
+    n_enemies: int
+    n_actions: int
+    onehot: np.ndarray
+    """(n_types,) int64: a type's bit in the scenario's unit-type one-hot, -1 when it has none."""
+    n_bits: int
+    """Length of the unit-type one-hot (0 when the scenario lists no unit types)."""
+    ally_shields: int
+    enemy_shields: int
+    shields: int
+    """The entity view's shield feature: any side has shields."""
+    playable: np.ndarray
+    """(x0, y0, x1, y1) float64."""
+    centre: np.ndarray
+    """(2,) float64: the map's centre, the origin of the state's positions."""
+    extent: np.ndarray
+    """(2,) float64: the playable area's size, the scale of the state's positions."""
 
 
 @dataclass(frozen=True)
@@ -80,18 +107,13 @@ class FeatureLayout:
         return (self.n_agents * len(self.state_ally) + self.n_enemies * len(self.state_enemy)
                 + self.n_agents * self.n_actions)
 
-    def state_names(self) -> list[str]:
-        names = [f"ally_{j}_{n}" for j in range(self.n_agents) for n in self.state_ally]
-        names += [f"enemy_{j}_{n}" for j in range(self.n_enemies) for n in self.state_enemy]
-        names += [f"ally_{j}_last_action_{a}" for j in range(self.n_agents) for a in range(self.n_actions)]
-        return names
-
 
 @njit(cache=True)
-def compute_avail(pos, alive, type_id, healer, playable, sight, attack_requires_sight, n_agents, n_enemies,
-                  out):
+def compute_avail(s, types, m, sight, attack_requires_sight, out):
     """(E, A, n_actions) int8 masks: dead -> no-op only; alive -> stop, moves inside the playable area,
     attacks on live enemies within SHOOT_RANGE (healers: heals on live non-healer allies)."""
+    pos, alive, type_id, healer, playable = s.pos, s.alive, s.type_id, types.healer, m.playable
+    n_agents, n_enemies = m.n_agents, m.n_enemies
     n_envs = pos.shape[0]
     out[:] = 0
     x0, y0, x1, y1 = playable[0], playable[1], playable[2], playable[3]
@@ -127,9 +149,11 @@ def compute_avail(pos, alive, type_id, healer, playable, sight, attack_requires_
 
 
 @njit(cache=True)
-def compute_obs(pos, alive, type_id, hp, shield, avail, sight, hp_max, shield_max, onehot, n_bits,
-                ally_shields, enemy_shields, n_agents, n_enemies, out):
+def compute_obs(s, types, m, avail, sight, out):
     """Z(s, n, d) for every agent of every env into `out` (E, A, obs_dim) float32."""
+    pos, alive, type_id, hp, shield = s.pos, s.alive, s.type_id, s.hp, s.shield
+    hp_max, shield_max, onehot, n_bits = types.hp, types.shield, m.onehot, m.n_bits
+    ally_shields, enemy_shields, n_agents, n_enemies = m.ally_shields, m.enemy_shields, m.n_agents, m.n_enemies
     n_envs = pos.shape[0]
     fe = 5 + enemy_shields + n_bits
     fa = 5 + ally_shields + n_bits
@@ -197,10 +221,12 @@ def compute_obs(pos, alive, type_id, hp, shield, avail, sight, hp_max, shield_ma
 
 
 @njit(cache=True)
-def compute_global_state(pos, alive, type_id, hp, shield, cooldown, energy, last_action, hp_max, shield_max,
-                         cd_norm, healer, onehot, n_bits, ally_shields, enemy_shields, centre, extent, n_agents,
-                         n_enemies, n_actions, out):
+def compute_global_state(s, types, m, last_action, out):
     """SMAC's global state: ally rows, enemy rows, last actions one-hot; dead units are zero rows."""
+    pos, alive, type_id, hp, shield, cooldown, energy = s.pos, s.alive, s.type_id, s.hp, s.shield, s.cooldown, s.energy
+    hp_max, shield_max, cd_norm, healer = types.hp, types.shield, types.cooldown_norm, types.healer
+    onehot, n_bits, ally_shields, enemy_shields = m.onehot, m.n_bits, m.ally_shields, m.enemy_shields
+    centre, extent, n_agents, n_enemies, n_actions = m.centre, m.extent, m.n_agents, m.n_enemies, m.n_actions
     n_envs = pos.shape[0]
     fa = 4 + ally_shields + n_bits
     fe = 3 + enemy_shields + n_bits

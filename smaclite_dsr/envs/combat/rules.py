@@ -9,11 +9,14 @@ battle is over and lost, a truncation.
 """
 from __future__ import annotations
 
+from typing import NamedTuple
+
+import numpy as np
 from numba import njit
 
+from smaclite_dsr.envs.combat.features import N_FIXED_ACTIONS
 from smaclite_dsr.sim.orders import ATTACK, HEAL, MOVE, STOP
 
-from smaclite_dsr.envs.combat_features import N_FIXED_ACTIONS
 MOVE_AMOUNT = 2.0
 """A move order walks 2 units (SMAC's move_amount)."""
 REWARD_DEATH = 10.0
@@ -22,10 +25,31 @@ REWARD_SCALE_RATE = 20.0
 """SMAC scales rewards so that the best possible episode return is 20."""
 
 
+class StepOutcome(NamedTuple):
+    """Per-env results of one step, written by `battle_outcome`."""
+
+    reward: np.ndarray
+    """(n_envs,) float32, scaled."""
+    won: np.ndarray
+    terminated: np.ndarray
+    """Won, lost, or at the episode limit."""
+    timeout: np.ndarray
+    """At the episode limit with the battle still on: a truncation."""
+    dead_allies: np.ndarray
+    dead_enemies: np.ndarray
+
+    @classmethod
+    def empty(cls, n_envs: int) -> "StepOutcome":
+        return cls(np.zeros(n_envs, dtype=np.float32), *(np.zeros(n_envs, dtype=np.bool_) for _ in range(3)),
+                   np.zeros(n_envs, dtype=np.int64), np.zeros(n_envs, dtype=np.int64))
+
+
 @njit(cache=True)
-def issue_orders(actions, alive, type_id, healer, pos, order, target, goal, n_agents):
+def issue_orders(s, types, m, actions):
     """1 stop, 2-5 move north/south/east/west by MOVE_AMOUNT, 6+j attack enemy j (healers: heal ally j);
     0 (the dead's no-op) leaves the order as it is. Allied units never act on their own."""
+    alive, type_id, healer, pos, n_agents = s.alive, s.type_id, types.healer, s.pos, m.n_agents
+    order, target, goal = s.order, s.target, s.goal
     n_envs = actions.shape[0]
     for e in range(n_envs):
         for a in range(n_agents):
@@ -50,10 +74,11 @@ def issue_orders(actions, alive, type_id, healer, pos, order, target, goal, n_ag
 
 
 @njit(cache=True)
-def battle_outcome(before, alive_before, hp, shield, alive, type_id, healer, steps, episode_limit, reward_scale,
-                   n_agents, reward, won, terminated, timeout, dead_allies, dead_enemies):
-    """Reward of the step just played and the end rules, per env; `before` is enemies' hp + shield and
-    `alive_before` their liveness at the step's start."""
+def battle_outcome(s, types, m, before, alive_before, steps, episode_limit, reward_scale, out):
+    """Reward of the step just played and the end rules, per env, into the `StepOutcome` `out`; `before`
+    is enemies' hp + shield and `alive_before` their liveness at the step's start."""
+    hp, shield, alive, type_id, healer, n_agents = s.hp, s.shield, s.alive, s.type_id, types.healer, m.n_agents
+    reward, won, terminated, timeout, dead_allies, dead_enemies = out
     n_envs, n_units = hp.shape
     for e in range(n_envs):
         delta = 0.0
