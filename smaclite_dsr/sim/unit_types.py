@@ -12,24 +12,19 @@ from smaclite_dsr.sim.clock import LOOP_SECONDS, seconds_to_loops
 
 # columns of `UnitTable.stats_matrix()`, the kernels' view of the unit types
 (C_HP, C_SHIELD, C_ARMOR, C_DAMAGE, C_ATTACKS, C_COOLDOWN, C_RANGE, C_SPEED, C_RADIUS, C_AIR, C_HITS_GROUND,
- C_HITS_AIR, C_HEAL, C_ENERGY, C_BEAM_W, C_BEAM_D, C_SCAN) = range(17)
+ C_HITS_AIR, C_HEAL, C_ENERGY, C_BEAM_W, C_BEAM_D, C_SCAN, C_START_ENERGY, C_COOLDOWN_NORM) = range(19)
 
 
 class TypeArrays(NamedTuple):
     """The unit types as every numba kernel reads them: one struct argument instead of a column each
-    (numba passes a NamedTuple of arrays as one typed struct, and caches kernels that take one)."""
+    (numba passes a NamedTuple of arrays as one typed struct, and caches kernels that take one). Every
+    per-type number is a column of `stats`: a call unboxes each array of its structs, used or not
+    (about 0.2 us each), so the types are two arrays, not one per attribute."""
 
     stats: np.ndarray
-    """(n_types, 17) float64, columns C_HP ... C_SCAN (`UnitTable.stats_matrix`)."""
+    """(n_types, 19) float64, columns C_HP ... C_COOLDOWN_NORM (`UnitTable.stats_matrix`)."""
     bonus: np.ndarray
     """(n_types, n_types) float64: extra damage per attack of type a against type b."""
-    hp: np.ndarray
-    shield: np.ndarray
-    energy: np.ndarray
-    start_energy: np.ndarray
-    cooldown_norm: np.ndarray
-    healer: np.ndarray
-    """(n_types,) bool."""
 
 
 @dataclass(frozen=True)
@@ -117,16 +112,16 @@ class UnitTable:
         # bonus[a, b]: extra damage per attack of type a against type b
         self.bonus = np.array([[sum(a.bonus.get(attr, 0.0) for attr in b.attributes) for b in t] for a in t],
                               dtype=np.float64).reshape(len(t), len(t))
-        self.arrays = TypeArrays(self.stats_matrix(), np.ascontiguousarray(self.bonus), self.hp, self.shield,
-                                 self.energy, self.start_energy, self.cooldown_norm, self.healer)
-        """The kernels' view, built once: the same arrays as the attributes above."""
+        self.arrays = TypeArrays(self.stats_matrix(), np.ascontiguousarray(self.bonus))
+        """The kernels' view, built once."""
 
     def stats_matrix(self) -> np.ndarray:
-        """(n_types, 17) float64 matrix, columns C_HP ... C_SCAN."""
+        """(n_types, 19) float64 matrix, columns C_HP ... C_COOLDOWN_NORM; a healer has C_HEAL > 0."""
         cols = [self.hp, self.shield, self.armor, self.damage, self.attacks.astype(np.float64),
                 self.cooldown_loops, self.range, self.speed, self.radius, self.air.astype(np.float64),
                 self.hits_ground.astype(np.float64), self.hits_air.astype(np.float64), self.heal_per_loop,
-                self.energy, self.beam_width, self.beam_depth, self.scan_range]
+                self.energy, self.beam_width, self.beam_depth, self.scan_range, self.start_energy,
+                self.cooldown_norm]
         return np.ascontiguousarray(np.stack(cols, axis=1))
 
     @classmethod

@@ -17,7 +17,7 @@ from smaclite_dsr.sim.dispatch import FixedTypes
 from smaclite_dsr.sim.game_loop import tick
 from smaclite_dsr.sim.orders import STOP, Order
 from smaclite_dsr.sim.physics import PhysicsWorld
-from smaclite_dsr.sim.unit_types import C_HP, C_SHIELD, UnitTable
+from smaclite_dsr.sim.unit_types import C_HP, C_SHIELD, C_START_ENERGY, UnitTable
 
 __all__ = ["BattleState", "BattleWorld", "Order"]
 
@@ -132,7 +132,7 @@ class BattleWorld:
 @njit(cache=True)
 def reset_units(s, types, ids, type_id, pos, present, attack_point):
     """Full health, idle units at their spawn, for the envs `ids` (row k of the inputs is env ids[k])."""
-    stats, start_energy = types.stats, types.start_energy
+    stats = types.stats
     for k in range(ids.shape[0]):
         e = ids[k]
         s.attack_point[e, 0] = attack_point[k, 0]
@@ -149,7 +149,7 @@ def reset_units(s, types, ids, type_id, pos, present, attack_point):
             s.alive[e, u] = on
             s.hp[e, u] = stats[t, C_HP] if on else 0.0
             s.shield[e, u] = stats[t, C_SHIELD] if on else 0.0
-            s.energy[e, u] = start_energy[t] if on else 0.0
+            s.energy[e, u] = stats[t, C_START_ENERGY] if on else 0.0
             s.cooldown[e, u] = 0.0
             s.shield_delay[e, u] = 0.0
             s.heal_active[e, u] = False

@@ -18,6 +18,8 @@ from dataclasses import dataclass
 
 from numba import njit
 
+from smaclite_dsr.sim.unit_types import C_COOLDOWN_NORM, C_ENERGY, C_HEAL, C_HP, C_SHIELD
+
 
 @dataclass(frozen=True)
 class EntityLayout:
@@ -47,7 +49,9 @@ class EntityLayout:
 def compute_entities(s, types, m, present, avail, out):
     """(E, n_entities, entity_dim) float32 entity features into `out`."""
     pos, alive, type_id, hp, shield, energy, cooldown = s.pos, s.alive, s.type_id, s.hp, s.shield, s.energy, s.cooldown
-    hp_max, shield_max, energy_max, cd_norm, healer = types.hp, types.shield, types.energy, types.cooldown_norm, types.healer
+    stats = types.stats
+    hp_max, shield_max, energy_max = stats[:, C_HP], stats[:, C_SHIELD], stats[:, C_ENERGY]
+    cd_norm = stats[:, C_COOLDOWN_NORM]
     onehot, n_bits, shields, centre, extent = m.onehot, m.n_bits, m.shields, m.centre, m.extent
     n_agents, n_actions = m.n_agents, m.n_actions
     n_envs, n_ent = pos.shape[0], pos.shape[1]
@@ -85,7 +89,7 @@ def compute_entities(s, types, m, present, avail, out):
                 out[e, u, k] = shield[e, u] / shield_max[t] if shield_max[t] > 0 else 0.0
                 k += 1
             if u < n_agents:
-                out[e, u, k] = energy[e, u] / energy_max[t] if healer[t] else cooldown[e, u] / cd_norm[t]
+                out[e, u, k] = energy[e, u] / energy_max[t] if stats[t, C_HEAL] > 0 else cooldown[e, u] / cd_norm[t]
             out[e, u, k + 1] = (pos[e, u, 0] - centre[0]) / extent[0]
             out[e, u, k + 2] = (pos[e, u, 1] - centre[1]) / extent[1]
             out[e, u, k + 3] = (pos[e, u, 0] - cx) / extent[0]

@@ -18,6 +18,8 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
+from smaclite_dsr.sim.unit_types import C_COOLDOWN_NORM, C_HEAL, C_HP, C_SHIELD
+
 OBS_DISTANCE_SCALE = 9.0
 """SMAC divides distances and offsets by its sight range 9; we keep 9 for every d."""
 SHOOT_RANGE = 6.0
@@ -112,7 +114,7 @@ class FeatureLayout:
 def compute_avail(s, types, m, sight, attack_requires_sight, out):
     """(E, A, n_actions) int8 masks: dead -> no-op only; alive -> stop, moves inside the playable area,
     attacks on live enemies within SHOOT_RANGE (healers: heals on live non-healer allies)."""
-    pos, alive, type_id, healer, playable = s.pos, s.alive, s.type_id, types.healer, m.playable
+    pos, alive, type_id, stats, playable = s.pos, s.alive, s.type_id, types.stats, m.playable
     n_agents, n_enemies = m.n_agents, m.n_enemies
     n_envs = pos.shape[0]
     out[:] = 0
@@ -131,9 +133,9 @@ def compute_avail(s, types, m, sight, attack_requires_sight, out):
             reach = SHOOT_RANGE
             if attack_requires_sight and sight[e, a] < reach:
                 reach = sight[e, a] - 1e-9
-            if healer[type_id[e, a]]:
+            if stats[type_id[e, a], C_HEAL] > 0:  # a healer
                 for j in range(n_agents):
-                    if j == a or not alive[e, j] or healer[type_id[e, j]]:
+                    if j == a or not alive[e, j] or stats[type_id[e, j], C_HEAL] > 0:
                         continue
                     dx, dy = pos[e, j, 0] - px, pos[e, j, 1] - py
                     if dx * dx + dy * dy <= reach * reach:
@@ -152,7 +154,7 @@ def compute_avail(s, types, m, sight, attack_requires_sight, out):
 def compute_obs(s, types, m, avail, sight, out):
     """Z(s, n, d) for every agent of every env into `out` (E, A, obs_dim) float32."""
     pos, alive, type_id, hp, shield = s.pos, s.alive, s.type_id, s.hp, s.shield
-    hp_max, shield_max, onehot, n_bits = types.hp, types.shield, m.onehot, m.n_bits
+    hp_max, shield_max, onehot, n_bits = types.stats[:, C_HP], types.stats[:, C_SHIELD], m.onehot, m.n_bits
     ally_shields, enemy_shields, n_agents, n_enemies = m.ally_shields, m.enemy_shields, m.n_agents, m.n_enemies
     n_envs = pos.shape[0]
     fe = 5 + enemy_shields + n_bits
@@ -224,7 +226,8 @@ def compute_obs(s, types, m, avail, sight, out):
 def compute_global_state(s, types, m, last_action, out):
     """SMAC's global state: ally rows, enemy rows, last actions one-hot; dead units are zero rows."""
     pos, alive, type_id, hp, shield, cooldown, energy = s.pos, s.alive, s.type_id, s.hp, s.shield, s.cooldown, s.energy
-    hp_max, shield_max, cd_norm, healer = types.hp, types.shield, types.cooldown_norm, types.healer
+    stats = types.stats
+    hp_max, shield_max, cd_norm = stats[:, C_HP], stats[:, C_SHIELD], stats[:, C_COOLDOWN_NORM]
     onehot, n_bits, ally_shields, enemy_shields = m.onehot, m.n_bits, m.ally_shields, m.enemy_shields
     centre, extent, n_agents, n_enemies, n_actions = m.centre, m.extent, m.n_agents, m.n_enemies, m.n_actions
     n_envs = pos.shape[0]
@@ -242,7 +245,7 @@ def compute_global_state(s, types, m, last_action, out):
             t = type_id[e, a]
             o = a * fa
             out[e, o] = hp[e, a] / hp_max[t]
-            out[e, o + 1] = (energy[e, a] if healer[t] else cooldown[e, a]) / cd_norm[t]
+            out[e, o + 1] = (energy[e, a] if stats[t, C_HEAL] > 0 else cooldown[e, a]) / cd_norm[t]
             out[e, o + 2] = (pos[e, a, 0] - centre[0]) / extent[0]
             out[e, o + 3] = (pos[e, a, 1] - centre[1]) / extent[1]
             k = o + 4

@@ -16,6 +16,7 @@ from numba import njit
 
 from smaclite_dsr.envs.combat.features import N_FIXED_ACTIONS
 from smaclite_dsr.sim.orders import ATTACK, HEAL, MOVE, STOP
+from smaclite_dsr.sim.unit_types import C_HEAL
 
 MOVE_AMOUNT = 2.0
 """A move order walks 2 units (SMAC's move_amount)."""
@@ -48,7 +49,7 @@ class StepOutcome(NamedTuple):
 def issue_orders(s, types, m, actions):
     """1 stop, 2-5 move north/south/east/west by MOVE_AMOUNT, 6+j attack enemy j (healers: heal ally j);
     0 (the dead's no-op) leaves the order as it is. Allied units never act on their own."""
-    alive, type_id, healer, pos, n_agents = s.alive, s.type_id, types.healer, s.pos, m.n_agents
+    alive, type_id, stats, pos, n_agents = s.alive, s.type_id, types.stats, s.pos, m.n_agents
     order, target, goal = s.order, s.target, s.goal
     n_envs = actions.shape[0]
     for e in range(n_envs):
@@ -65,7 +66,7 @@ def issue_orders(s, types, m, actions):
                 goal[e, a, 0] = pos[e, a, 0] + MOVE_AMOUNT * dx
                 goal[e, a, 1] = pos[e, a, 1] + MOVE_AMOUNT * dy
                 order[e, a] = MOVE
-            elif healer[type_id[e, a]]:
+            elif stats[type_id[e, a], C_HEAL] > 0:  # a healer
                 order[e, a] = HEAL
                 target[e, a] = act - N_FIXED_ACTIONS
             else:
@@ -77,7 +78,7 @@ def issue_orders(s, types, m, actions):
 def battle_outcome(s, types, m, before, alive_before, steps, episode_limit, reward_scale, out):
     """Reward of the step just played and the end rules, per env, into the `StepOutcome` `out`; `before`
     is enemies' hp + shield and `alive_before` their liveness at the step's start."""
-    hp, shield, alive, type_id, healer, n_agents = s.hp, s.shield, s.alive, s.type_id, types.healer, m.n_agents
+    hp, shield, alive, type_id, stats, n_agents = s.hp, s.shield, s.alive, s.type_id, types.stats, m.n_agents
     reward, won, terminated, timeout, dead_allies, dead_enemies = out
     n_envs, n_units = hp.shape
     for e in range(n_envs):
@@ -95,7 +96,7 @@ def battle_outcome(s, types, m, before, alive_before, steps, episode_limit, rewa
         de = 0
         for u in range(n_units):
             if alive[e, u]:
-                if not healer[type_id[e, u]]:
+                if not stats[type_id[e, u], C_HEAL] > 0:  # not a healer
                     if u < n_agents:
                         ally_fight = True
                     else:
