@@ -2,11 +2,11 @@
 
 numba's dispatcher types every argument of every call, and for a NamedTuple it also writes the class's
 and every field's name into the fingerprint it types it by: a call with a `BattleState` (18 arrays)
-costs about 9 us against 4 us for the same arrays as positional arguments, and a combat step makes a
-dozen such calls (measured: one 5m_vs_6m env ran at 1.8k steps/s instead of 2.8-3.9k). A world's and
-an env's structs keep their field types for life, and the other arguments are arrays the caller
-allocates with fixed dtypes, so the dispatch is done once, on the first call, and the kernel's machine
-code is called directly after that (3 us).
+cost about twice the dispatch of the same arrays as positional arguments, and a combat step makes
+about ten such calls (measured, through the dispatcher: one 5m_vs_6m env at 1.8k steps/s instead of
+2.8-3.9k). A world's and an env's structs keep their field types for life, and the other arguments are
+arrays the caller allocates with fixed dtypes, so the dispatch is done once, on the first call, and
+the kernel's machine code is called directly after that (it still unboxes every array it is given).
 """
 from __future__ import annotations
 

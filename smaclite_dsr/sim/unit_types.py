@@ -18,8 +18,8 @@ from smaclite_dsr.sim.clock import LOOP_SECONDS, seconds_to_loops
 class TypeArrays(NamedTuple):
     """The unit types as every numba kernel reads them: one struct argument instead of a column each
     (numba passes a NamedTuple of arrays as one typed struct, and caches kernels that take one). Every
-    per-type number is a column of `stats`: a call unboxes each array of its structs, used or not
-    (about 0.2 us each), so the types are two arrays, not one per attribute."""
+    per-type number is a column of `stats`: a call unboxes each array of its structs, used or not, so
+    the types are two arrays, not one per attribute."""
 
     stats: np.ndarray
     """(n_types, 19) float64, columns C_HP ... C_COOLDOWN_NORM (`UnitTable.stats_matrix`)."""
