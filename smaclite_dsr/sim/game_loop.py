@@ -109,8 +109,9 @@ def _keep_inside(e, u, pos, vel, r, dt, playable):
 def _loop(s, types, scripted_team, dt, desired, fire_src, fire_dst):
     """One game loop of every env: scripted orders, desired velocities, volleys together, heals, upkeep.
 
-    (Once per loop for all envs, not once per env: a call binds every array of its struct arguments,
-    each a reference count taken and dropped, which per env cost a third of the loop's time.)"""
+    (Once per loop for all envs, not once per env: a call takes and drops a reference on every array of
+    its struct arguments. Measured on 5m_vs_6m with 32 envs: 2.6 us per env and loop when called per
+    env, 0.56 us when called once for all, 1.7 us for the earlier per-env call with positional arrays.)"""
     pos, alive, type_id, hp, shield, energy = s.pos, s.alive, s.type_id, s.hp, s.shield, s.energy
     cooldown, shield_delay, heal_active, order, target, goal = (s.cooldown, s.shield_delay, s.heal_active,
                                                                  s.order, s.target, s.goal)
