@@ -261,8 +261,8 @@ def test_gymma_default_time_limit_leaves_only_scalars_in_the_statistics(name):
 
 def test_a_gymma_cut_is_stored_as_terminal_and_the_maps_own_limit_bootstraps():
     # gymma's TimeLimit below the map's limit: this env cannot know of the cut, so EPyMARL stores it as a
-    # terminal state (hence the README: time_limit = the map's episode limit); the map's own limit is a
-    # truncation EPyMARL bootstraps through. Everyone stops, so nothing ends the episode sooner.
+    # terminal state (hence docs/environments.md, "EPyMARL": time_limit = the map's episode limit); the
+    # map's own limit is a truncation EPyMARL bootstraps through. Everyone stops, so nothing ends the episode sooner.
     stop = lambda t: [1, 1]  # noqa: E731
     cut = Gymma("smaclite_dsr/rware-tiny-2ag-v0", time_limit=30)
     (episode,), _ = run_episodes(cut, 1, None, policy=stop)

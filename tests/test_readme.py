@@ -123,7 +123,7 @@ DOTTED = re.compile(r"^(?:smaclite_dsr\.)?(?:" + "|".join(sorted(TOP_LEVEL)) + r
 
 
 def resolves(dotted: str) -> bool:
-    """`envs.combat_features.compute_obs`, `train.loop.Run.step`: the longest prefix that is a module of the
+    """`envs.combat.features.compute_obs`, `train.loop.Run.step`: the longest prefix that is a module of the
     package, then each further name defined (def, class, assignment, import) in the one before."""
     parts = dotted.removeprefix("smaclite_dsr.").split(".")
     for k in range(len(parts), 0, -1):
@@ -166,9 +166,9 @@ def test_architecture_names_only_what_exists():
 
 
 def test_architecture_check_rejects_a_stale_name():
-    assert resolves("envs.combat_features.compute_obs") and resolves("train.loop.Run.step")
+    assert resolves("envs.combat.features.compute_obs") and resolves("train.loop.Run.step")
     assert resolves("learners.LEARNERS") and resolves("sight.base.ReturnWindow.means")
-    assert not resolves("envs.combat_features.compute_observations")
+    assert not resolves("envs.combat.features.compute_observations")
     assert not resolves("train.loop.Run.no_such_method") and not resolves("envs.no_such_module.f")
 
 

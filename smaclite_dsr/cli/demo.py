@@ -7,7 +7,7 @@ It is `smaclite-train compare` with these settings (printed before it starts): 2
 100,000 env steps each, both cores, into runs/demo. MAPPO standardises rewards here (EPyMARL's
 mappo.yaml does; the paper's table C.5 does not): at this budget the paper's soft target critic
 (tau 0.01 per update, one update per 10 episodes) is still near its random start, and its noise
-outweighs LBF's small unscaled rewards, so some seeds never learn (see the README). At the end: one
+outweighs LBF's small unscaled rewards, so some seeds never learn (see docs/training.md). At the end: one
 line per method and the paths of the learning curves and of the ranges DSR chose.
 """
 from __future__ import annotations

@@ -1,6 +1,6 @@
 """Combat scenarios (SMAC-style maps): the typed record and its YAML parser.
 
-A scenario file (see README, "Scenario files"):
+A scenario file (see docs/environments.md, "Scenario files"):
 
     name: 5m_vs_6m
     kind: combat

@@ -107,7 +107,8 @@ class LBFScenario:
     avail_actions: str = "valid"
     """`valid`: the avail mask is the package's valid actions; `all`: every action is reported available,
     as EPyMARL's gym wrapper (the paper's framework) reports them, and the package turns an invalid
-    one into NONE. The condition decides learning at small budgets (see the README)."""
+    one into NONE. The condition decides learning at small budgets (docs/environments.md, "LBF's action
+    condition")."""
     kind: str = "lbf"
 
     @property
