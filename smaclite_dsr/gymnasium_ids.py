@@ -22,7 +22,8 @@ from typing import Any, Sequence
 from smaclite_dsr.envs.gymnasium_env import ID_PREFIX, GymnasiumEnv, register_id, shipped_scenarios
 from smaclite_dsr.sight import SlidingWindowUCB
 from smaclite_dsr.sight.base import check_ranges
-from smaclite_dsr.sight.spec import DEFAULT_UCB_C, DEFAULT_UCB_WINDOW, PAPER_LARGEST, paper_set
+from smaclite_dsr.sight.registry import DEFAULT_UCB_C, DEFAULT_UCB_WINDOW
+from smaclite_dsr.sight.spec import PAPER_LARGEST, paper_set
 
 
 class SightChoosingEnv(GymnasiumEnv):

@@ -352,18 +352,18 @@ def test_specs_build_every_controller():
              for c in ("swucb", "ducb", "swts", "exp3", "halving", "progress", "rising")}
     assert [type(v).__name__ for v in built.values()] == ["SlidingWindowUCB", "DiscountedUCB", "SlidingWindowThompson",
                                                           "EXP3", "SuccessiveHalving", "LearningProgress", "RisingUCB"]
-    spec = SightSpec("dsr", RANGES, controller="rising", rising_epsilon=0.1, rising_sigma=0.01)
+    spec = SightSpec.from_flat(dict(mode="dsr", ranges=RANGES, controller="rising", rising_epsilon=0.1, rising_sigma=0.01))
     ctl = build_controller(spec, 20.0, 100)
     assert (ctl.epsilon, ctl.sigma, ctl.return_scale) == (0.1, 0.01, 20.0)
     assert spec.variant() == "dsr3-6-9_risinge0.1s0.01"
-    assert SightSpec("dsr", RANGES, controller="progress", progress_window=50).variant() == "dsr3-6-9_progressk50"
+    assert SightSpec.from_flat(dict(mode="dsr", ranges=RANGES, controller="progress", progress_window=50)).variant() == "dsr3-6-9_progressk50"
     spec = spec_from_cli(per_type=["marine=3,6,9", "medivac=6,9,12"], joint=True, cost="area", cost_lambda=0.001)
     assert spec.ranges == (3, 6, 9, 12) and spec.groups == {"marine": (3, 6, 9), "medivac": (6, 9, 12)}
     assert spec.variant() == "dsrtype_marine3-6-9_medivac6-9-12_joint_cost-area0.001"
     ctl = build_controller(spec, 20.0, 100, group_shares=[0.9, 0.1])
     assert isinstance(ctl, CostAware) and isinstance(ctl.inner, JointSWUCB) and ctl.groups == ("marine", "medivac")
-    assert SightSpec("dsr", RANGES, controller="ducb", ducb_gamma=0.99).variant() == "dsr3-6-9_ducbg0.99"
-    assert SightSpec(**{**SightSpec("dsr", RANGES).to_dict(), "ranges": (), "per_type": {"a": [1, 2]}}).per_type == (
+    assert SightSpec.from_flat(dict(mode="dsr", ranges=RANGES, controller="ducb", ducb_gamma=0.99)).variant() == "dsr3-6-9_ducbg0.99"
+    assert SightSpec.from_flat({**SightSpec("dsr", RANGES).to_dict(), "ranges": (), "per_type": {"a": [1, 2]}}).per_type == (
         ("a", (1, 2)),)
 
 
@@ -383,7 +383,7 @@ def test_specs_build_every_controller():
 ])
 def test_bad_specs_are_rejected_by_name(kwargs, message):
     with pytest.raises(ValueError, match=message):
-        SightSpec(**kwargs)
+        SightSpec.from_flat(kwargs)
 
 
 def test_per_type_cli_form():

@@ -3,7 +3,7 @@ import math
 
 import pytest
 
-from smaclite_dsr.sight import (Fixed, Schedule, SightSpec, SlidingWindowUCB, build_controller, check_servable,
+from smaclite_dsr.sight import (Fixed, Schedule, SightSpec, SlidingWindowUCB, build_controller, check_ranges,
                                 parse_ranges, spec_from_cli)
 
 
@@ -124,6 +124,6 @@ def test_build_controller_and_servable_check():
     assert isinstance(ucb, SlidingWindowUCB) and ucb.c == 1.5 and ucb.window.size == 10 and ucb.return_scale == 20
     assert isinstance(build_controller(SightSpec("schedule", (1, 2)), 1.0, 100), Schedule)
     assert isinstance(build_controller(SightSpec("fixed", (5,)), 1.0, 100), Fixed)
-    check_servable(spec, 9.0)
+    check_ranges(spec.ranges, servable=9.0)
     with pytest.raises(ValueError, match="above the maximum sight range 8"):
-        check_servable(spec, 8.0, "lbf-8x8")
+        check_ranges(spec.ranges, servable=8.0, scenario="lbf-8x8")

@@ -85,7 +85,7 @@ def test_other_controllers_train(tmp_path, controller):
     run = next(tmp_path.rglob("config.yaml")).parent
     assert run.parent.name == f"dsr2-4-6-8_{controller}" + (constant[2] if constant else "")
     if constant:
-        assert getattr(load_run_config(run).sight, constant[0]) == constant[1]
+        assert getattr(load_run_config(run).sight.settings, constant[0]) == constant[1]
     assert read_metrics(run)[-1]["sight/eval_range"] in (2, 4, 6, 8)
 
 
@@ -107,7 +107,7 @@ def test_config_round_trip_of_mappings(tmp_path):
 
 
 def test_method_modifiers():
-    m = parse_method("qmix+dsr_type=marine:3,6,9+dsr_type=medivac:6,9,12+joint")
+    m = parse_method("qmix+dsr_type=marine=3,6,9+dsr_type=medivac=6,9,12+joint")
     assert m.per_type == (("marine", (3, 6, 9)), ("medivac", (6, 9, 12))) and dict(m.options) == {"joint": True}
     spec = m.sight_spec("combat", 9)
     assert spec.joint and spec.ranges == (3, 6, 9, 12)
@@ -118,7 +118,7 @@ def test_method_modifiers():
     cost = parse_method("qmix+dsr+cost=range+lambda=0.01+controller=ducb").sight_spec("lbf", 8)
     assert cost.cost == "range" and cost.cost_lambda == 0.01 and cost.controller == "ducb"
     for bad, message in [("qmix+dsr+controller=ucb", "expected one of swucb"), ("qmix+dsr+lambda=x", "a number"),
-                         ("qmix+joint", "need \\+dsr"), ("qmix+dsr_type=marine", "GROUP:D1,D2")]:
+                         ("qmix+joint", "need \\+dsr"), ("qmix+dsr_type=marine", "GROUP=D1,D2")]:
         with pytest.raises(ValueError, match=message):
             parse_method(bad)
 
@@ -201,15 +201,15 @@ def test_other_controllers_are_compared_with_the_papers_dsr():
 def test_rising_constants_reach_the_run_from_settings():
     cfg = build_config(RunSpec("lbf-10x10-4p-2f-coop", "mappo+sight=10+dsr+controller=progress", 0, 1000,
                                (("sight.progress_window", 50), ("sight.progress_epsilon", 0.2))))
-    assert (cfg.sight.controller, cfg.sight.progress_window, cfg.sight.progress_epsilon) == ("progress", 50, 0.2)
+    assert (cfg.sight.controller, cfg.sight.settings.progress_window, cfg.sight.settings.progress_epsilon) == ("progress", 50, 0.2)
     assert cfg.sight.ranges == (2, 4, 6, 8, 10) and cfg.sight.variant() == "dsr2-4-6-8-10_progressk50e0.2"
     cfg = build_config(RunSpec("lbf-10x10-4p-2f-coop", "mappo+sight=10+dsr+controller=rising", 0, 1000,
                                (("sight.rising_sigma", 0.5),)))
-    assert (cfg.sight.controller, cfg.sight.rising_sigma) == ("rising", 0.5)
+    assert (cfg.sight.controller, cfg.sight.settings.rising_sigma) == ("rising", 0.5)
 
 
 def test_compare_splits_methods_around_range_sets():
     from smaclite_dsr.cli.compare import split_methods
 
-    assert split_methods("mappo, mappo+dsr=3,6,9,mappo+dsr_type=marine:3,6+dsr_type=medivac:6,9+joint") == [
-        "mappo", "mappo+dsr=3,6,9", "mappo+dsr_type=marine:3,6+dsr_type=medivac:6,9+joint"]
+    assert split_methods("mappo, mappo+dsr=3,6,9,mappo+dsr_type=marine=3,6+dsr_type=medivac=6,9+joint") == [
+        "mappo", "mappo+dsr=3,6,9", "mappo+dsr_type=marine=3,6+dsr_type=medivac=6,9+joint"]

@@ -40,7 +40,7 @@ def run(args: argparse.Namespace) -> int:
     import torch
 
     from smaclite_dsr.learners import LEARNERS
-    from smaclite_dsr.sight import AgentGroups, build_controller
+    from smaclite_dsr.sight import AgentGroups, build_controller, check_ranges
     from smaclite_dsr.train import checkpoint
     from smaclite_dsr.train.config import load_run_config
     from smaclite_dsr.train.evaluation import record_episode, run_test_episodes
@@ -75,9 +75,8 @@ def run(args: argparse.Namespace) -> int:
     n_envs = min(args.envs or cfg.test_parallel_envs, episodes)
     try:
         env = make_envs(cfg, n_envs, seed=args.seed)
-        if args.sight is not None and args.sight > env.max_sight_range:
-            return error(f"--sight {args.sight:g} is above the maximum sight range {env.max_sight_range:g} "
-                         f"of {cfg.scenario}")
+        if args.sight is not None:
+            check_ranges([args.sight], "--sight", servable=env.max_sight_range, scenario=str(cfg.scenario))
     except ValueError as exc:
         return error(str(exc))
     info = env.get_env_info()

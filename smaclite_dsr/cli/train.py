@@ -27,9 +27,9 @@ from pathlib import Path
 import yaml
 
 from smaclite_dsr.scenario import known_scenarios
-from smaclite_dsr.sight import spec_from_cli
+from smaclite_dsr.sight import CONTROLLERS
 from smaclite_dsr.sight.cost import COSTS
-from smaclite_dsr.sight.spec import CONTROLLERS
+from smaclite_dsr.sight.grammar import CLI_SPELLING, as_items, cli_modifiers, parse_sight
 from smaclite_dsr.train import checkpoint, files
 from smaclite_dsr.train import config as config_mod
 from smaclite_dsr.train.run_lock import RunLockedError, check_free
@@ -60,8 +60,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                             "(e.g. marine=3,6,9 medivac=6,9,12)")
     sight.add_argument("--dsr-joint", action="store_true", help="per-type DSR with one SW-UCB over the product of "
                                                                 "the groups' sets")
-    sight.add_argument("--controller", choices=CONTROLLERS, help="the bandit of --dsr (default swucb, the paper's); "
-                                                                 "its constants: --set sight.KEY=VALUE")
+    sight.add_argument("--controller", choices=list(CONTROLLERS), help="the bandit of --dsr (default swucb, the "
+                                                                       "paper's); its constants: --set sight.KEY=VALUE")
     sight.add_argument("--sight-cost", choices=COSTS, help="sensing cost in the DSR objective: range (d), area (d^2) "
                                                            "or table (--set sight.cost_table={3: 0.1, ...})")
     sight.add_argument("--cost-lambda", type=float, metavar="L", help="weight of the sensing cost: the controller "
@@ -213,12 +213,12 @@ def _new_config(args: argparse.Namespace):
                           f"scenarios: {', '.join(known_scenarios())}; trainers: "
                           f"{', '.join(config_mod.known_trainers())}")
     set_items = config_mod.parse_set(args.set)
-    flags = {"seed": args.seed, "t_max": args.t_max, "device": args.device, "torch_threads": args.threads}
-    base = config_mod.resolve_config(args.scenario, args.trainer, set_items, flags)
-    sight = spec_from_cli(args.sight, args.dsr, args.schedule, args.ucb_c, args.ucb_window, base=base.sight,
-                          per_type=args.dsr_per_type, joint=args.dsr_joint, controller=args.controller,
-                          cost=args.sight_cost, cost_lambda=args.cost_lambda)
-    return config_mod.replace(base, sight=sight), None
+    sight = parse_sight(cli_modifiers(args.sight, args.dsr, args.schedule, args.dsr_per_type, args.dsr_joint,
+                                      args.controller, args.ucb_c, args.ucb_window, args.sight_cost, args.cost_lambda),
+                        spelling=CLI_SPELLING)
+    flags = {"seed": args.seed, "t_max": args.t_max, "device": args.device, "torch_threads": args.threads,
+             **{f"sight.{key}": value for key, value in as_items(sight).items()}}  # over --set sight.KEY
+    return config_mod.resolve_config(args.scenario, args.trainer, set_items, flags), None
 
 
 def _resume_config(args: argparse.Namespace):

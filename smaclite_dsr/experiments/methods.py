@@ -13,10 +13,14 @@
     qmix+dsr+controller=ducb   DSR with another bandit (ducb, swts, exp3, halving, progress,
                          rising; see sight/)
     qmix+dsr_type        per-type DSR: one SW-UCB per unit type of the team, each over the paper's set
-    qmix+dsr_type=marine:3,6,9+dsr_type=medivac:6,9,12   per-type DSR over explicit sets (one
-                         modifier per group: a unit type or agent<i>)
+    qmix+dsr_type=marine=3,6,9+dsr_type=medivac=6,9,12   per-type DSR over explicit sets (one
+                         modifier per group: a unit type or agent<i>; GROUP=SET as --dsr-per-type)
     qmix+dsr_type+joint  per-type DSR with one SW-UCB over the product of the groups' sets
     qmix+dsr+cost=area+lambda=0.001   DSR whose objective is scaled return - 0.001 d^2
+    qmix+dsr+controller=progress+progress_window=50   a controller's constant (any `--set sight.KEY`)
+
+The sight modifiers are `sight.grammar`'s; this module adds the trainer and its switches, and the
+defaults a scenario fills in (its range, the paper's set for its kind, its unit types).
 """
 from __future__ import annotations
 
@@ -24,16 +28,17 @@ from dataclasses import dataclass, field
 from typing import Any, Mapping
 
 from smaclite_dsr.sight import SightSpec
-from smaclite_dsr.sight.cost import COSTS
-from smaclite_dsr.sight.spec import CONTROLLERS, paper_set, parse_ranges
+from smaclite_dsr.sight.grammar import SightRequest, as_items, method_modifiers, parse_sight
+from smaclite_dsr.sight.spec import paper_set
 
 SWITCHES: dict[str, dict[str, Any]] = {
     "cama": {"cama_ranking": True},
     "qatten": {"mixer": "qatten"},
 }
 """Modifiers that are plain trainer settings."""
-UCB_KEYS = {"ucb_c": float, "ucb_window": int}
-"""Modifiers that set the SW-UCB controller's constants (DSR only), as `sight.<key>` settings."""
+OWNED = {"mode": "fixed", "controller": "swucb", "joint": False, "cost": "none", "cost_lambda": 0.0}
+"""What a method always says, given or not: a method owns its mode, set, groups, controller and cost
+(its constants and a cost table come from the settings, `+ucb_c=` or `--set sight.KEY`)."""
 
 
 @dataclass(frozen=True)
@@ -41,35 +46,59 @@ class Method:
     label: str
     trainer: str
     sets: dict[str, Any] = field(default_factory=dict)
-    sight: float | None = None
-    """The fixed range (or the setting's d with DSR); None: the scenario's default."""
-    mode: str = "fixed"
-    ranges: tuple[float, ...] | None = None
-    """DSR or schedule set; None with DSR: the paper's set for the kind and d."""
-    per_type: tuple[tuple[str, tuple[float, ...]], ...] | None = None
-    """Per-type DSR groups; () for `dsr_type` without sets: every unit type of the team, the paper's set."""
-    options: tuple[tuple[str, Any], ...] = ()
-    """Sight settings of the method: joint, controller, cost, cost_lambda."""
+    """Trainer settings of the switches and the sight constants (`sight.ucb_c`, ...), as `--set` keys."""
+    request: SightRequest = SightRequest()
+    """The sight modifiers, parsed by the grammar."""
 
-    def sight_spec(self, kind: str, default_range: float, unit_types: tuple[str, ...] = (),
-                   settings: Mapping[str, Any] | None = None) -> SightSpec:
-        """The method's sight spec on a scenario of this kind, default range and agents' unit types;
-        `settings`: the other sight fields (the bandits' constants, a cost table) from the run's config."""
+    @property
+    def sight(self) -> float | None:
+        """The fixed range (or the setting's d with DSR); None: the scenario's default."""
+        return self.request.sight
+
+    @property
+    def mode(self) -> str:
+        return self.request.mode or "fixed"
+
+    @property
+    def ranges(self) -> tuple[float, ...] | None:
+        """DSR or schedule set; None with DSR: the paper's set for the kind and d."""
+        return self.request.ranges
+
+    @property
+    def per_type(self) -> tuple[tuple[str, tuple[float, ...]], ...] | None:
+        """Per-type DSR groups; () for `dsr_type` without sets: every unit type of the team, the paper's set."""
+        return self.request.per_type
+
+    @property
+    def options(self) -> tuple[tuple[str, Any], ...]:
+        """Sight settings of the method: joint, controller, cost, cost_lambda."""
+        return self.request.options
+
+    def sight_items(self, kind: str, default_range: float, unit_types: tuple[str, ...] = ()) -> dict[str, Any]:
+        """The flat `sight:` keys the method sets on a scenario of this kind, default range and agents'
+        unit types (the scenario's defaults filled in)."""
         d = self.sight if self.sight is not None else default_range
-        base = dict(settings or {})
+        r = self.request
         if self.mode == "fixed":
-            return SightSpec("fixed", (d,), **base)
-        opts = {**base, **dict(self.options)}
-        if self.per_type is not None:
+            resolved = SightRequest(sight=d, mode="fixed")
+        elif self.per_type is not None:
             groups = self.per_type
             if not groups:
                 if not unit_types:
                     raise ValueError(f"method {self.label!r}: dsr_type without sets needs unit types; this scenario "
-                                     "has none: name agent groups, e.g. dsr_type=agent0:2,4+dsr_type=agent1:6,8")
+                                     "has none: name agent groups, e.g. dsr_type=agent0=2,4+dsr_type=agent1=6,8")
                 groups = tuple((t, self.ranges or paper_set(kind, d)) for t in unit_types)
-            return SightSpec("dsr", (), per_type=groups, **opts)
-        ranges = self.ranges if self.ranges is not None else paper_set(kind, d)
-        return SightSpec(self.mode, ranges, **opts)
+            resolved = SightRequest(mode="dsr", per_type=groups, options=r.options)
+        else:
+            ranges = self.ranges if self.ranges is not None else paper_set(kind, d)
+            resolved = SightRequest(mode=self.mode, ranges=ranges, options=r.options)
+        return {**OWNED, **as_items(resolved)}
+
+    def sight_spec(self, kind: str, default_range: float, unit_types: tuple[str, ...] = (),
+                   settings: Mapping[str, Any] | None = None) -> SightSpec:
+        """The method's sight spec on a scenario of this kind, default range and agents' unit types;
+        `settings`: the other flat sight keys (the constants, a cost table) from the run's config."""
+        return SightSpec.from_flat({**(settings or {}), **self.sight_items(kind, default_range, unit_types)})
 
 
 def agent_unit_types(scenario: Any) -> tuple[str, ...]:
@@ -86,79 +115,17 @@ def parse_method(text: str) -> Method:
     parts = [p.strip() for p in str(text).split("+")]
     if not parts[0]:
         raise ValueError(f"method {text!r}: expected TRAINER[+modifier...], e.g. im_qatten+dsr")
-    trainer, sets, sight, mode, ranges = parts[0], {}, None, "fixed", None
-    per_type: list | None = None
-    options: dict[str, Any] = {}
+    trainer, sets = parts[0], {}
     for part in parts[1:]:
-        key, _, value = part.partition("=")
-        if key in SWITCHES and not value:
-            sets.update(SWITCHES[key])
-        elif key in ("dsr", "schedule"):
-            if mode != "fixed":
-                raise ValueError(f"method {text!r}: give one of dsr, dsr_type or schedule")
-            mode = key
-            ranges = parse_ranges(value, f"{text}: {key}") if value else None
-            if key == "schedule" and ranges is None:
-                raise ValueError(f"method {text!r}: schedule needs its ranges, e.g. schedule=2,4,6,8,10")
-        elif key == "dsr_type":
-            if mode not in ("fixed", "dsr") or (mode == "dsr" and per_type is None):
-                raise ValueError(f"method {text!r}: give one of dsr, dsr_type or schedule")
-            mode = "dsr"
-            per_type = [] if per_type is None else per_type
-            if value:
-                group, sep, sets_text = value.partition(":")
-                if not sep or not group:
-                    raise ValueError(f"method {text!r}: dsr_type={value}: expected GROUP:D1,D2,.. (e.g. "
-                                     "dsr_type=marine:3,6,9)")
-                if any(g == group for g, _ in per_type):
-                    raise ValueError(f"method {text!r}: group {group} is given twice")
-                per_type.append((group, parse_ranges(sets_text, f"{text}: dsr_type {group}")))
-        elif key == "joint" and not value:
-            options["joint"] = True
-        elif key == "controller" and value:
-            if value not in CONTROLLERS:
-                raise ValueError(f"method {text!r}: controller={value}: expected one of {', '.join(CONTROLLERS)}")
-            options["controller"] = value
-        elif key == "cost" and value:
-            if value not in COSTS:
-                raise ValueError(f"method {text!r}: cost={value}: expected one of {', '.join(COSTS)}")
-            options["cost"] = value
-        elif key == "lambda" and value:
-            try:
-                options["cost_lambda"] = float(value)
-            except ValueError:
-                raise ValueError(f"method {text!r}: lambda={value}: expected a number") from None
-        elif key == "sight" and value:
-            sight = parse_ranges(value, f"{text}: sight")[0]
-        elif key in UCB_KEYS and value:
-            try:
-                number = UCB_KEYS[key](value)
-            except ValueError:
-                raise ValueError(f"method {text!r}: {key}={value}: expected a {UCB_KEYS[key].__name__}") from None
-            if number <= 0 if key == "ucb_window" else number < 0:
-                raise ValueError(f"method {text!r}: {key}={value}: out of range")
-            sets[f"sight.{key}"] = number
-        else:
-            known = sorted(SWITCHES) + ["dsr[=D1,D2,..]", "dsr_type[=GROUP:D1,D2,..]", "joint", "controller=NAME",
-                                        "cost=range|area|table", "lambda=L", "schedule=D1,D2,..", "sight=D",
-                                        "ucb_c=C", "ucb_window=W"]
-            raise ValueError(f"method {text!r}: unknown modifier {part!r}; modifiers: {', '.join(known)}")
-    if mode != "dsr" and (any(k.startswith("sight.") for k in sets) or options):
-        raise ValueError(f"method {text!r}: ucb_c, ucb_window, joint, controller, cost and lambda need +dsr or +dsr_type")
-    if options.get("joint") and per_type is None:
-        raise ValueError(f"method {text!r}: joint needs +dsr_type")
-    if ranges is not None and sight is not None and sight != max(ranges):
-        raise ValueError(f"method {text!r}: sight={sight:g} must be the largest range of the set")
-    if per_type:
-        union = max(d for _, r in per_type for d in r)
-        if sight is not None and sight != union:
-            raise ValueError(f"method {text!r}: sight={sight:g} must be the largest range of the groups' sets")
+        if part in SWITCHES:
+            sets.update(SWITCHES[part])
+    request = parse_sight(method_modifiers([p for p in parts[1:] if p not in SWITCHES], text),
+                          prefix=f"method {text!r}: ", standalone=True)
+    sets.update({f"sight.{key}": value for key, value in request.settings})
+    method = Method(label=text, trainer=trainer, sets=sets, request=request)
     try:  # settings that contradict each other (lambda without a cost, ...) are errors of the method
-        if options.get("cost") != "table":  # a table comes from the settings (sight.cost_table)
-            Method(label=text, trainer=trainer, mode=mode, ranges=ranges,
-                   per_type=None if per_type is None else tuple(per_type), options=tuple(options.items())
-                   ).sight_spec("combat", 9.0, ("marine",) if per_type == [] else ())
+        if dict(request.options).get("cost") != "table":  # a table comes from the settings (sight.cost_table)
+            method.sight_spec("combat", 9.0, ("marine",), dict(request.settings))
     except ValueError as exc:
         raise ValueError(f"method {text!r}: {exc}") from None
-    return Method(label=text, trainer=trainer, sets=sets, sight=sight, mode=mode, ranges=ranges,
-                  per_type=None if per_type is None else tuple(per_type), options=tuple(options.items()))
+    return method

@@ -64,16 +64,12 @@ def build_config(spec: RunSpec):
     from smaclite_dsr.train.loop import resolve_sight
 
     method = parse_method(spec.method)
-    cfg = config_mod.resolve_config(spec.scenario, method.trainer, {**method.sets, **dict(spec.sets)},
-                                    {"seed": spec.seed, "t_max": spec.t_max})
     scen = load_scenario(spec.scenario)
-    # the method owns mode, ranges, groups, controller and cost; the bandits' constants come from the
-    # settings (+ucb_c=, --set sight.ucb_c=, sight.ducb_gamma, ...)
-    keep = ("ucb_c", "ucb_window", "ducb_gamma", "ts_sigma", "exp3_gamma", "exp3_alpha", "halving_budget",
-            "progress_window", "progress_epsilon", "rising_epsilon", "rising_sigma", "cost_table")
-    spec = method.sight_spec(scen.kind, scen.sight_range, agent_unit_types(scen),
-                             {k: getattr(cfg.sight, k) for k in keep})
-    cfg = config_mod.replace(cfg, sight=spec)
+    # the method owns mode, ranges, groups, controller and cost (over the settings); the constants come
+    # from the settings (+ucb_c=, --set sight.ucb_c=, sight.progress_window, ...)
+    sight = {f"sight.{k}": v for k, v in method.sight_items(scen.kind, scen.sight_range, agent_unit_types(scen)).items()}
+    cfg = config_mod.resolve_config(spec.scenario, method.trainer, {**method.sets, **dict(spec.sets)},
+                                    {"seed": spec.seed, "t_max": spec.t_max, **sight}, f"method {spec.method!r}")
     return resolve_sight(cfg)
 
 

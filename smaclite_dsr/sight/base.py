@@ -34,14 +34,33 @@ class SightController(Protocol):
     def load_state_dict(self, state: dict[str, Any]) -> None: ...
 
 
-def check_ranges(ranges: Sequence[float]) -> tuple[float, ...]:
-    values = tuple(float(d) for d in ranges)
+def check_ranges(ranges: Sequence[float], where: str = "", *, named: float | None = None,
+                 servable: float | None = None, scenario: str = "this environment") -> tuple[float, ...]:
+    """The one check of a set of sight ranges, whoever gives it (a flag, a method string, a config's
+    `sight:` block, a controller's constructor): at least one range, each a positive finite number,
+    no range twice; with `named` (the `--sight D` / `sight=D` that names a DSR or schedule setting,
+    the paper's "d = 21 with DSR over {3, ..., 21}") that D is the set's largest range; with
+    `servable` (the env's maximum sight range) that no range is above it. Errors start with `where`
+    (the flag or field) when given."""
+    lead = f"{where}: " if where else ""
+    try:
+        values = tuple(float(d) for d in ranges)
+    except (TypeError, ValueError):
+        raise ValueError(f"{lead}sight ranges must be numbers, got {list(ranges)!r}") from None
     if not values:
-        raise ValueError("a sight-range set needs at least one range")
+        raise ValueError(f"{lead}a sight-range set needs at least one range")
     if any(not np.isfinite(d) or d <= 0 for d in values):
-        raise ValueError(f"sight ranges must be positive and finite, got {list(ranges)}")
+        raise ValueError(f"{lead}sight ranges must be positive and finite, got {list(ranges)}")
     if len(set(values)) != len(values):
-        raise ValueError(f"sight ranges must be distinct, got {list(ranges)}")
+        raise ValueError(f"{lead}sight ranges must be distinct, got {list(ranges)}")
+    if named is not None and float(named) != max(values):
+        raise ValueError(f"{lead}the setting's sight {float(named):g} must be the set's largest range "
+                         f"({max(values):g}); leave it out otherwise")
+    if servable is not None:
+        too_big = [d for d in values if d > servable + 1e-9]
+        if too_big:
+            raise ValueError(f"{lead}sight range(s) {', '.join(f'{d:g}' for d in too_big)} are above the "
+                             f"maximum sight range {servable:g} of {scenario}")
     return values
 
 

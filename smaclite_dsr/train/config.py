@@ -29,7 +29,7 @@ import yaml
 from smaclite_dsr.learners import LEARNERS
 from smaclite_dsr.paths import trainer_dir
 from smaclite_dsr.scenario import load_scenario
-from smaclite_dsr.sight import SightSpec
+from smaclite_dsr.sight import CONTROLLERS, SightSpec
 from smaclite_dsr.train import files
 from smaclite_dsr.validate import _REQUIRED, ConfigError, Fields, load_yaml, parse_yaml
 
@@ -177,7 +177,9 @@ def parse_config(data: Mapping[str, Any], source: str) -> TrainConfig:
     if not isinstance(env_args, dict):
         f.fail("env_args", "a mapping of env options", env_args)
     s = f.sub("sight", {})
-    sight_values = read_dataclass(SightSpec, s, skip=("per_type", "cost_table"))
+    sight_values = read_dataclass(SightSpec, s, skip=("settings", "per_type", "cost_table"))
+    for entry in CONTROLLERS.values():  # every controller's constants, under their own flat keys
+        sight_values.update(read_dataclass(entry.settings, s))
     sight_values["per_type"] = _read_mapping(s, "per_type", "a mapping of group (unit type or agent<i>) -> list of ranges",
                                              lambda v: isinstance(v, list) and v and all(_is_number(x) for x in v))
     sight_values["cost_table"] = _read_mapping(s, "cost_table", "a mapping of range -> cost", _is_number,
@@ -185,7 +187,7 @@ def parse_config(data: Mapping[str, Any], source: str) -> TrainConfig:
     s.done()
     f.done()
     try:
-        sight = SightSpec(**sight_values)
+        sight = SightSpec.from_flat(sight_values)
     except ValueError as exc:
         raise ConfigError(f"{source}: field 'sight': {exc}") from None
     cfg = TrainConfig(learner=learner, env_args=dict(env_args), sight=sight, algo=algo, **run)
@@ -258,7 +260,9 @@ def known_keys() -> dict[str, str]:
                                                                          "trainer")}
     for _, algo_cls in LEARNERS.values():
         docs.update(field_docs(algo_cls))
-    docs.update({f"sight.{k}": v for k, v in field_docs(SightSpec).items()})
+    docs.update({f"sight.{k}": v for k, v in field_docs(SightSpec).items() if k != "settings"})
+    for name, entry in CONTROLLERS.items():
+        docs.update({f"sight.{k}": f"{v} ({name})" for k, v in field_docs(entry.settings).items()})
     docs["env_args.KEY"] = field_docs(TrainConfig)["env_args"]
     return docs
 

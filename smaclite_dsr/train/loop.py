@@ -39,7 +39,7 @@ import torch
 from smaclite_dsr.envs import make_vec_env
 from smaclite_dsr.learners import LEARNERS
 from smaclite_dsr.scenario import scenario_label
-from smaclite_dsr.sight import AgentGroups, build_controller, check_servable
+from smaclite_dsr.sight import AgentGroups, build_controller, check_ranges
 from smaclite_dsr.train import checkpoint, files
 from smaclite_dsr.train.buffer import EpisodeRecorder, ReplayBuffer, fields_of
 from smaclite_dsr.train.collector import CollectorProcess
@@ -76,7 +76,7 @@ def resolve_sight(cfg: TrainConfig) -> TrainConfig:
     d, max_range = float(env.sight_range[0]), float(env.max_sight_range)
     spec = cfg.sight.resolved(d)
     try:
-        check_servable(spec, max_range, scenario_label(cfg.scenario))
+        check_ranges(spec.ranges, servable=max_range, scenario=scenario_label(cfg.scenario))
         if spec.per_type:
             env.reset(seed=0)
             AgentGroups(tuple(spec.groups), env.unit_type_names, env.n_agents,
@@ -148,7 +148,6 @@ class Run:
 
         self.env = make_envs(cfg, cfg.parallel_envs, seed=derive_seed(cfg.seed, SEGMENT, 0))
         self.test_env = make_envs(cfg, min(cfg.test_parallel_envs, cfg.test_episodes), seed=derive_seed(cfg.seed, TEST))
-        check_servable(cfg.sight, self.env.max_sight_range, scenario_label(cfg.scenario))
         self.gen_env = None
         if cfg.test_generalisation:
             if "split" not in type(self.env).OPTIONS:

@@ -8,22 +8,16 @@ from typing import Any
 import numpy as np
 
 from smaclite_dsr.envs import make_vec_env
-from smaclite_dsr.scenario import scenario_label
 from smaclite_dsr.train.buffer import EpisodeRecorder
 from smaclite_dsr.train.config import TrainConfig
 
 
 def make_envs(cfg: TrainConfig, n_envs: int, seed: int, autoreset: bool = True, **options: Any):
-    """An env of the run's scenario, built at the largest range of its set (checked first); `options`
+    """An env of the run's scenario, built at the largest range of its set (so the env checks that it
+    serves them all; `resolve_sight` has checked the set against the scenario before); `options`
     override the run's env_args (the generalisation test's split)."""
-    try:
-        return make_vec_env(cfg.scenario, n_envs, sight_range=max(cfg.sight.ranges), seed=seed, autoreset=autoreset,
-                            **{**cfg.env_args, **options})
-    except ValueError as exc:
-        if "maximum sight range" in str(exc):
-            raise ValueError(f"{scenario_label(cfg.scenario)} cannot serve the sight ranges "
-                             f"{list(cfg.sight.ranges)}: {exc}") from None
-        raise
+    return make_vec_env(cfg.scenario, n_envs, sight_range=max(cfg.sight.ranges), seed=seed, autoreset=autoreset,
+                        **{**cfg.env_args, **options})
 
 
 def step_values(env: Any, names: tuple[str, ...]) -> dict[str, np.ndarray]:
