@@ -311,3 +311,28 @@ def test_every_registered_controller_builds_from_its_settings(name):
 def test_a_settings_object_of_another_controller_is_refused():
     with pytest.raises(ValueError, match="controller 'ducb' takes DUCBSettings, got ProgressSettings"):
         SightSpec("dsr", (3, 6), controller="ducb", settings=CONTROLLERS["progress"].settings())
+
+
+# ----- the registries of mixers and learners ----------------------------------------------------------------
+def test_every_registered_mixer_builds_and_each_learner_offers_the_mixers_that_read_what_it_has():
+    import torch
+
+    from smaclite_dsr.learners import LEARNERS, ImQattenConfig, QLearningConfig
+    from smaclite_dsr.nets import MIXERS, MixerDims, mixers
+
+    dims, qs = MixerDims(n_agents=3, state_dim=12, n_entities=5, entity_dim=4), torch.ones(2, 7, 3)
+    inputs = {"state": torch.zeros(2, 7, 12), "entities": torch.zeros(2, 7, 5, 4)}
+    for name, entry in MIXERS.items():
+        h = QLearningConfig() if entry.reads == "state" else ImQattenConfig()
+        mixer = mixers.build(name, dims, h)
+        assert type(mixer) is entry.cls
+        if entry.reads == "state":
+            assert mixer(qs, inputs["state"]).shape == (2, 7, 1)
+    assert mixers.names("state") == ["vdn", "qmix"] and mixers.names("entities") == ["attention_qmix", "qatten"]
+    assert dict(QLearningConfig(mixer="qatten").check())["mixer"] == "one of vdn, qmix, null (IQL)"
+    assert dict(ImQattenConfig(mixer="qmix").check())["mixer"] == "attention_qmix or qatten"
+    assert QLearningConfig(mixer=None).check() == [] and ImQattenConfig(mixer="qatten").check() == []
+    for name, (cls, config) in LEARNERS.items():
+        assert config().check() == [] and hasattr(cls, "from_env_info"), name
+    assert config_mod.parse_config({"learner": "q_learning", "scenario": "3m", "trainer": "t"}, "x").algo == \
+        QLearningConfig()

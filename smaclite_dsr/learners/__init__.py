@@ -1,13 +1,11 @@
-"""Losses and updates. No environments: learners see batches of tensors."""
+"""Losses and updates. No environments: learners see batches of tensors. `LEARNERS` (`learners.registry`)
+names them for trainer files."""
 from smaclite_dsr.learners.batch import EpisodeBatch
 from smaclite_dsr.learners.im_qatten import ImQattenConfig, ImQattenLearner
 from smaclite_dsr.learners.ppo import PPOConfig, PPOLearner
 from smaclite_dsr.learners.agent_inputs import Acting
 from smaclite_dsr.learners.q_learning import QLearner, QLearningConfig
+from smaclite_dsr.learners.registry import LEARNERS, LearnerEntry
 
-LEARNERS = {"q_learning": (QLearner, QLearningConfig), "im_qatten": (ImQattenLearner, ImQattenConfig),
-            "ppo": (PPOLearner, PPOConfig)}
-"""learner name (a trainer file's `learner`) -> (class, its hyperparameter dataclass)."""
-
-__all__ = ["Acting", "EpisodeBatch", "ImQattenConfig", "ImQattenLearner", "LEARNERS", "PPOConfig", "PPOLearner",
-           "QLearner", "QLearningConfig"]
+__all__ = ["Acting", "EpisodeBatch", "ImQattenConfig", "ImQattenLearner", "LEARNERS", "LearnerEntry", "PPOConfig",
+           "PPOLearner", "QLearner", "QLearningConfig"]

@@ -35,7 +35,7 @@ from smaclite_dsr.learners.double_q import bootstrap_values
 from smaclite_dsr.learners.optim import gradient_step, make_optimiser
 from smaclite_dsr.learners.padding import drop_absent_slots, episode_steps, on_rows
 from smaclite_dsr.learners.running_stats import RunningMeanStd
-from smaclite_dsr.nets.attention_mixers import AttentionQMixer, QattenMixer
+from smaclite_dsr.nets import MixerDims, mixers
 from smaclite_dsr.nets.entity_agent import EntityAttentionAgent, InverseModel
 from smaclite_dsr.nets.entity_attention import cama_top_k
 
@@ -103,8 +103,8 @@ class ImQattenConfig:
 
     def check(self) -> list[tuple[str, str]]:
         bad = []
-        if self.mixer not in ("attention_qmix", "qatten"):
-            bad.append(("mixer", "attention_qmix or qatten"))
+        if self.mixer not in mixers.names("entities"):
+            bad.append(("mixer", " or ".join(mixers.names("entities"))))
         if self.optimizer not in ("adam", "rmsprop"):
             bad.append(("optimizer", "adam or rmsprop"))
         for name in ("attn_embed_dim", "attn_n_heads", "hidden_dim", "mixing_embed_dim", "hypernet_embed",
@@ -158,13 +158,8 @@ class ImQattenLearner:
         self.device = torch.device(device)
         self.agent = EntityAttentionAgent(entity_dim, n_agents, n_actions, cfg.attn_embed_dim, cfg.attn_n_heads,
                                           cfg.hidden_dim).to(self.device)
-        if cfg.mixer == "attention_qmix":
-            self.mixer: nn.Module = AttentionQMixer(n_agents, entity_dim, cfg.mixing_embed_dim, cfg.hypernet_embed,
-                                                    cfg.attn_n_heads, cfg.softmax_mixing_weights)
-        else:
-            self.mixer = QattenMixer(n_agents, n_entities, entity_dim, cfg.mixing_embed_dim, cfg.attn_n_heads,
-                                     cfg.hypernet_embed)
-        self.mixer.to(self.device)
+        self.mixer: nn.Module = mixers.build(cfg.mixer, MixerDims(n_agents, n_entities=n_entities,
+                                                                  entity_dim=entity_dim), cfg).to(self.device)
         self.inverse_model = InverseModel(cfg.attn_embed_dim, n_actions, cfg.inverse_model_hidden).to(self.device)
         self.target_agent = copy.deepcopy(self.agent)
         self.target_mixer = copy.deepcopy(self.mixer)

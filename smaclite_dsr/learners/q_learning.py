@@ -33,7 +33,7 @@ from smaclite_dsr.learners.double_q import bootstrap_values
 from smaclite_dsr.learners.optim import gradient_step, make_optimiser
 from smaclite_dsr.learners.padding import on_rows
 from smaclite_dsr.learners.running_stats import RunningMeanStd
-from smaclite_dsr.nets import AGENTS, QMixer, VDNMixer
+from smaclite_dsr.nets import AGENTS, MixerDims, mixers
 
 
 
@@ -92,8 +92,8 @@ class QLearningConfig:
     def check(self) -> list[tuple[str, str]]:
         """(field, what is wrong) for each invalid value."""
         bad = []
-        if self.mixer not in (None, "qmix", "vdn"):
-            bad.append(("mixer", "one of qmix, vdn, null (IQL)"))
+        if self.mixer is not None and self.mixer not in mixers.names("state"):
+            bad.append(("mixer", f"one of {', '.join(mixers.names('state'))}, null (IQL)"))
         if self.agent not in AGENTS:
             bad.append(("agent", f"one of {sorted(AGENTS)}"))
         if self.optimizer not in ("adam", "rmsprop"):
@@ -135,13 +135,8 @@ class QLearner:
         self.device = torch.device(device)
         self.inputs = AgentInputs(n_agents, obs_dim, n_actions, cfg.obs_agent_id, cfg.obs_last_action, self.device)
         self.agent = AGENTS[cfg.agent](self.inputs.dim, cfg.hidden_dim, n_actions).to(self.device)
-        if cfg.mixer == "qmix":
-            self.mixer: nn.Module | None = QMixer(n_agents, state_dim, cfg.mixing_embed_dim, cfg.hypernet_layers,
-                                                  cfg.hypernet_embed).to(self.device)
-        elif cfg.mixer == "vdn":
-            self.mixer = VDNMixer().to(self.device)
-        else:
-            self.mixer = None
+        self.mixer: nn.Module | None = (None if cfg.mixer is None else
+                                        mixers.build(cfg.mixer, MixerDims(n_agents, state_dim), cfg).to(self.device))
         self.target_agent = copy.deepcopy(self.agent)
         self.target_mixer = copy.deepcopy(self.mixer)
         self.params = list(self.agent.parameters()) + (list(self.mixer.parameters()) if self.mixer else [])
