@@ -12,7 +12,8 @@ from smaclite_dsr.experiments.records import discover
 from smaclite_dsr.experiments.report import write_report
 from smaclite_dsr.experiments.settings import group
 from smaclite_dsr.experiments.tables import table_rows
-from smaclite_dsr.experiments.runner import RunSpec, execute, run_all, run_state
+from smaclite_dsr.experiments.runner import execute, run_all
+from smaclite_dsr.experiments.runs import RunSpec, live_status, run_state
 
 TINY = (("hidden_dim", 8), ("batch_size", 2), ("buffer_size", 8), ("test_episodes", 4), ("test_interval", 200),
         ("save_interval", 200), ("log_interval", 200), ("test_parallel_envs", 2))
@@ -129,8 +130,6 @@ def test_demo_prints_a_line_per_method_and_the_figures(tmp_path):
 
 
 def test_live_status_of_a_running_run(tmp_path):
-    from smaclite_dsr.experiments.runner import live_status
-
     assert live_status(tmp_path, 1000) == "starting"
     (tmp_path / "metrics.jsonl").write_text('{"step": 400, "test/return_mean": 0.25}\n{"step": 8')  # torn last line
     assert live_status(tmp_path, 1000) == "400/1,000 test return 0.250"

@@ -21,7 +21,8 @@ from smaclite_dsr.experiments import sweep
 from smaclite_dsr.experiments.records import discover
 from smaclite_dsr.experiments.settings import group
 from smaclite_dsr.experiments.tables import paper_rows, paper_table
-from smaclite_dsr.experiments.runner import RunSpec, run_all, run_state
+from smaclite_dsr.experiments.runner import run_all
+from smaclite_dsr.experiments.runs import RunSpec, run_state
 from smaclite_dsr.validate import ConfigError
 
 TINY = {"hidden_dim": 8, "batch_size": 2, "buffer_size": 8, "test_episodes": 4, "test_interval": 200,
@@ -140,7 +141,8 @@ def test_the_papers_experiment_files_expand():
 
 def test_a_killed_run_continues_from_its_checkpoint_and_a_finished_one_is_skipped(tmp_path):
     spec = RunSpec(LBF, "qmix+dsr", 0, 1200, tuple(TINY.items()))
-    code = ("import sys; from smaclite_dsr.experiments.runner import RunSpec, execute; "
+    code = ("import sys; from smaclite_dsr.experiments.runner import execute; "
+            "from smaclite_dsr.experiments.runs import RunSpec; "
             f"execute(RunSpec({LBF!r}, 'qmix+dsr', 0, 1200, {tuple(TINY.items())!r}), sys.argv[1])")
     proc = subprocess.Popen([sys.executable, "-c", code, str(tmp_path)], stdout=subprocess.DEVNULL,
                             stderr=subprocess.PIPE)

@@ -9,8 +9,11 @@ import torch
 from smaclite_dsr.cli import main
 from smaclite_dsr.train import checkpoint, load_run_config, parse_set, resolve_config, resolve_sight
 from smaclite_dsr.train.buffer import EpisodeRecorder, ReplayBuffer
+from smaclite_dsr.train.evaluation import run_test_episodes
 from smaclite_dsr.train.logger import read_metrics
-from smaclite_dsr.train.loop import Run
+from smaclite_dsr.train.loop import TEST, Run, derive_seed
+from smaclite_dsr.train.policy import load_policy
+from smaclite_dsr.train.rollout import make_envs
 from smaclite_dsr.validate import ConfigError
 
 LBF = "lbf-8x8-2p-2f-coop"
@@ -159,6 +162,42 @@ def test_resume_continues_exactly_like_an_uninterrupted_run(tmp_path, capsys, mo
     assert main(["eval", str(run_full), "--episodes", "4", "--json"]) == 0
     out = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
     assert out["t_env"] == 600 and out["episodes"] == 4 and out["sight_range"] in (2.0, 4.0, 8.0)
+
+
+def _replay_last_test(run, capsys) -> None:
+    """A finished run's policy, restored by `load_policy` and by `smaclite-train eval`, plays the run's
+    last test point again (the same seed, envs and episodes) and gets the numbers the run logged."""
+    points, cfg = read_metrics(run), load_run_config(run)
+    last, seed = points[-1], derive_seed(cfg.seed, TEST, len(points) - 1)
+    logged = (last["test/return_mean"], last["test/return_std"], last["test/ep_length_mean"])
+    ranges = ({k[len("sight/eval_range_"):]: v for k, v in last.items() if k.startswith("sight/eval_range_")}
+              or last["sight/eval_range"])
+    policy = load_policy(run)
+    assert policy.t_env == last["step"] == cfg.t_max and policy.eval_ranges() == ranges
+    env = make_envs(cfg, min(cfg.test_parallel_envs, cfg.test_episodes), seed=seed)
+    try:
+        result = run_test_episodes(policy.learner, env, cfg.test_episodes, policy.eval_sight(), seed)
+    finally:
+        env.close()
+    assert (result["return_mean"], result["return_std"], result["ep_length_mean"]) == logged
+    assert result.get("win_rate") == last.get("test/win_rate")
+    capsys.readouterr()
+    assert main(["eval", str(run), "--seed", str(seed), "--json"]) == 0
+    out = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
+    assert (out["return_mean"], out["return_std"], out["ep_length_mean"]) == logged
+    assert out["episodes"] == cfg.test_episodes and out["sight_range"] == ranges and out["t_env"] == cfg.t_max
+
+
+def test_load_policy_and_eval_replay_the_last_test_point(tmp_path, capsys):
+    assert _cli(tmp_path, "--dsr", "2,4,8", "--t-max", "400") == 0
+    _replay_last_test(tmp_path / LBF / "qmix" / "dsr2-4-8" / "seed0", capsys)
+
+
+def test_load_policy_and_eval_replay_the_last_test_point_per_type(tmp_path, capsys):
+    """Per-type DSR: each test episode's agents play their groups' best ranges, in `Run` and in eval alike."""
+    assert main(["3s5z", "qmix", "--dsr-per-type", "stalker=3,9", "zealot=3,9", "--t-max", "300",
+                 "--out", str(tmp_path), "--set", "env_args.episode_limit=30", *TINY]) == 0
+    _replay_last_test(tmp_path / "3s5z" / "qmix" / "dsrtype_stalker3-9_zealot3-9" / "seed0", capsys)
 
 
 def test_same_seed_same_metrics_and_event_files(tmp_path):

@@ -8,6 +8,8 @@ import argparse
 import importlib
 import sys
 
+from smaclite_dsr.validate import ConfigError
+
 SUBCOMMANDS = {
     "demo": ("smaclite_dsr.cli.demo", "the main job on a small default: DSR against fixed ranges (~3 min)"),
     "scenarios": ("smaclite_dsr.cli.scenarios", "list the scenarios with their sizes"),
@@ -23,6 +25,8 @@ TRAIN_MODULE = "smaclite_dsr.cli.train"
 
 
 def _parser(name: str, module: str, help_text: str) -> argparse.ArgumentParser:
+    # the CLI's one on-demand import: only the subcommand asked for is loaded (each imports what it needs
+    # at its top), so a light one (`scenarios`, `replay`) answers without torch, which the others load
     mod = importlib.import_module(module)
     parser = argparse.ArgumentParser(prog=f"smaclite-train {name}".strip(), description=(mod.__doc__ or help_text),
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -50,8 +54,6 @@ def main(argv: list[str] | None = None) -> int:
         if "-h" in argv or "--help" in argv:
             importlib.import_module(TRAIN_MODULE).explain(parser, argv)
         args = parser.parse_args(argv)
-    from smaclite_dsr.validate import ConfigError
-
     try:
         return int(args._run(args) or 0)
     except ConfigError as exc:  # a bad file, scenario name or override: the message says what and where

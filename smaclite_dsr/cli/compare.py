@@ -13,9 +13,19 @@ written at the end, from whatever runs exist.
 from __future__ import annotations
 
 import argparse
+import csv
 import re
 import sys
 from pathlib import Path
+
+from smaclite_dsr.experiments.methods import parse_method
+from smaclite_dsr.experiments.records import discover
+from smaclite_dsr.experiments.report import write_report
+from smaclite_dsr.experiments.runner import build_config, run_all, summary_line
+from smaclite_dsr.experiments.runs import RunSpec
+from smaclite_dsr.experiments.settings import group
+from smaclite_dsr.scenario import scenario_label
+from smaclite_dsr.train.config import parse_set
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -37,14 +47,6 @@ def split_methods(text: str) -> list[str]:
 
 
 def run(args: argparse.Namespace) -> int:
-    from smaclite_dsr.experiments.methods import parse_method
-    from smaclite_dsr.experiments.records import discover
-    from smaclite_dsr.experiments.report import write_report
-    from smaclite_dsr.experiments.settings import group
-    from smaclite_dsr.experiments.runner import RunSpec, build_config, run_all, summary_line
-    from smaclite_dsr.scenario import scenario_label
-    from smaclite_dsr.train.config import parse_set
-
     methods = split_methods(args.methods)
     if not methods:
         raise SystemExit("--methods: give at least one method")
@@ -93,8 +95,6 @@ def command_line(args: argparse.Namespace) -> str:
 def final_lines(folder: Path, scenario: str) -> str:
     """One line per method (its final result, mean ± std and IQM with its interval, over seeds), then
     the figures to look at."""
-    import csv
-
     results = list(csv.DictReader((folder / "results.csv").open()))
     iqm = {r["method"]: r for r in csv.DictReader((folder / "statistics.csv").open()) if r["score"] == "final"
            and r["metric"] == results[0]["metric"]} if results and (folder / "statistics.csv").is_file() else {}

@@ -14,6 +14,8 @@ from __future__ import annotations
 
 import argparse
 
+from smaclite_dsr.cli import compare
+
 SCENARIO = "lbf-8x8-2p-2f-coop"
 METHODS = "mappo+sight=2,mappo+sight=8,mappo+sight=8+dsr"
 SETS = ("standardise_rewards=true", "test_interval=10000", "test_episodes=50", "log_interval=10000")
@@ -27,8 +29,6 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from smaclite_dsr.cli import compare
-
     argv = [SCENARIO, "--methods", METHODS, "--seeds", str(args.seeds), "--t-max", str(args.t_max), "--out",
             args.out, "--workers", str(args.workers), "--set", *SETS]
     parser = argparse.ArgumentParser(prog="smaclite-train compare")

@@ -12,9 +12,18 @@ Examples:
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import sys
-from pathlib import Path
+
+import torch
+
+from smaclite_dsr.envs.render import check_replay_path, write_replay
+from smaclite_dsr.train.config import load_run_config
+from smaclite_dsr.train.evaluation import record_episode, run_test_episodes
+from smaclite_dsr.train.policy import load_policy
+from smaclite_dsr.train.rollout import make_envs
+from smaclite_dsr.validate import ConfigError
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -35,33 +44,18 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    import dataclasses
-
-    import torch
-
-    from smaclite_dsr.learners import LEARNERS
-    from smaclite_dsr.sight import AgentGroups, build_controller
-    from smaclite_dsr.train import checkpoint
-    from smaclite_dsr.train.config import load_run_config
-    from smaclite_dsr.train.evaluation import record_episode, run_test_episodes
-    from smaclite_dsr.train.rollout import make_envs
-    from smaclite_dsr.validate import ConfigError
-
     def error(message: str) -> int:
         print(f"smaclite-train eval: error: {message}", file=sys.stderr)
         return 2
 
     if args.gif:
-        from smaclite_dsr.envs.render import check_replay_path
-
         try:
             check_replay_path(args.gif)
         except (ValueError, RuntimeError) as exc:
             return error(f"--gif: {exc}")
     try:
         cfg = load_run_config(args.run_dir)
-        path = Path(args.model) if args.model else checkpoint.latest_model(args.run_dir)
-    except (ConfigError, FileNotFoundError) as exc:
+    except ConfigError as exc:
         return error(str(exc))
     if args.epsilon is not None:
         if "evaluation_epsilon" not in {f.name for f in dataclasses.fields(cfg.algo)}:
@@ -69,46 +63,28 @@ def run(args: argparse.Namespace) -> int:
         if not 0 <= args.epsilon <= 1:
             return error(f"--epsilon must be in [0, 1], got {args.epsilon}")
         cfg = dataclasses.replace(cfg, algo=dataclasses.replace(cfg.algo, evaluation_epsilon=args.epsilon))
-    device = args.device or cfg.device
+    try:
+        policy = load_policy(args.run_dir, args.model, args.device, cfg=cfg)  # a damaged file: the newest intact one
+    except (ConfigError, FileNotFoundError, ValueError) as exc:
+        return error(str(exc))
     torch.set_num_threads(cfg.torch_threads)
     episodes = args.episodes or cfg.test_episodes
     n_envs = min(args.envs or cfg.test_parallel_envs, episodes)
     try:
         env = make_envs(cfg, n_envs, seed=args.seed)
-        if args.sight is not None and args.sight > env.max_sight_range:
-            return error(f"--sight {args.sight:g} is above the maximum sight range {env.max_sight_range:g} "
-                         f"of {cfg.scenario}")
     except ValueError as exc:
         return error(str(exc))
-    info = env.get_env_info()
-    try:
-        state = checkpoint.load_model(path, device)
-    except checkpoint.CheckpointError as exc:
+    if args.sight is not None and args.sight > env.max_sight_range:
         env.close()
-        match = checkpoint.MODEL_RE.search(path.name)
-        older = checkpoint.newest_intact_model(args.run_dir, before=int(match.group(1)) if match else None)
-        if older is None:
-            return error(f"{exc}; no older intact model in {checkpoint.checkpoint_dir(args.run_dir)}")
-        return error(f"{exc}; the newest intact model before it is {older[1].name} (step {older[0]:,}): "
-                     f"evaluate that one with --model {older[1]}")
-    learner_cls, _ = LEARNERS[cfg.learner]
-    learner = learner_cls.from_env_info(cfg.algo, info, device)
-    learner.load_state_dict(state["learner"], agent_only=True)
-    controller = build_controller(cfg.sight, float(info["return_scale"]), cfg.t_max)
-    controller.load_state_dict(state["controller"])
-    best = controller.best()
-    if args.sight is not None or not cfg.sight.per_type:
-        d = float(args.sight) if args.sight is not None else float(best)
-        sight, shown = d, f"{d:g}"
-    else:  # per-type DSR: every test episode's agents get their groups' best ranges
-        groups = AgentGroups(tuple(cfg.sight.groups), env.unit_type_names, env.n_agents, cfg.scenario)
-        d = dict(zip(groups.groups, best))
-        sight = lambda e, ids: groups.apply(e, [best] * len(ids), ids, cfg.sight.largest)  # noqa: E731
-        shown = ", ".join(f"{g} {x:g}" for g, x in d.items())
+        return error(f"--sight {args.sight:g} is above the maximum sight range {env.max_sight_range:g} "
+                     f"of {cfg.scenario}")
+    sight = policy.eval_sight(args.sight)
+    d = float(args.sight) if args.sight is not None else policy.eval_ranges()
+    shown = ", ".join(f"{g} {x:g}" for g, x in d.items()) if isinstance(d, dict) else f"{d:g}"
 
-    result = run_test_episodes(learner, env, episodes, sight, args.seed)
+    result = run_test_episodes(policy.learner, env, episodes, sight, args.seed)
     env.close()
-    summary = {"checkpoint": str(path), "t_env": int(state["t_env"]), "sight_range": d,
+    summary = {"checkpoint": str(policy.path), "t_env": policy.t_env, "sight_range": d,
                "episodes": result["episodes"], "return_mean": result["return_mean"],
                "return_std": result["return_std"], "ep_length_mean": result["ep_length_mean"]}
     if "win_rate" in result:
@@ -116,18 +92,16 @@ def run(args: argparse.Namespace) -> int:
     if args.gif:
         gif_env = make_envs(cfg, 1, seed=args.seed, autoreset=False)
         try:
-            frames, ep = record_episode(learner, gif_env, sight, args.seed)
+            frames, ep = record_episode(policy.learner, gif_env, sight, args.seed)
         except NotImplementedError as exc:
             return error(f"--gif: {exc}")
         finally:
             gif_env.close()
-        from smaclite_dsr.envs.render import write_replay
-
         summary["gif"] = str(write_replay(frames, args.gif))
     if args.json:
         print(json.dumps(summary))
     else:
-        line = (f"{cfg.scenario} | {cfg.trainer} | {path.name} (step {summary['t_env']:,}) | d = {shown} | "
+        line = (f"{cfg.scenario} | {cfg.trainer} | {policy.path.name} (step {summary['t_env']:,}) | d = {shown} | "
                 f"{summary['episodes']} episodes: return {summary['return_mean']:.4f} ± {summary['return_std']:.4f}")
         if "win_rate" in summary:
             line += f", win rate {summary['win_rate']:.3f}"

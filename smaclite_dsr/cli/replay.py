@@ -8,10 +8,13 @@ from __future__ import annotations
 
 import argparse
 
+from smaclite_dsr.envs import make_vec_env
+from smaclite_dsr.envs.policies import POLICIES, RandomPolicy
+from smaclite_dsr.envs.render import check_replay_path, write_replay
+from smaclite_dsr.scenario import load_scenario
+
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    from smaclite_dsr.envs.policies import POLICIES
-
     parser.add_argument("scenario", help="scenario name (see `smaclite-train scenarios`) or YAML path")
     parser.add_argument("--out", default="replay.gif", help="file to write, .gif or .mp4 (default: replay.gif)")
     parser.add_argument("--policy", default="focus_fire", choices=sorted(POLICIES),
@@ -22,10 +25,6 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from smaclite_dsr import load_scenario, make_vec_env
-    from smaclite_dsr.envs.policies import POLICIES, RandomPolicy
-    from smaclite_dsr.envs.render import check_replay_path, write_replay
-
     try:
         check_replay_path(args.out)
     except (ValueError, RuntimeError) as exc:

@@ -23,6 +23,8 @@ import argparse
 import sys
 from pathlib import Path
 
+from smaclite_dsr.experiments.report import write_sweep_report
+
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("runs_dir", metavar="RUNS_DIR", help="folder of runs (<scenario>/<method>/seed<k>/)")
@@ -37,8 +39,6 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from smaclite_dsr.experiments.report import write_sweep_report
-
     root = Path(args.runs_dir)
     if not root.is_dir():
         print(f"smaclite-train report: error: {root}: no such folder", file=sys.stderr)

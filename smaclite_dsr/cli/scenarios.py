@@ -4,6 +4,9 @@ from __future__ import annotations
 
 import argparse
 
+from smaclite_dsr.envs import make_env
+from smaclite_dsr.scenario import known_scenarios, load_scenario
+
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--state", default="concat_obs", choices=["concat_obs", "global"],
@@ -11,8 +14,6 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from smaclite_dsr import known_scenarios, load_scenario, make_env
-
     rows = [("scenario", "kind", "agents", "actions", "obs", "state", "limit", "sight", "description")]
     for name in known_scenarios():
         scen = load_scenario(name)

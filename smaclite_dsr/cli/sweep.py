@@ -24,8 +24,15 @@ must be a folder they share). At the end the report is written (`smaclite-train 
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import sys
 from pathlib import Path
+
+from smaclite_dsr.experiments import sweep
+from smaclite_dsr.experiments.report import write_sweep_report
+from smaclite_dsr.experiments.runner import run_all, summary_line
+from smaclite_dsr.experiments.runs import run_state
+from smaclite_dsr.train.config import parse_set
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -56,12 +63,6 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    import dataclasses
-
-    from smaclite_dsr.experiments import sweep
-    from smaclite_dsr.experiments.runner import run_all, run_state, summary_line
-    from smaclite_dsr.train.config import parse_set
-
     exp = sweep.load_experiment(args.file)
     if args.seeds is not None:
         if args.seeds < 1:
@@ -100,8 +101,6 @@ def run(args: argparse.Namespace) -> int:
         if rec["state"] == "failed":
             print(f"  failed {rec['run']}: {rec['error']}", file=sys.stderr)
     if not args.no_report:
-        from smaclite_dsr.experiments.report import write_sweep_report
-
         report = write_sweep_report(out, title=f"{exp.name}: {exp.description}" if exp.description else exp.name,
                                     notes=["Command: `smaclite-train sweep " + " ".join(sys.argv[2:]) + "`"])
         print(f"report: {report}")

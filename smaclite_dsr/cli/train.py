@@ -26,12 +26,14 @@ from pathlib import Path
 
 import yaml
 
-from smaclite_dsr.scenario import known_scenarios
+from smaclite_dsr.envs import kernels
+from smaclite_dsr.scenario import known_scenarios, load_scenario, scenario_label
 from smaclite_dsr.sight import spec_from_cli
 from smaclite_dsr.sight.cost import COSTS
 from smaclite_dsr.sight.spec import CONTROLLERS
 from smaclite_dsr.train import checkpoint, files
 from smaclite_dsr.train import config as config_mod
+from smaclite_dsr.train.loop import finished_step, resolve_sight, run_dir_for, train
 from smaclite_dsr.train.run_lock import RunLockedError, check_free
 from smaclite_dsr.validate import ConfigError
 
@@ -93,9 +95,6 @@ def _yaml(value) -> str:
 
 def settings_epilog(scenario: str, trainer: str) -> str:
     """Every setting of TRAINER on SCENARIO with its resolved value (all layers but the command line)."""
-    from smaclite_dsr.scenario import scenario_label
-    from smaclite_dsr.train.loop import resolve_sight
-
     cfg = resolve_sight(config_mod.resolve_config(scenario, trainer))
     docs = {**config_mod.known_keys(), **config_mod.field_docs(type(cfg.algo))}  # this learner's own docs
     flat = cfg.to_dict()
@@ -135,9 +134,6 @@ def _error(message: str) -> int:
 
 
 def run(args: argparse.Namespace) -> int:
-    from smaclite_dsr.scenario import scenario_label
-    from smaclite_dsr.train.loop import finished_step, resolve_sight, run_dir_for, train
-
     try:
         if args.resume:
             cfg, run_dir = _resume_config(args)
@@ -171,9 +167,6 @@ def run(args: argparse.Namespace) -> int:
         print(f"{run_dir} is finished: its last checkpoint is at step {done:,} (t_max {cfg.t_max:,}); nothing to do "
               f"(give a larger --t-max to train it further)")
         return 0
-    from smaclite_dsr.envs import kernels
-    from smaclite_dsr.scenario import load_scenario
-
     if load_scenario(cfg.scenario).kind in kernels.KINDS:
         kernels.compile_with_notice(sys.stderr)
     try:

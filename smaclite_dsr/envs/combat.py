@@ -30,6 +30,7 @@ from smaclite_dsr.envs.combat_features import (
 from smaclite_dsr.envs.combat_rules import REWARD_SCALE_RATE, battle_outcome, issue_orders
 from smaclite_dsr.envs.entity_features import EntityLayout, compute_entities, compute_obs_mask
 from smaclite_dsr.envs.kernels import compile_with_notice
+from smaclite_dsr.envs.render import render_combat
 from smaclite_dsr.envs.rosters import DynamicRoster, FixedRoster
 from smaclite_dsr.scenario.combat import MAX_MAP_SIZE, CombatScenario
 from smaclite_dsr.scenario.dynamic import DynamicTeamScenario
@@ -210,8 +211,6 @@ class CombatVecEnv(VecEnv):
                 "entity_shape": self.entity_layout.entity_dim}
 
     def render(self, env_id: int = 0) -> np.ndarray:
-        from smaclite_dsr.envs.render import render_combat
-
         return render_combat(self, env_id)
 
     def close(self) -> None:

@@ -10,6 +10,7 @@ from pathlib import Path
 from typing import Any, Callable
 
 from smaclite_dsr.envs.base import SingleEnv, VecEnv, check_n_envs, check_seed
+from smaclite_dsr.envs.pettingzoo import PettingZooEnv
 from smaclite_dsr.scenario import load_scenario
 
 
@@ -68,6 +69,4 @@ def make_env(scenario: str | Path | Any, sight_range: Any = None, seed: int | No
 def parallel_env(scenario: str | Path | Any, sight_range: Any = None, seed: int | None = None,
                  render_mode: str | None = None, **kwargs: Any):
     """A PettingZoo `ParallelEnv` over one env of the scenario."""
-    from smaclite_dsr.envs.pettingzoo import PettingZooEnv
-
     return PettingZooEnv(make_env(scenario, sight_range=sight_range, seed=seed, **kwargs), render_mode=render_mode)

@@ -15,10 +15,9 @@ from __future__ import annotations
 
 from dataclasses import asdict
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, Callable
+from typing import Any, Callable
 
-if TYPE_CHECKING:  # the runner calls this module: types only, no import cycle
-    from smaclite_dsr.experiments.runner import Progress, RunSpec
+from smaclite_dsr.experiments.runs import RunSpec, SweepProgress
 
 RETRIES = 2
 """Ray retries of a task whose worker or node died (a retry continues from the run's checkpoint)."""
@@ -33,7 +32,7 @@ def _import_ray():
     return ray
 
 
-def run_on_ray(specs: list["RunSpec"], out: str | Path, address: str | None, progress: "Progress",
+def run_on_ray(specs: list[RunSpec], out: str | Path, address: str | None, progress: SweepProgress,
                execute: Callable[..., dict[str, Any]], results: str | Path | None = None) -> list[dict[str, Any]]:
     """Run every spec as its own Ray task, `execute(spec_dict, out, results)` (the runner's
     `execute_dict`); returns one record per spec, in the specs' order."""

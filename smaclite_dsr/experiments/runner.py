@@ -14,43 +14,27 @@ import json
 import os
 import shutil
 import signal
-import sys
 import time
 import traceback
-from dataclasses import asdict, dataclass
+from dataclasses import asdict
 from multiprocessing import get_context
 from multiprocessing.connection import wait as connection_wait
 from pathlib import Path
 from typing import Any, Iterable
 
 from smaclite_dsr.envs import kernels
-from smaclite_dsr.scenario import scenario_label
 from smaclite_dsr.experiments.methods import agent_unit_types, parse_method
 from smaclite_dsr.experiments.ray_backend import run_on_ray
 from smaclite_dsr.experiments.records import DONE_FILE, copy_record, is_finished
+from smaclite_dsr.experiments.runs import RunSpec, SweepProgress, run_state
+from smaclite_dsr.scenario import load_scenario
+from smaclite_dsr.train import config as config_mod
 from smaclite_dsr.train import files
-
-
-@dataclass(frozen=True)
-class RunSpec:
-    scenario: str
-    method: str
-    seed: int
-    t_max: int
-    sets: tuple[tuple[str, Any], ...] = ()
-    """Extra `--set` overrides, as (key, value) pairs."""
-
-    @property
-    def name(self) -> str:
-        return f"{scenario_label(self.scenario)}/{self.method}/seed{self.seed}"
-
-    def run_dir(self, out: str | Path) -> Path:
-        return Path(out) / scenario_label(self.scenario) / self.method / f"seed{self.seed}"
+from smaclite_dsr.train.loop import resolve_sight, train
+from smaclite_dsr.train.run_lock import check_free
 
 
 def _kind(scenario: str) -> str:
-    from smaclite_dsr.scenario import load_scenario
-
     try:
         return load_scenario(scenario).kind
     except ValueError:  # a bad scenario: its run reports the error
@@ -59,10 +43,6 @@ def _kind(scenario: str) -> str:
 
 def build_config(spec: RunSpec):
     """The run's resolved config: the method's trainer and modifiers, the spec's overrides and budget."""
-    from smaclite_dsr.scenario import load_scenario
-    from smaclite_dsr.train import config as config_mod
-    from smaclite_dsr.train.loop import resolve_sight
-
     method = parse_method(spec.method)
     cfg = config_mod.resolve_config(spec.scenario, method.trainer, {**method.sets, **dict(spec.sets)},
                                     {"seed": spec.seed, "t_max": spec.t_max})
@@ -77,27 +57,10 @@ def build_config(spec: RunSpec):
     return resolve_sight(cfg)
 
 
-def run_state(spec: RunSpec, out: str | Path, results: str | Path | None = None) -> str:
-    """'done' (finished in `out`, or its record in `results`), 'partial' (a checkpoint to continue
-    from) or 'new'."""
-    from smaclite_dsr.train.checkpoint import has_resume
-
-    run_dir = spec.run_dir(out)
-    if is_finished(run_dir, spec.t_max) or (results is not None and is_finished(spec.run_dir(results), spec.t_max)):
-        return "done"
-    if has_resume(run_dir) and (run_dir / "config.yaml").is_file():
-        return "partial"
-    return "new"
-
-
 def execute(spec: RunSpec, out: str | Path, results: str | Path | None = None) -> dict[str, Any]:
     """Run (or continue, or skip) one training run; never raises: failures come back as a record.
     With `results`, a run whose record is there is skipped, and a finished run's record is copied there
     (`experiments.records`)."""
-    from smaclite_dsr.train import config as config_mod
-    from smaclite_dsr.train.loop import train
-    from smaclite_dsr.train.run_lock import check_free
-
     t0 = time.time()
     run_dir = spec.run_dir(out)
     record: dict[str, Any] = {"run": spec.name, "run_dir": str(run_dir)}
@@ -137,69 +100,6 @@ def execute_dict(spec: dict, out: str, results: str | None = None) -> dict[str, 
     return execute(RunSpec(**{**spec, "sets": tuple(tuple(p) for p in spec["sets"])}), out, results)
 
 
-def live_status(run_dir: Path, t_max: int) -> str:
-    """'40,000/100,000 test return 0.412' from a running run's metrics.jsonl (its last whole line)."""
-    path = run_dir / "metrics.jsonl"
-    last = None
-    if path.is_file():
-        for line in reversed(path.read_text().splitlines()):
-            try:
-                last = json.loads(line)
-                break
-            except json.JSONDecodeError:  # a line being written
-                continue
-    if last is None:
-        return "starting"
-    value = (f"win {last['test/win_rate']:.2f}" if "test/win_rate" in last
-             else f"return {last.get('test/return_mean', float('nan')):.3f}")
-    return f"{int(last['step']):,}/{t_max:,} test {value}"
-
-
-class Progress:
-    """One line per run as it starts and ends, with the state, the run's time and an ETA; while runs are
-    going, every `every_s` seconds a line with each running run's last test point."""
-
-    def __init__(self, specs: list[RunSpec], out: str | Path, stream=None, labels: dict[str, str] | None = None,
-                 every_s: float = 20.0, results: str | Path | None = None):
-        self.results = results
-        self.labels = dict(labels or {})
-        """run name -> a label printed before it (a sweep's '#12': the run's index in its grid)"""
-        self.total = len(specs)
-        self.steps_left = sum(s.t_max for s in specs)
-        self.stream = sys.stderr if stream is None else stream  # looked up now: a test may swap sys.stderr
-        self.t0, self.done_steps, self.finished = time.time(), 0, 0
-        self.out = out
-        self.every_s = every_s
-
-    def running(self, specs: list[RunSpec]) -> None:
-        parts = [f"{self.label(s)}{s.name} {live_status(s.run_dir(self.out), s.t_max)}" for s in specs]
-        print(f"[{self.finished}/{self.total}] running: " + " | ".join(parts), file=self.stream, flush=True)
-
-    def label(self, spec: RunSpec) -> str:
-        return f"{self.labels[spec.name]} " if spec.name in self.labels else ""
-
-    def start(self, spec: RunSpec, verb: str = "start") -> None:
-        print(f"[{self.finished}/{self.total}] {verb} {self.label(spec)}{spec.name} ({run_state(spec, self.out, self.results)}, "
-              f"t_max {spec.t_max:,})",
-              file=self.stream, flush=True)
-
-    def end(self, spec: RunSpec, rec: dict[str, Any]) -> None:
-        self.finished += 1
-        self.steps_left -= spec.t_max
-        if rec["state"] != "skipped":
-            self.done_steps += spec.t_max
-        rate = self.done_steps / max(time.time() - self.t0, 1e-9)
-        eta = self.steps_left / rate if rate > 0 else float("nan")
-        detail = rec.get("error", "")
-        if "result" in rec:
-            r = rec["result"]
-            detail = (f"win rate {r['test/win_rate']:.3f}" if "test/win_rate" in r
-                      else f"return {r.get('test/return_mean', float('nan')):.3f}")
-        eta_text = f"{eta / 60:.1f} min" if eta == eta else "-"
-        print(f"[{self.finished}/{self.total}] {rec['state']:<8} {self.label(spec)}{spec.name} in {rec['seconds']:.0f}s {detail} "
-              f"| eta {eta_text}", file=self.stream, flush=True)
-
-
 def run_all(specs: Iterable[RunSpec], out: str | Path, workers: int | None = None, backend: str = "local",
             address: str | None = None, stream=None, labels: dict[str, str] | None = None,
             results: str | Path | None = None) -> list[dict[str, Any]]:
@@ -209,7 +109,7 @@ def run_all(specs: Iterable[RunSpec], out: str | Path, workers: int | None = Non
     specs = list(specs)
     if backend not in ("local", "ray"):
         raise ValueError(f"backend must be 'local' or 'ray', got {backend!r}")
-    progress = Progress(specs, out, stream, labels, results=results)
+    progress = SweepProgress(specs, out, stream, labels, results=results)
     if backend == "local" and any(_kind(scenario) in kernels.KINDS for scenario in {s.scenario for s in specs}):
         kernels.compile_with_notice(progress.stream)  # once here, so the workers load the cache rather than each compile
     records: dict[int, dict[str, Any]] = {}
@@ -244,7 +144,7 @@ def _died(code: int | None) -> str:
 
 
 def _run_local(specs: list[RunSpec], pending: list[tuple[int, RunSpec]], records: dict[int, dict[str, Any]],
-               out: str | Path, workers: int, progress: Progress, results_dir: str | Path | None = None) -> None:
+               out: str | Path, workers: int, progress: SweepProgress, results_dir: str | Path | None = None) -> None:
     """At most `workers` runs at a time, each in its own `spawn`ed process with its own pipe. A process
     that dies without a record (kill -9, out of memory) fails only its own run (its checkpoints stay:
     the next sweep continues it); the others run on. (A `ProcessPoolExecutor` breaks as a whole and

@@ -38,8 +38,10 @@ from pathlib import Path
 from typing import Any, Iterable, Sequence
 
 from smaclite_dsr.experiments.methods import parse_method
-from smaclite_dsr.experiments.runner import RunSpec, build_config
-from smaclite_dsr.scenario import scenario_label
+from smaclite_dsr.experiments.runner import build_config
+from smaclite_dsr.experiments.runs import RunSpec
+from smaclite_dsr.scenario import load_scenario, scenario_label
+from smaclite_dsr.train.config import load_run_config, parse_set, resolve_config, trainer_path
 from smaclite_dsr.validate import ConfigError, Fields, load_yaml
 
 SCALED_KEYS = ("test_interval", "log_interval", "epsilon_anneal_time", "sight.ucb_window")
@@ -100,8 +102,6 @@ def _seeds(f: Fields, name: str, default: Any) -> tuple[int, ...]:
 
 def _overrides(f: Fields, name: str) -> dict[str, Any]:
     """A mapping of settings, with the keys of `--set` (dotted: `env_args.state`, `sight.ucb_c`)."""
-    from smaclite_dsr.train.config import parse_set
-
     value = f.raw(name, {})
     if value is None:
         return {}
@@ -164,9 +164,6 @@ def load_experiment(path: str | Path) -> Experiment:
 
 
 def _check_names(g: Fields, scenarios: Sequence[str], trainers: Sequence[str], variants: Sequence[str]) -> None:
-    from smaclite_dsr.scenario import load_scenario
-    from smaclite_dsr.train.config import trainer_path
-
     for i, s in enumerate(scenarios):
         try:
             load_scenario(s)
@@ -245,8 +242,6 @@ def _scaled(g: Group, scenario: str, method: str, scale: float, sets: dict[str, 
 
 def _trainer_t_max(scenario: str, method: str, base: dict, sets: dict) -> int:
     """The trainer file's t_max for the scenario's kind (after the overrides), when a group names none."""
-    from smaclite_dsr.train.config import resolve_config
-
     m = parse_method(method)
     over = {**m.sets, **base, **{k: v for k, v in sets.items() if k != "t_max"}}
     return resolve_config(scenario, m.trainer, over).t_max
@@ -339,8 +334,6 @@ def read_plans(root: str | Path) -> list[dict]:
 def config_drift(spec: RunSpec, out: str | Path) -> list[str]:
     """Settings in which an existing run folder differs from what the sweep asks for (t_max aside):
     such a run is kept (skipped or continued) as it is, so say so."""
-    from smaclite_dsr.train.config import load_run_config
-
     run_dir = spec.run_dir(out)
     if not (run_dir / "config.yaml").is_file():
         return []

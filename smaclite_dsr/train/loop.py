@@ -37,9 +37,8 @@ import numpy as np
 import torch
 
 from smaclite_dsr.envs import make_vec_env
-from smaclite_dsr.learners import LEARNERS
 from smaclite_dsr.scenario import scenario_label
-from smaclite_dsr.sight import AgentGroups, build_controller, check_servable
+from smaclite_dsr.sight import AgentGroups, check_servable
 from smaclite_dsr.train import checkpoint, files
 from smaclite_dsr.train.buffer import EpisodeRecorder, ReplayBuffer, fields_of
 from smaclite_dsr.train.collector import CollectorProcess
@@ -47,6 +46,7 @@ from smaclite_dsr.train.config import TrainConfig, write_run_config
 from smaclite_dsr.train.evaluation import run_test_episodes
 from smaclite_dsr.train.rollout import finished_episode, make_envs, play_step, step_values
 from smaclite_dsr.train.logger import RunLogger, read_metrics
+from smaclite_dsr.train.policy import Policy
 from smaclite_dsr.train.progress import Progress
 from smaclite_dsr.train.run_lock import RunLock
 
@@ -158,15 +158,9 @@ class Run:
                                      seed=derive_seed(cfg.seed, TEST_GEN), split="test")
         info = self.env.get_env_info()
         self.n_envs = self.env.n_envs
-        learner_cls, _ = LEARNERS[cfg.learner]
-        self.learner = learner_cls.from_env_info(cfg.algo, info, self.device)
         obs, state = self.env.reset()
-        self.groups = (AgentGroups(tuple(cfg.sight.groups), self.env.unit_type_names, self.env.n_agents,
-                                   scenario_label(cfg.scenario)) if cfg.sight.per_type else None)
-        """Per-type DSR: which group each agent is in (None: one range per env, shared by its agents)."""
-        shares = self.groups.shares(self.env.agent_type_ids()) if self.groups else None
-        self.controller = build_controller(cfg.sight, return_scale=float(info["return_scale"]), t_max=cfg.t_max,
-                                           seed=derive_seed(cfg.seed, SIGHT), group_shares=shares)
+        self.policy = Policy.build(cfg, self.env, self.device, seed=derive_seed(cfg.seed, SIGHT))
+        self.learner, self.controller, self.groups = self.policy.learner, self.policy.controller, self.policy.groups
         # the paper's default state is the concatenated observations: store them once
         self.state_from_obs = state.shape[-1] == obs[0].size and np.array_equal(state, obs.reshape(len(obs), -1))
         self.fields = tuple(n for n in self.learner.STEP_FIELDS if not (n == "state" and self.state_from_obs))
@@ -239,15 +233,6 @@ class Run:
         self.sight[ids] = (ranges * present).sum(axis=1) / n
         self.area[ids] = (ranges ** 2 * present).sum(axis=1) / n
 
-    def eval_sight(self):
-        """What the test episodes use: the controller's best range, or (per-type) a function that sets
-        each new test episode's agents to their groups' best ranges."""
-        best = self.controller.best()
-        if self.groups is None:
-            return float(best)
-        groups, fill = self.groups, self.cfg.sight.largest
-        return lambda env, ids: groups.apply(env, [best] * len(ids), ids, fill)
-
     def start_round(self) -> None:
         """Parallel runner: every env starts a new episode (from its own generator: no reseeding)."""
         self.env.reset()
@@ -290,8 +275,8 @@ class Run:
 
     def test(self) -> dict[str, Any]:
         c = self.counters
-        best = self.controller.best()
-        result = run_test_episodes(self.learner, self.test_env, self.cfg.test_episodes, self.eval_sight(),
+        ranges = self.policy.eval_ranges()
+        result = run_test_episodes(self.learner, self.test_env, self.cfg.test_episodes, self.policy.eval_sight(),
                                    derive_seed(self.cfg.seed, TEST, c.tests))
         c.tests += 1
         c.last_test_step = c.t_env
@@ -300,15 +285,15 @@ class Run:
         if "win_rate" in result:
             record["test/win_rate"] = result["win_rate"]
         if self.gen_env is not None:  # the same policy and ranges on the scenario's test_sizes (CAMA's test)
-            gen = run_test_episodes(self.learner, self.gen_env, self.cfg.test_episodes, self.eval_sight(),
+            gen = run_test_episodes(self.learner, self.gen_env, self.cfg.test_episodes, self.policy.eval_sight(),
                                     derive_seed(self.cfg.seed, TEST_GEN, c.tests - 1))
             record["test/gen_return_mean"] = gen["return_mean"]
             if "win_rate" in gen:
                 record["test/gen_win_rate"] = gen["win_rate"]
-        if self.groups is None:
-            record["sight/eval_range"] = float(best)
+        if isinstance(ranges, dict):
+            record.update({f"sight/eval_range_{g}": d for g, d in ranges.items()})
         else:
-            record.update({f"sight/eval_range_{g}": float(d) for g, d in zip(self.groups.groups, best)})
+            record["sight/eval_range"] = ranges
         record.update({"train/episodes": c.episodes,
                        "sight/stats": {stat_label(k): [m if math.isfinite(m) else None, n]
                                        for k, (m, n) in self.controller.stats().items()}})
@@ -345,17 +330,16 @@ class Run:
     def sight_interval(self) -> dict[str, Any]:
         """The ranges chosen since the last log line, as counts (the run's compact record of its
         choices, `sight.jsonl`), with the controller's evaluation range now."""
-        s, best = self.summaries, self.controller.best()
+        s = self.summaries
         area = np.mean(s.areas) if s.areas else np.mean(s.sights) ** 2
         record: dict[str, Any] = {"episodes": len(s.sights), "mean_range": round(float(np.mean(s.sights)), 4),
                                   "mean_area": round(float(area), 3)}
         if self.groups is None:
             record["ranges"] = range_counts(s.sights)
-            record["eval_range"] = float(best)
         else:
             per_group = np.asarray(s.choices, dtype=np.float64).reshape(len(s.choices), len(self.groups.groups))
             record["groups"] = {g: range_counts(per_group[:, k]) for k, g in enumerate(self.groups.groups)}
-            record["eval_range"] = {g: float(d) for g, d in zip(self.groups.groups, best)}
+        record["eval_range"] = self.policy.eval_ranges()
         return record
 
     def save(self) -> Path:
