@@ -23,8 +23,16 @@ import time
 
 import numpy as np
 
-from smaclite_dsr.sight import (EXP3, DiscountedUCB, LearningProgress, RisingUCB, Schedule, SlidingWindowThompson,
-                                SlidingWindowUCB, SuccessiveHalving)
+from smaclite_dsr.sight import (
+    EXP3,
+    DiscountedUCB,
+    LearningProgress,
+    RisingUCB,
+    Schedule,
+    SlidingWindowThompson,
+    SlidingWindowUCB,
+    SuccessiveHalving,
+)
 from smaclite_dsr.sight.streams import RANGES, RISING_STREAMS, STREAMS, best_share, means, oracle, play
 
 CONTROLLERS = {

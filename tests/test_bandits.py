@@ -6,12 +6,27 @@ import math
 import numpy as np
 import pytest
 
-from smaclite_dsr.sight import (EXP3, AgentGroups, CostAware, DiscountedUCB, FactoredSWUCB, JointSWUCB,
-                                LearningProgress, RisingUCB, Schedule, SensingCost, SightSpec, SlidingWindowThompson,
-                                SlidingWindowUCB, SuccessiveHalving, build_controller, parse_per_type, parse_ranges,
-                                spec_from_cli)
-from smaclite_dsr.sight.streams import (RANGES, STREAMS, best_share, means, oracle, oracle_choices, play,
-                                        rising_means)
+from smaclite_dsr.sight import (
+    EXP3,
+    AgentGroups,
+    CostAware,
+    DiscountedUCB,
+    FactoredSWUCB,
+    JointSWUCB,
+    LearningProgress,
+    RisingUCB,
+    Schedule,
+    SensingCost,
+    SightSpec,
+    SlidingWindowThompson,
+    SlidingWindowUCB,
+    SuccessiveHalving,
+    build_controller,
+    parse_per_type,
+    parse_ranges,
+    spec_from_cli,
+)
+from smaclite_dsr.sight.streams import RANGES, STREAMS, best_share, means, oracle, oracle_choices, play, rising_means
 
 T = 2000
 CONTROLLERS = {

@@ -10,10 +10,10 @@ import yaml
 from smaclite_dsr.experiments.methods import paper_set, parse_method
 from smaclite_dsr.experiments.records import discover
 from smaclite_dsr.experiments.report import write_report
-from smaclite_dsr.experiments.settings import group
-from smaclite_dsr.experiments.tables import table_rows
 from smaclite_dsr.experiments.runner import execute, run_all
 from smaclite_dsr.experiments.runs import RunSpec, live_status, run_state
+from smaclite_dsr.experiments.settings import group
+from smaclite_dsr.experiments.tables import table_rows
 
 TINY = (("hidden_dim", 8), ("batch_size", 2), ("buffer_size", 8), ("test_episodes", 4), ("test_interval", 200),
         ("save_interval", 200), ("log_interval", 200), ("test_parallel_envs", 2))

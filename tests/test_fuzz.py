@@ -19,8 +19,8 @@ from hypothesis import HealthCheck, event, given, settings
 from hypothesis import strategies as st
 
 import smaclite_dsr
-from smaclite_dsr.scenario import load_scenario, scenario_path
 from smaclite_dsr import validate
+from smaclite_dsr.scenario import load_scenario, scenario_path
 from smaclite_dsr.validate import ConfigError, load_yaml
 
 BASES = {name: load_yaml(scenario_path(name)) for name in

@@ -7,8 +7,14 @@ import pytest
 import torch
 
 from smaclite_dsr.learners import EpisodeBatch
-from smaclite_dsr.learners.ppo import (PPOConfig, PPOLearner, clipped_surrogate, masked_policy, nstep_returns,
-                                       sample_actions)
+from smaclite_dsr.learners.ppo import (
+    PPOConfig,
+    PPOLearner,
+    clipped_surrogate,
+    masked_policy,
+    nstep_returns,
+    sample_actions,
+)
 from smaclite_dsr.nets.critics import ObservationCritic, StateCritic
 
 

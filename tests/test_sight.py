@@ -3,8 +3,16 @@ import math
 
 import pytest
 
-from smaclite_dsr.sight import (Fixed, Schedule, SightSpec, SlidingWindowUCB, build_controller, check_ranges,
-                                parse_ranges, spec_from_cli)
+from smaclite_dsr.sight import (
+    Fixed,
+    Schedule,
+    SightSpec,
+    SlidingWindowUCB,
+    build_controller,
+    check_ranges,
+    parse_ranges,
+    spec_from_cli,
+)
 
 
 def test_swucb_hand_worked_sequence():

@@ -17,8 +17,16 @@ from smaclite_dsr.experiments import sweep
 from smaclite_dsr.experiments.methods import agent_unit_types, parse_method
 from smaclite_dsr.experiments.runner import RunSpec, build_config
 from smaclite_dsr.scenario import load_scenario
-from smaclite_dsr.sight import (CONTROLLERS, SightRequest, SightSpec, build_controller, check_ranges, format_sight,
-                                parse_sight, spec_from_cli)
+from smaclite_dsr.sight import (
+    CONTROLLERS,
+    SightRequest,
+    SightSpec,
+    build_controller,
+    check_ranges,
+    format_sight,
+    parse_sight,
+    spec_from_cli,
+)
 from smaclite_dsr.sight.grammar import CLI_SPELLING, cli_modifiers, method_modifiers
 from smaclite_dsr.sight.registry import setting_keys
 from smaclite_dsr.train import config as config_mod

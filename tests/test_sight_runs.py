@@ -7,12 +7,12 @@ import pytest
 import yaml
 
 from smaclite_dsr.cli import main
+from smaclite_dsr.experiments.figures import plot_sight_choices
 from smaclite_dsr.experiments.front import front_rows, front_section
 from smaclite_dsr.experiments.methods import parse_method
-from smaclite_dsr.experiments.figures import plot_sight_choices
 from smaclite_dsr.experiments.records import RunData, discover
-from smaclite_dsr.experiments.settings import Setting, group
 from smaclite_dsr.experiments.runner import RunSpec, build_config, execute
+from smaclite_dsr.experiments.settings import Setting, group
 from smaclite_dsr.train import load_run_config
 from smaclite_dsr.train.logger import read_metrics
 

@@ -63,10 +63,10 @@ def test_performance_profiles():
 
 
 def test_report_has_the_statistics_section(tmp_path):
-    from tests.test_experiments import fake_run
     from smaclite_dsr.experiments.records import discover
     from smaclite_dsr.experiments.report import improvement_pairs, write_report
     from smaclite_dsr.experiments.settings import group
+    from tests.test_experiments import fake_run
 
     for seed, v in enumerate([0.2, 0.4, 0.9]):
         fake_run(tmp_path, "8m_vs_9m", "qmix+sight=9", seed, v)

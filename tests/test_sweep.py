@@ -19,10 +19,10 @@ import yaml
 from smaclite_dsr.cli import main as cli_main
 from smaclite_dsr.experiments import sweep
 from smaclite_dsr.experiments.records import discover
-from smaclite_dsr.experiments.settings import group
-from smaclite_dsr.experiments.tables import paper_rows, paper_table
 from smaclite_dsr.experiments.runner import run_all
 from smaclite_dsr.experiments.runs import RunSpec, run_state
+from smaclite_dsr.experiments.settings import group
+from smaclite_dsr.experiments.tables import paper_rows, paper_table
 from smaclite_dsr.validate import ConfigError
 
 TINY = {"hidden_dim": 8, "batch_size": 2, "buffer_size": 8, "test_episodes": 4, "test_interval": 200,

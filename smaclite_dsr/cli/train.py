@@ -37,7 +37,6 @@ from smaclite_dsr.train.loop import finished_step, resolve_sight, run_dir_for, t
 from smaclite_dsr.train.run_lock import RunLockedError, check_free
 from smaclite_dsr.validate import ConfigError
 
-
 USAGE = ("smaclite-train SCENARIO TRAINER [options]\n"
          "       smaclite-train --resume RUN_DIR [--t-max N]\n"
          "       smaclite-train SUBCOMMAND [options]   (smaclite-train -h lists them)")

@@ -38,7 +38,6 @@ from smaclite_dsr.envs.base import check_sight_range
 from smaclite_dsr.envs.gridworld import GridVecEnv
 from smaclite_dsr.scenario.grid import LBFScenario
 
-
 _ACTION_BIT = {a: 1 << a.value for a in Action}
 _AVAIL_OF_BITS = ((np.arange(1 << len(Action))[:, None] >> np.arange(len(Action))) & 1).astype(np.int8)
 """Row b: the avail mask of the set of actions whose bits make b."""

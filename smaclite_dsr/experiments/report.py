@@ -20,8 +20,15 @@ from smaclite_dsr.experiments.methods import parse_method
 from smaclite_dsr.experiments.records import discover
 from smaclite_dsr.experiments.settings import Setting, group, main_metric
 from smaclite_dsr.experiments.sweep import read_plans
-from smaclite_dsr.experiments.tables import (PAPER_COLUMNS, paper_rows, paper_table, table_rows, write_csv,
-                                             write_paper_table, write_table)
+from smaclite_dsr.experiments.tables import (
+    PAPER_COLUMNS,
+    paper_rows,
+    paper_table,
+    table_rows,
+    write_csv,
+    write_paper_table,
+    write_table,
+)
 
 
 def write_report(settings: Sequence[Setting], folder: str | Path, title: str,

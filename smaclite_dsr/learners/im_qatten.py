@@ -40,7 +40,6 @@ from smaclite_dsr.nets.entity_agent import EntityAttentionAgent, InverseModel
 from smaclite_dsr.nets.entity_attention import cama_top_k
 
 
-
 @dataclass(frozen=True)
 class ImQattenConfig:
     mixer: str = "attention_qmix"

@@ -36,7 +36,6 @@ from smaclite_dsr.learners.running_stats import RunningMeanStd
 from smaclite_dsr.nets import AGENTS, MixerDims, mixers
 
 
-
 @dataclass(frozen=True)
 class QLearningConfig:
     mixer: str | None = "qmix"

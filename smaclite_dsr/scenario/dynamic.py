@@ -28,7 +28,6 @@ from smaclite_dsr.scenario.unit_stats import load_unit_table
 from smaclite_dsr.sim.unit_types import UnitType
 from smaclite_dsr.validate import Fields
 
-
 MAX_TEAM = 32
 """Largest team (units a side) of a dynamic-team map (REFIL's and CAMA's largest is 8)."""
 MAX_COMPOSITIONS = 100_000

@@ -15,7 +15,14 @@ from smaclite_dsr.sight.ducb import DiscountedUCB
 from smaclite_dsr.sight.exp3 import EXP3
 from smaclite_dsr.sight.factored import FactoredSWUCB
 from smaclite_dsr.sight.fixed import Fixed
-from smaclite_dsr.sight.grammar import SightRequest, format_ranges, format_sight, parse_per_type, parse_ranges, parse_sight
+from smaclite_dsr.sight.grammar import (
+           SightRequest,
+           format_ranges,
+           format_sight,
+           parse_per_type,
+           parse_ranges,
+           parse_sight,
+)
 from smaclite_dsr.sight.groups import AgentGroups
 from smaclite_dsr.sight.halving import SuccessiveHalving
 from smaclite_dsr.sight.joint import JointSWUCB

@@ -24,8 +24,7 @@ from smaclite_dsr.sight.base import SightController, check_ranges
 from smaclite_dsr.sight.cost import COSTS, CostAware, SensingCost
 from smaclite_dsr.sight.factored import FactoredSWUCB
 from smaclite_dsr.sight.fixed import Fixed
-from smaclite_dsr.sight.grammar import (CLI_SPELLING, MODES, as_items, check_setting, cli_modifiers, parse_sight,
-                                        variant)
+from smaclite_dsr.sight.grammar import CLI_SPELLING, MODES, as_items, check_setting, cli_modifiers, parse_sight, variant
 from smaclite_dsr.sight.joint import JointSWUCB
 from smaclite_dsr.sight.schedule import Schedule
 

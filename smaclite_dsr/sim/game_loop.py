@@ -27,8 +27,21 @@ from smaclite_dsr.sim.clock import (
 from smaclite_dsr.sim.enemy_ai import choose_orders
 from smaclite_dsr.sim.orders import ATTACK, ATTACK_MOVE, HEAL, MOVE, STOP
 from smaclite_dsr.sim.unit_types import (
-    C_AIR, C_ARMOR, C_ATTACKS, C_BEAM_D, C_BEAM_W, C_COOLDOWN, C_DAMAGE, C_ENERGY, C_HEAL, C_HP, C_RADIUS,
-    C_RANGE, C_SHIELD, C_SPEED, can_hit,
+    C_AIR,
+    C_ARMOR,
+    C_ATTACKS,
+    C_BEAM_D,
+    C_BEAM_W,
+    C_COOLDOWN,
+    C_DAMAGE,
+    C_ENERGY,
+    C_HEAL,
+    C_HP,
+    C_RADIUS,
+    C_RANGE,
+    C_SHIELD,
+    C_SPEED,
+    can_hit,
 )
 
 ARRIVED = 0.05

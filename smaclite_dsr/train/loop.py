@@ -44,10 +44,10 @@ from smaclite_dsr.train.buffer import EpisodeRecorder, ReplayBuffer, fields_of
 from smaclite_dsr.train.collector import CollectorProcess
 from smaclite_dsr.train.config import TrainConfig, write_run_config
 from smaclite_dsr.train.evaluation import run_test_episodes
-from smaclite_dsr.train.rollout import finished_episode, make_envs, play_step, step_values
 from smaclite_dsr.train.logger import RunLogger, read_metrics
 from smaclite_dsr.train.policy import Policy
 from smaclite_dsr.train.progress import Progress
+from smaclite_dsr.train.rollout import finished_episode, make_envs, play_step, step_values
 from smaclite_dsr.train.run_lock import RunLock
 
 SEGMENT, TEST, EXPLORE, SIGHT, TEST_GEN, COLLECT = 1, 2, 3, 4, 5, 6

@@ -31,8 +31,8 @@ from smaclite_dsr.envs.combat.features import (
 )
 from smaclite_dsr.envs.combat.kernel_cache import compile_with_notice
 from smaclite_dsr.envs.combat.rosters import DynamicRoster, FixedRoster
-from smaclite_dsr.envs.render import render_combat
 from smaclite_dsr.envs.combat.rules import REWARD_SCALE_RATE, StepOutcome, battle_outcome, issue_orders
+from smaclite_dsr.envs.render import render_combat
 from smaclite_dsr.scenario.combat_map import MAX_MAP_SIZE, CombatScenario
 from smaclite_dsr.scenario.dynamic import DynamicTeamScenario
 from smaclite_dsr.sim import BattleWorld, UnitTable
