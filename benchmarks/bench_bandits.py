@@ -65,7 +65,8 @@ def main() -> None:
     t0 = time.perf_counter()
     streams = STREAMS + RISING_STREAMS
     uniform = {s: float((means(s, a.episodes).max(1) - means(s, a.episodes).mean(1)).sum()) for s in STREAMS}
-    print(f"{a.episodes} episodes per stream, {a.seeds} seeds, batch {a.batch}, noise {a.noise:g}; regret of a uniform choice: "
+    print(f"{a.episodes} episodes per stream, {a.seeds} seeds, batch {a.batch}, noise {a.noise:g}; "
+          "regret of a uniform choice: "
           + ", ".join(f"{s} {uniform[s]:.0f}" for s in STREAMS))
     for s in RISING_STREAMS:
         total, order, (s1, s2) = oracle(s, a.episodes)

@@ -100,7 +100,8 @@ def main() -> int:
         env_rate = env_only(scenario, 10, min(args.steps, 5000))
         r = train_speed(scenario, args.trainer, args.steps, args.set, args.threads, args.dsr)
         share = r["learn_s"] / r["seconds"]
-        print(f"  {scenario:<24} training {r['steps_per_s']:8.1f} env-steps/s ({r['steps_per_cpu_s']:.1f} per CPU-second"
+        print(f"  {scenario:<24} training {r['steps_per_s']:8.1f} env-steps/s "
+              f"({r['steps_per_cpu_s']:.1f} per CPU-second"
               f" of this process)  ({r['steps']} steps, {r['updates']} "
               f"updates in {r['seconds']:.1f} s; updates {100 * share:.0f}% of it, "
               f"{1000 * r['learn_s'] / max(r['updates'], 1):.0f} ms each)  |  env alone (10 envs) {env_rate:8.1f} "

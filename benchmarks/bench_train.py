@@ -19,10 +19,11 @@ Then, on the run's own buffer, it samples one batch exactly as the loop does and
 one `learner.train(batch, episode)` call (forward, backward, optimiser) with torch's FlopCounterMode,
 which counts matmul-like ops only (mm, addmm, bmm, conv, sdpa; the GRU decomposes into mm/addmm on
 CPU, einsum into bmm): elementwise work, softmaxes and the optimiser's own arithmetic are not in the
-count but are in the time, so the GFLOP/s is a lower bound on the matmuls' own rate. It prints the batch's padded
-T and mean episode length (the batch is cut to its longest episode; the update skips most of the
-padding, `--set skip_padding=false` runs the plain padded one for comparison), then times `--updates` calls on that batch after one warm-up. The peak is a float32
-square matmul, best of several, at one thread and at all cores, measured once per invocation.
+count but are in the time, so the GFLOP/s is a lower bound on the matmuls' own rate. It prints the
+batch's padded T and mean episode length (the batch is cut to its longest episode; the update skips
+most of the padding, `--set skip_padding=false` runs the plain padded one for comparison), then times
+`--updates` calls on that batch after one warm-up. The peak is a float32 square matmul, best of
+several, at one thread and at all cores, measured once per invocation.
 Not a test: numbers depend on the machine and its load.
 """
 from __future__ import annotations

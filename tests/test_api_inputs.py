@@ -172,27 +172,30 @@ def test_huge_n_envs_are_refused_at_once(name, n):
 @pytest.mark.parametrize("d", [2 ** 63, 2 ** 70, 1e308, 128, 1000, 12])
 def test_grid_sight_beyond_the_grid_is_refused(d):
     start = time.perf_counter()
-    with pytest.raises(ValueError, match=rf"sight range {re.escape(repr(d))} is above this environment's maximum sight range 11$"):
+    with pytest.raises(ValueError, match=rf"sight range {re.escape(repr(d))} is above this environment's "
+                                         r"maximum sight range 11$"):
         smaclite_dsr.make_env("rware-tiny-2ag", sight_range=d)  # an 11x10 warehouse
-    with pytest.raises(ValueError, match=rf"sight range {re.escape(repr(d))} is above this environment's maximum sight range 8$"):
+    with pytest.raises(ValueError, match=rf"sight range {re.escape(repr(d))} is above this environment's "
+                                         r"maximum sight range 8$"):
         smaclite_dsr.make_env("lbf-8x8-2p-2f-coop", sight_range=d)
     assert time.perf_counter() - start < 2.0
     assert smaclite_dsr.make_env("rware-tiny-2ag", sight_range=11).get_env_info()["obs_shape"] == 8 + 7 * 23 ** 2
-    with pytest.raises(ValueError, match=r"max_sight_range must be a whole number of grid cells in 1\.\.11 \(the largest "
-                                         r"side of the 11x10 warehouse sees all of it\), got 12"):
+    with pytest.raises(ValueError, match=r"max_sight_range must be a whole number of grid cells in 1\.\.11 "
+                                         r"\(the largest side of the 11x10 warehouse sees all of it\), got 12"):
         smaclite_dsr.make_env("rware-tiny-2ag", sight_range=3, max_sight_range=12)
 
 
 def test_grid_sight_beyond_the_grid_is_refused_in_a_scenario_file():
-    with pytest.raises(ConfigError, match=r"rware-tiny-2ag.yaml \(with overrides \['sight_range'\]\): field 'sight_range': "
-                                          r"expected at most 11 \(the largest side of the 11x10 grid; that range already "
-                                          r"sees the whole grid\), got 65"):
+    with pytest.raises(ConfigError, match=r"rware-tiny-2ag.yaml \(with overrides \['sight_range'\]\): "
+                                          r"field 'sight_range': expected at most 11 \(the largest side of the 11x10 "
+                                          r"grid; that range already sees the whole grid\), got 65"):
         smaclite_dsr.load_scenario("rware-tiny-2ag", sight_range=65)
 
 
 @pytest.mark.parametrize("d", [2 ** 63, 2 ** 70, 1025, 1e308])
 def test_combat_sight_is_bounded_as_in_scenario_files(d):
-    with pytest.raises(ValueError, match=rf"sight range {re.escape(repr(d))} is above this environment's maximum sight range 1024$"):
+    with pytest.raises(ValueError, match=rf"sight range {re.escape(repr(d))} is above this environment's "
+                                         r"maximum sight range 1024$"):
         smaclite_dsr.make_env("3m", sight_range=d)
     with pytest.raises(ConfigError, match=r"field 'sight_range': expected a number <= 1024"):
         smaclite_dsr.load_scenario("3m", sight_range=d)
@@ -213,11 +216,12 @@ def test_lbf_food_and_players_are_bounded_with_sense(name, food, message):
     assert smaclite_dsr.load_scenario(name, max_num_food=food - 1 if food < 20 else 16).max_num_food > 0
     with pytest.raises(ConfigError, match=r"field 'players': expected at most 49 players on a 10x10 field"):
         smaclite_dsr.load_scenario("lbf-10x10-4p-2f", players=50)
-    with pytest.raises(ConfigError, match=r"field 'max_num_food': expected at most 10 food with 40 players \(players and "
-                                          r"food take at most half of the 100 cells\), got 16"):
+    with pytest.raises(ConfigError, match=r"field 'max_num_food': expected at most 10 food with 40 players "
+                                          r"\(players and food take at most half of the 100 cells\), got 16"):
         smaclite_dsr.load_scenario("lbf-10x10-4p-2f", players=40, max_num_food=16)
-    with pytest.raises(ConfigError, match=r"field 'min_food_level': expected at most 3 with max_food_level null \(food "
-                                          r"levels are drawn up to the sum of the 3 lowest player levels, which can be 3\)"):
+    with pytest.raises(ConfigError, match=r"field 'min_food_level': expected at most 3 with max_food_level null "
+                                          r"\(food levels are drawn up to the sum of the 3 lowest player levels, "
+                                          r"which can be 3\)"):
         smaclite_dsr.load_scenario("lbf-10x10-4p-2f", min_food_level=4)  # lbforaging's reset: "low >= high"
 
 

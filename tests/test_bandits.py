@@ -113,8 +113,10 @@ def test_halving_over_a_fine_interval():
 
 def test_ducb_hand_worked():
     u = DiscountedUCB([3, 6], gamma=0.5, c=1.0)
-    assert u.select() == 3; u.update(3, 1.0)       # N = [1, 0]
-    assert u.select() == 6; u.update(6, 0.0)       # N = [0.5, 1], S = [0.5, 0]
+    assert u.select() == 3
+    u.update(3, 1.0)                               # N = [1, 0]
+    assert u.select() == 6
+    u.update(6, 0.0)                               # N = [0.5, 1], S = [0.5, 0]
     u.update(3, 0.5)                               # N = [1.25, 0.5], S = [0.75, 0]
     n = 1.75
     assert u.counts.tolist() == [1.25, 0.5] and u.sums.tolist() == [0.75, 0.0]
@@ -367,19 +369,22 @@ def test_specs_build_every_controller():
              for c in ("swucb", "ducb", "swts", "exp3", "halving", "progress", "rising")}
     assert [type(v).__name__ for v in built.values()] == ["SlidingWindowUCB", "DiscountedUCB", "SlidingWindowThompson",
                                                           "EXP3", "SuccessiveHalving", "LearningProgress", "RisingUCB"]
-    spec = SightSpec.from_flat(dict(mode="dsr", ranges=RANGES, controller="rising", rising_epsilon=0.1, rising_sigma=0.01))
+    spec = SightSpec.from_flat(dict(mode="dsr", ranges=RANGES, controller="rising", rising_epsilon=0.1,
+                                    rising_sigma=0.01))
     ctl = build_controller(spec, 20.0, 100)
     assert (ctl.epsilon, ctl.sigma, ctl.return_scale) == (0.1, 0.01, 20.0)
     assert spec.variant() == "dsr3-6-9_risinge0.1s0.01"
-    assert SightSpec.from_flat(dict(mode="dsr", ranges=RANGES, controller="progress", progress_window=50)).variant() == "dsr3-6-9_progressk50"
+    assert (SightSpec.from_flat(dict(mode="dsr", ranges=RANGES, controller="progress", progress_window=50)).variant()
+            == "dsr3-6-9_progressk50")
     spec = spec_from_cli(per_type=["marine=3,6,9", "medivac=6,9,12"], joint=True, cost="area", cost_lambda=0.001)
     assert spec.ranges == (3, 6, 9, 12) and spec.groups == {"marine": (3, 6, 9), "medivac": (6, 9, 12)}
     assert spec.variant() == "dsrtype_marine3-6-9_medivac6-9-12_joint_cost-area0.001"
     ctl = build_controller(spec, 20.0, 100, group_shares=[0.9, 0.1])
     assert isinstance(ctl, CostAware) and isinstance(ctl.inner, JointSWUCB) and ctl.groups == ("marine", "medivac")
-    assert SightSpec.from_flat(dict(mode="dsr", ranges=RANGES, controller="ducb", ducb_gamma=0.99)).variant() == "dsr3-6-9_ducbg0.99"
-    assert SightSpec.from_flat({**SightSpec("dsr", RANGES).to_dict(), "ranges": (), "per_type": {"a": [1, 2]}}).per_type == (
-        ("a", (1, 2)),)
+    assert (SightSpec.from_flat(dict(mode="dsr", ranges=RANGES, controller="ducb", ducb_gamma=0.99)).variant()
+            == "dsr3-6-9_ducbg0.99")
+    assert SightSpec.from_flat({**SightSpec("dsr", RANGES).to_dict(), "ranges": (),
+                                "per_type": {"a": [1, 2]}}).per_type == (("a", (1, 2)),)
 
 
 @pytest.mark.parametrize("kwargs, message", [

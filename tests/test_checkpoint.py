@@ -132,7 +132,8 @@ def test_a_run_with_keep_checkpoints_and_a_damaged_newest_checkpoint_resumes(tmp
 def test_a_live_holder_is_named_and_a_stale_lock_is_taken_over(tmp_path):
     holder = subprocess.Popen([sys.executable, "-c", "import time; time.sleep(60)"])
     try:
-        record = {"pid": holder.pid, "host": socket.gethostname(), "started": time.time(), "command": "smaclite-train x"}
+        record = {"pid": holder.pid, "host": socket.gethostname(), "started": time.time(),
+                  "command": "smaclite-train x"}
         (tmp_path / LOCK_FILE).write_text(json.dumps(record))
         with pytest.raises(RunLockedError, match=f"being written by pid {holder.pid} on {socket.gethostname()} "
                                                  r"since .* \(smaclite-train x\)"):

@@ -15,7 +15,7 @@ def cli(*args):
 def test_scenarios_lists_maps_with_sizes():
     out = cli("scenarios", "--state", "global")
     assert out.returncode == 0, out.stderr
-    line = next(l for l in out.stdout.splitlines() if l.startswith("MMM2 "))
+    line = next(row for row in out.stdout.splitlines() if row.startswith("MMM2 "))
     assert line.split()[:7] == ["MMM2", "combat", "10", "18", "176", "322", "180"]
 
 

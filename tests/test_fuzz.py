@@ -160,8 +160,10 @@ def _edited(base, changes):
     ("3m", {("enemies",): [{"at": [23, 16], "units": {"marine": 40}}, {"at": [20, 16], "units": {"marine": 40}}]},
      r"field 'enemies\[1\]\.units\.marine': expected at most 64 units in all the enemies"),
     ("dt-sz", {("groups", 0, "size"): [3, 1000]}, r"field 'groups\[0\]\.size': expected \[min, max\] integers .*<= 32"),
-    ("dt-sz", {("train_sizes",): [3, 1000]}, r"field 'train_sizes': expected a non-empty list of team sizes in 1\.\.32"),
-    ("3m", {("units",): {"marine": {"attacks": 10 ** 30}}}, r"field 'units\.marine\.attacks': expected an integer <= 16"),
+    ("dt-sz", {("train_sizes",): [3, 1000]},
+     r"field 'train_sizes': expected a non-empty list of team sizes in 1\.\.32"),
+    ("3m", {("units",): {"marine": {"attacks": 10 ** 30}}},
+     r"field 'units\.marine\.attacks': expected an integer <= 16"),
     ("3m", {("units",): {"marine": {"hp": 1e308}}}, r"field 'units\.marine\.hp': expected a number <= 1e\+06"),
     ("3m", {("units",): {"marine": {"radius": 1e-200}}}, r"field 'units\.marine\.radius': expected a number >= 0\.05"),
     ("3m", {("units",): {"marine": {"damage": 10 ** 400}}}, r"field 'units\.marine\.damage': expected a finite number, "
@@ -182,7 +184,8 @@ def test_issue_cases_name_the_file_and_the_field(base, changes, message):
 
 def test_duplicate_yaml_keys_are_rejected_with_both_lines(tmp_path):
     path = tmp_path / "dup.yaml"
-    path.write_text(scenario_path("3m").read_text().replace("episode_limit: 60", "episode_limit: 60\nepisode_limit: 70"))
+    path.write_text(scenario_path("3m").read_text().replace("episode_limit: 60",
+                                                            "episode_limit: 60\nepisode_limit: 70"))
     with pytest.raises(ConfigError, match=r"dup.yaml: duplicate key 'episode_limit' on line \d+ \(first given on "
                                           r"line \d+\)"):
         load_scenario(path)
@@ -278,7 +281,8 @@ DEEP = st.builds(lambda k, o: o * k + "1" + {"[": "]", "{a: ": "}"}[o] * k, st.i
 HUGE_STRINGS = st.builds(lambda n, c: '"' + c * n + '"', st.sampled_from([1, 100, 10_000, 1_000_000, 1_100_000]),
                          st.sampled_from(["x", "é"]))
 HUGE_NUMBERS = st.one_of(st.integers(1, 6000).map(lambda n: "9" * n), st.integers(-2 ** 80, 2 ** 80).map(str),
-                         st.floats().map(repr), st.sampled_from(["1e309", "-.inf", ".nan", "-0.0", "0x7fffffffffffffff"]))
+                         st.floats().map(repr),
+                         st.sampled_from(["1e309", "-.inf", ".nan", "-0.0", "0x7fffffffffffffff"]))
 COUNTS = st.one_of(st.integers(-3, 200), st.integers(-2 ** 70, 2 ** 70),
                    st.sampled_from([31, 32, 33, 63, 64, 65, 127, 128, 129, 1023, 1024, 1025, 100_000, 2 ** 63]))
 

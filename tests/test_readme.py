@@ -46,7 +46,8 @@ def code_block(path: Path, after: str, language: str = "python") -> str:
 
 def test_readme_quick_start_runs():
     block = code_block(ROOT / "README.md", "## Quick start")
-    assert code_block(DOCS / "index.md", "## Quick start") == block, "docs/index.md's quick start differs from the README's"
+    assert code_block(DOCS / "index.md", "## Quick start") == block, \
+        "docs/index.md's quick start differs from the README's"
     namespace: dict = {}
     exec(compile(block, "README.md quick start", "exec"), namespace)
     assert namespace["obs"].shape == (32, 5, 55) and namespace["state"].shape == (32, 275)  # the VecEnv part

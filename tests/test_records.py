@@ -70,7 +70,8 @@ def test_sweep_continued_from_records_on_an_empty_out_runs_only_the_missing_runs
     assert main(second) == 0
     err = capsys.readouterr().err
     assert err.count("done     #") == 2 and "2 done, 2 skipped" in err, err
-    ran = sorted(p.relative_to(tmp_path / "machine2").as_posix() for p in (tmp_path / "machine2").glob(f"{LBF}/*/seed*"))
+    ran = sorted(p.relative_to(tmp_path / "machine2").as_posix()
+                 for p in (tmp_path / "machine2").glob(f"{LBF}/*/seed*"))
     assert ran == [f"{LBF}/qmix+dsr=2,4/seed1", f"{LBF}/qmix+sight=4/seed1"]
     assert len(discover(results)) == 4 and all(r.finished for r in discover(results))
     assert json.loads((results / "sweep_rec.json").read_text())["runs"][-1]["state"] == "done"

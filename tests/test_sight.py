@@ -19,21 +19,27 @@ def test_swucb_hand_worked_sequence():
     # ranges 3, 6, 9; c = 1; window w = 4; return_scale 2 (returns are halved before use)
     ucb = SlidingWindowUCB([3, 6, 9], c=1.0, window=4, return_scale=2.0)
     # untried ranges first, in the order given
-    assert ucb.select() == 3; ucb.update(3, 2.0)    # window: (3: 1.0)
-    assert ucb.select() == 6; ucb.update(6, 0.0)    # (3: 1.0) (6: 0.0)
-    assert ucb.select() == 9; ucb.update(9, 1.0)    # (3: 1.0) (6: 0.0) (9: 0.5)
+    assert ucb.select() == 3
+    ucb.update(3, 2.0)                              # window: (3: 1.0)
+    assert ucb.select() == 6
+    ucb.update(6, 0.0)                              # (3: 1.0) (6: 0.0)
+    assert ucb.select() == 9
+    ucb.update(9, 1.0)                              # (3: 1.0) (6: 0.0) (9: 0.5)
     # e = 3, all N = 1: scores = mean + sqrt(log 3 / 1) = [1, 0, 0.5] + 1.0481
     b = math.sqrt(math.log(3))
     assert ucb.scores() == pytest.approx([1 + b, 0 + b, 0.5 + b])
-    assert ucb.select() == 3; ucb.update(3, 0.0)    # window full: (3: 1) (6: 0) (9: .5) (3: 0)
+    assert ucb.select() == 3
+    ucb.update(3, 0.0)                              # window full: (3: 1) (6: 0) (9: .5) (3: 0)
     # e = 4: means [0.5, 0, 0.5], N [2, 1, 1]: bonus sqrt(log 4 / N)
     l4 = math.log(4)
     assert ucb.scores() == pytest.approx([0.5 + math.sqrt(l4 / 2), math.sqrt(l4), 0.5 + math.sqrt(l4)])
-    assert ucb.select() == 9; ucb.update(9, 2.0)    # evicts (3: 1): (6: 0) (9: .5) (3: 0) (9: 1)
+    assert ucb.select() == 9
+    ucb.update(9, 2.0)                              # evicts (3: 1): (6: 0) (9: .5) (3: 0) (9: 1)
     # e = 5, min(e, w) = 4: means [0, 0, 0.75], N [1, 1, 2]
     assert ucb.scores() == pytest.approx([math.sqrt(l4), math.sqrt(l4), 0.75 + math.sqrt(l4 / 2)])
     assert ucb.stats() == {3.0: (0.0, 1), 6.0: (0.0, 1), 9.0: (0.75, 2)}
-    assert ucb.select() == 9; ucb.update(9, 0.0)    # evicts (6: 0): (9: .5) (3: 0) (9: 1) (9: 0)
+    assert ucb.select() == 9
+    ucb.update(9, 0.0)                              # evicts (6: 0): (9: .5) (3: 0) (9: 1) (9: 0)
     # 6 has left the window: it is untried again, so it goes first
     assert ucb.stats()[6.0][1] == 0
     assert math.isinf(ucb.scores()[1])

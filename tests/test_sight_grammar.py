@@ -205,7 +205,8 @@ def test_the_cli_and_a_method_say_the_same_thing_in_one_grammar():
     (dict(schedule="0,2"), r"--schedule: .*positive and finite, got \[0.0, 2.0\]"),
     (dict(sight="abc"), r"--sight: expected one positive number \(e.g. 9\), got 'abc'"),
     (dict(sight="3,6"), r"--sight: expected one positive number \(e.g. 9\), got '3,6'"),
-    (dict(sight="9", dsr="3,6,12"), r"--sight 9 with --dsr: the setting's sight 9 must be the set's largest range \(12\)"),
+    (dict(sight="9", dsr="3,6,12"),
+     r"--sight 9 with --dsr: the setting's sight 9 must be the set's largest range \(12\)"),
     (dict(per_type=["marine:3,6"]), r"--dsr-per-type: expected GROUP=D1,D2,.. .*got 'marine:3,6'"),
     (dict(per_type=["marine=3", "marine=6"]), r"--dsr-per-type: group marine is given twice"),
     (dict(dsr="3,6", controller="ucb"), r"--controller: expected one of swucb, ducb, .*, got 'ucb'"),
@@ -213,7 +214,8 @@ def test_the_cli_and_a_method_say_the_same_thing_in_one_grammar():
     (dict(dsr="3,6", cost="area", cost_lambda=-1.0), r"--cost-lambda: expected a number >= 0, got '-1.0'"),
     (dict(dsr="3,6", ucb_window=0), r"--ucb-window: out of range \(ucb_window must be a positive integer, got 0\)"),
     (dict(dsr="3,6", ucb_c=-1.0), r"--ucb-c: out of range \(ucb_c must be >= 0, got -1.0\)"),
-    (dict(dsr="3,6", schedule="3,6"), r"give one of --dsr, --dsr-per-type or --schedule, not both \(--dsr and --schedule\)"),
+    (dict(dsr="3,6", schedule="3,6"),
+     r"give one of --dsr, --dsr-per-type or --schedule, not both \(--dsr and --schedule\)"),
     (dict(dsr="3,6", joint=True), r"--dsr-joint needs --dsr-per-type"),
 ])
 def test_bad_cli_sight_flags_name_the_flag_value_and_expectation(flags, message):
@@ -243,7 +245,8 @@ def test_bad_method_strings_name_the_part_value_and_expectation(method, message)
 
 
 @pytest.mark.parametrize("block, message", [
-    ({"mode": "dsr", "ranges": [3.0, 6.0], "controller": "ducb", "ducb_gamma": 2.0}, r"ducb_gamma must be in \(0, 1\], got 2.0"),
+    ({"mode": "dsr", "ranges": [3.0, 6.0], "controller": "ducb", "ducb_gamma": 2.0},
+     r"ducb_gamma must be in \(0, 1\], got 2.0"),
     ({"mode": "dsr", "ranges": [3.0, 6.0], "controller": "swucb", "halving_budget": 0},
      "halving_budget must be a positive number of episodes, got 0"),
     ({"mode": "dsr", "ranges": [3.0, 3.0]}, r"sight ranges must be distinct, got \[3.0, 3.0\]"),

@@ -139,7 +139,8 @@ def test_front_on_known_numbers(tmp_path):
         # the second half of training (steps >= 15) chose 4 and 6: mean range 5
         Setting("lbf", "qmix+dsr+cost=range+lambda=0.01", [_run("qmix+dsr+cost=range+lambda=0.01", 0, 0.6,
                                                                  [8, 8, 4, 6])]),
-        Setting("lbf", "qmix+dsr+cost=range+lambda=0.1", [_run("qmix+dsr+cost=range+lambda=0.1", 0, 0.1, [2, 2, 3, 3])]),
+        Setting("lbf", "qmix+dsr+cost=range+lambda=0.1", [_run("qmix+dsr+cost=range+lambda=0.1", 0, 0.1,
+                                                                [2, 2, 3, 3])]),
     ]
     rows = {r["method"]: r for r in front_rows(settings, "test/return_mean")}
     assert rows["qmix+sight=2"]["mean"] == pytest.approx(0.3) and rows["qmix+sight=2"]["std"] == pytest.approx(0.1)
@@ -201,7 +202,8 @@ def test_other_controllers_are_compared_with_the_papers_dsr():
 def test_rising_constants_reach_the_run_from_settings():
     cfg = build_config(RunSpec("lbf-10x10-4p-2f-coop", "mappo+sight=10+dsr+controller=progress", 0, 1000,
                                (("sight.progress_window", 50), ("sight.progress_epsilon", 0.2))))
-    assert (cfg.sight.controller, cfg.sight.settings.progress_window, cfg.sight.settings.progress_epsilon) == ("progress", 50, 0.2)
+    assert (cfg.sight.controller, cfg.sight.settings.progress_window,
+            cfg.sight.settings.progress_epsilon) == ("progress", 50, 0.2)
     assert cfg.sight.ranges == (2, 4, 6, 8, 10) and cfg.sight.variant() == "dsr2-4-6-8-10_progressk50e0.2"
     cfg = build_config(RunSpec("lbf-10x10-4p-2f-coop", "mappo+sight=10+dsr+controller=rising", 0, 1000,
                                (("sight.rising_sigma", 0.5),)))

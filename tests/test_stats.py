@@ -85,7 +85,8 @@ def test_report_has_the_statistics_section(tmp_path):
     # over training: the test points after the first (here just the final one: the first is at step 50)
     assert "Mean win_rate over training" in text
     import csv
-    early = [r for r in csv.DictReader((tmp_path / "report" / "statistics.csv").open()) if r["score"] == "mean_over_training"]
+    early = [r for r in csv.DictReader((tmp_path / "report" / "statistics.csv").open())
+             if r["score"] == "mean_over_training"]
     assert {r["method"]: float(r["iqm"]) for r in early}["qmix+sight=9+dsr"] == pytest.approx((0.5 + 0.7 + 0.8) / 3)
     rows = (tmp_path / "report" / "improvement.csv").read_text().splitlines()
     assert rows[0].startswith("scenario,metric,x,y,p") and len(rows) == 3

@@ -301,7 +301,8 @@ def test_report_table1_on_known_numbers(tmp_path, capsys):
     assert set(rows) == {"lbf-10x10-4p-2f-6s", "8m_vs_9m-9s"}
     r = rows["lbf-10x10-4p-2f-6s"]
     assert r["env"] == "LBF" and r["metric"] == "return_mean" and r["trainer"] == "qmix" and r["d"] == 6
-    assert r["without_dsr_mean"] == pytest.approx(0.5) and r["without_dsr_std"] == pytest.approx(np.std([0.2, 0.4, 0.9]))
+    assert (r["without_dsr_mean"] == pytest.approx(0.5)
+            and r["without_dsr_std"] == pytest.approx(np.std([0.2, 0.4, 0.9])))
     assert r["with_dsr_mean"] == pytest.approx(0.6) and r["with_dsr_std"] == pytest.approx(np.std([0.5, 0.7, 0.6]))
     assert r["best"] == "w/ DSR" and r["with_dsr_seeds"] == 3
     s = rows["8m_vs_9m-9s"]

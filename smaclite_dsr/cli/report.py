@@ -32,8 +32,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--title", help="the report's title (default: the folder's name)")
     parser.add_argument("--note", action="append", default=[], metavar="TEXT",
                         help="a paragraph at the top of report.md (repeatable): the command, machine, wall time")
-    parser.add_argument("--metric", metavar="TAG", help="test metric of the results table and curves, e.g. "
-                                                        "test/return_mean (default: win rate on SMAC maps, else return)")
+    parser.add_argument("--metric", metavar="TAG",
+                        help="test metric of the results table and curves, e.g. "
+                             "test/return_mean (default: win rate on SMAC maps, else return)")
     parser.add_argument("--seeds", type=int, metavar="N",
                         help="seeds each setting should have, where no sweep plan says (default: the most found)")
 

@@ -82,7 +82,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     keys = config_mod.known_keys()
     width = max(map(len, keys))
     parser.epilog = ("settings for --set KEY=VALUE (every trainer's; `smaclite-train SCENARIO TRAINER -h` shows "
-                     "one trainer's with their values):\n" + "\n".join(f"  {k:<{width}}  {doc}" for k, doc in keys.items()))
+                     "one trainer's with their values):\n"
+                     + "\n".join(f"  {k:<{width}}  {doc}" for k, doc in keys.items()))
 
 
 def _yaml(value) -> str:

@@ -52,7 +52,8 @@ def check_sight_range(d: Any, max_sight_range: float, who: str = "sight range", 
     """
     if d is None or isinstance(d, (str, bytes, bool, np.bool_)):
         raise ValueError(f"{who} must be a number or a list of numbers, got {shown(d)}")
-    if isinstance(d, (list, tuple)) and any(isinstance(x, (bool, np.bool_)) for x in np.ravel(np.asarray(d, dtype=object))):
+    if isinstance(d, (list, tuple)) and any(isinstance(x, (bool, np.bool_))
+                                            for x in np.ravel(np.asarray(d, dtype=object))):
         raise ValueError(f"{who} must be numbers (not bool values), got {shown(d)}")
     above = f"{who} {shown(d)} is above this environment's maximum sight range {max_sight_range:g}"
     try:

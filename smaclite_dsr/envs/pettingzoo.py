@@ -86,7 +86,8 @@ class PettingZooEnv(ParallelEnv):
             a = actions[agent]
             if isinstance(a, np.ndarray) and a.shape == ():
                 a = a[()]
-            if isinstance(a, (bool, np.bool_)) or not isinstance(a, (int, np.integer)) or not 0 <= a < self._act_space.n:
+            if (isinstance(a, (bool, np.bool_)) or not isinstance(a, (int, np.integer))
+                    or not 0 <= a < self._act_space.n):
                 raise ValueError(f"{agent}: an action is an integer in 0..{self._act_space.n - 1}, got {a!r}")
             acts[i] = a
         return acts

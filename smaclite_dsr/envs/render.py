@@ -7,8 +7,8 @@ for its type (air units as rings, the dead as grey crosses), health and shield b
 unit that fired during the step to its target (yellow from agents, orange from enemies) and from every
 healer that healed to its patient (green), and a legend. The frame is read from the simulator's
 arrays only, so `env.render()` needs no history: a unit fired during the last step when its weapon
-cooldown was restarted within the step's `LOOPS_PER_STEP` loops (units whose cooldown is shorter than a step show a line only while the
-cooldown runs; a unit killed during the step shows none).
+cooldown was restarted within the step's `LOOPS_PER_STEP` loops (units whose cooldown is shorter
+than a step show a line only while the cooldown runs; a unit killed during the step shows none).
 """
 from __future__ import annotations
 

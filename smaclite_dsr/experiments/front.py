@@ -2,9 +2,10 @@
 cost, the mean squared range) across sensing-cost weights lambda and fixed ranges, per scenario.
 
 A point is a setting (scenario x method): x is the mean over its seeds of the mean range of the
-training episodes in the second half of training (from the runs' per-interval records; where a controller has settled; the mean over
-agents for per-agent ranges), y the mean ± std over seeds of the final test value. A point is on the
-front when no other point has at least its performance at no more range (and is better in one).
+training episodes in the second half of training (from the runs' per-interval records; where a
+controller has settled; the mean over agents for per-agent ranges), y the mean ± std over seeds of
+the final test value. A point is on the front when no other point has at least its performance at
+no more range (and is better in one).
 A scenario gets a front when it compares at least two fixed ranges or has a method with a cost.
 Numbers (`front_rows`) are kept apart from the figure (`plot_front`).
 """

@@ -67,7 +67,8 @@ def write_report(settings: Sequence[Setting], folder: str | Path, title: str,
             all_rows += table_rows(group_, gen, expected_seeds)
             gen_curves = figures.plot_curves(group_, gen, folder / f"{scenario}_gen_curves.png",
                                      title=f"{scenario}: on the test sizes (generalisation)")
-            lines += [f"### {scenario} on its test sizes (generalisation)", "", f"![learning curves]({gen_curves.name})", ""]
+            lines += [f"### {scenario} on its test sizes (generalisation)", "",
+                      f"![learning curves]({gen_curves.name})", ""]
             stat_lines, methods, pairs = statistics_section(group_, gen, folder, suffix="_gen")
             lines += stat_lines
             stat_rows += methods
@@ -166,8 +167,8 @@ def paper_section(settings: Sequence[Setting], folder: Path, expected=None) -> l
              "Final test value (the last test point of each seed: return on LBF and RWARE, win rate on SMAC), "
              "mean ± std over seeds; the higher mean in bold. w/ DSR is SW-UCB over the paper's set ending at d. "
              "The last two columns are the paper's Table 1 (QMIX, 5 seeds), where it has the row.",
-             "", md_path.read_text(), f"(also as [{csv_path.name}]({csv_path.name}))", "", "Learning curves per setting:",
-             ""]
+             "", md_path.read_text(), f"(also as [{csv_path.name}]({csv_path.name}))", "",
+             "Learning curves per setting:", ""]
     for row in rows:
         cells = [row.cells[c] for c in PAPER_COLUMNS if c in row.cells]
         name = f"setting_{row.setting}_{row.trainer}.png".replace("/", "_")

@@ -47,7 +47,8 @@ def build_config(spec: RunSpec):
     scen = load_scenario(spec.scenario)
     # the method owns mode, ranges, groups, controller and cost (over the settings); the constants come
     # from the settings (+ucb_c=, --set sight.ucb_c=, sight.progress_window, ...)
-    sight = {f"sight.{k}": v for k, v in method.sight_items(scen.kind, scen.sight_range, agent_unit_types(scen)).items()}
+    sight = {f"sight.{k}": v
+             for k, v in method.sight_items(scen.kind, scen.sight_range, agent_unit_types(scen)).items()}
     cfg = config_mod.resolve_config(spec.scenario, method.trainer, {**method.sets, **dict(spec.sets)},
                                     {"seed": spec.seed, "t_max": spec.t_max, **sight}, f"method {spec.method!r}")
     return resolve_sight(cfg)
@@ -73,7 +74,8 @@ def execute(spec: RunSpec, out: str | Path, results: str | Path | None = None) -
             if run_dir.exists():
                 shutil.rmtree(run_dir)  # a run that died before its first checkpoint starts over
         result = train(cfg, run_dir, resume=state == "partial", progress=False)
-        files.write_atomic([(run_dir / DONE_FILE, json.dumps({"t_max": spec.t_max, "result": result}, indent=1).encode())])
+        files.write_atomic([(run_dir / DONE_FILE,
+                             json.dumps({"t_max": spec.t_max, "result": result}, indent=1).encode())])
         keep_record(spec, out, results)
         return {**record, "state": "resumed" if state == "partial" else "done", "result": result,
                 "seconds": time.time() - t0}
@@ -107,7 +109,8 @@ def run_all(specs: Iterable[RunSpec], out: str | Path, workers: int | None = Non
         raise ValueError(f"backend must be 'local' or 'ray', got {backend!r}")
     progress = SweepProgress(specs, out, stream, labels, results=results)
     if backend == "local" and any(_kind(scenario) in kernel_cache.KINDS for scenario in {s.scenario for s in specs}):
-        kernel_cache.compile_with_notice(progress.stream)  # once here, so the workers load the cache rather than each compile
+        # once here, so the workers load the cache rather than each compile
+        kernel_cache.compile_with_notice(progress.stream)
     records: dict[int, dict[str, Any]] = {}
     for i, spec in enumerate(specs):  # finished runs are skipped here, without starting a worker
         if run_state(spec, out, results) == "done":
@@ -116,7 +119,8 @@ def run_all(specs: Iterable[RunSpec], out: str | Path, workers: int | None = Non
             progress.end(spec, records[i])
     pending = [(i, spec) for i, spec in enumerate(specs) if i not in records]
     if backend == "ray" and pending:
-        for (i, _), rec in zip(pending, run_on_ray([spec for _, spec in pending], out, address, progress, execute_dict, results)):
+        for (i, _), rec in zip(pending, run_on_ray([spec for _, spec in pending], out, address, progress,
+                                                   execute_dict, results)):
             records[i] = rec
     if backend == "local" and pending:
         _run_local(specs, pending, records, out, max(1, workers or os.cpu_count() or 1), progress, results)
@@ -153,7 +157,9 @@ def _run_local(specs: list[RunSpec], pending: list[tuple[int, RunSpec]], records
             while pending and len(running) < workers:
                 i, spec = pending.pop(0)
                 reader, writer = ctx.Pipe(duplex=False)
-                proc = ctx.Process(target=_worker, args=(asdict(spec), str(out), None if results_dir is None else str(results_dir), writer), daemon=False)
+                proc = ctx.Process(target=_worker, args=(asdict(spec), str(out),
+                                                         None if results_dir is None else str(results_dir), writer),
+                                   daemon=False)
                 progress.start(spec)
                 proc.start()
                 writer.close()  # the child holds the writing end: EOF on the reader when it dies

@@ -85,7 +85,8 @@ class SweepProgress:
         return f"{self.labels[spec.name]} " if spec.name in self.labels else ""
 
     def start(self, spec: RunSpec, verb: str = "start") -> None:
-        print(f"[{self.finished}/{self.total}] {verb} {self.label(spec)}{spec.name} ({run_state(spec, self.out, self.results)}, "
+        print(f"[{self.finished}/{self.total}] {verb} {self.label(spec)}{spec.name} "
+              f"({run_state(spec, self.out, self.results)}, "
               f"t_max {spec.t_max:,})",
               file=self.stream, flush=True)
 
@@ -102,5 +103,6 @@ class SweepProgress:
             detail = (f"win rate {r['test/win_rate']:.3f}" if "test/win_rate" in r
                       else f"return {r.get('test/return_mean', float('nan')):.3f}")
         eta_text = f"{eta / 60:.1f} min" if eta == eta else "-"
-        print(f"[{self.finished}/{self.total}] {rec['state']:<8} {self.label(spec)}{spec.name} in {rec['seconds']:.0f}s {detail} "
+        print(f"[{self.finished}/{self.total}] {rec['state']:<8} {self.label(spec)}{spec.name} "
+              f"in {rec['seconds']:.0f}s {detail} "
               f"| eta {eta_text}", file=self.stream, flush=True)

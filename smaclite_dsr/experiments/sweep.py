@@ -296,8 +296,9 @@ def write_plan(exp: Experiment, runs: Sequence[PlannedRun], out: str | Path, sca
         except (OSError, ValueError):
             old = {}
     for r in runs:
-        old[r.name] = {**old.get(r.name, {}), "index": r.index, "name": r.name, "group": r.group, "scenario": scenario_label(r.spec.scenario),
-                       "method": r.spec.method, "seed": r.spec.seed, "t_max": r.spec.t_max}
+        old[r.name] = {**old.get(r.name, {}), "index": r.index, "name": r.name, "group": r.group,
+                       "scenario": scenario_label(r.spec.scenario), "method": r.spec.method, "seed": r.spec.seed,
+                       "t_max": r.spec.t_max}
     plan = {"experiment": exp.name, "file": exp.source, "description": exp.description, "scale": scale,
             "runs": sorted(old.values(), key=lambda r: r["index"])}
     path.write_text(json.dumps(plan, indent=1))

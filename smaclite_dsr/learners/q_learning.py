@@ -12,9 +12,10 @@ network call for all agents of all envs), then one training step on a batch of w
 
 `terminated` is 1 only at true terminals, so a timeout bootstraps. With `skip_padding` (the default)
 the agent network runs on real steps only (`nets.packed_gru`) and the mixers only on real
-transitions (`padding`): the same loss and gradients, less work on the zero-padded ends of short episodes.
-Target networks are hard copies, refreshed every `target_update_interval` episodes. The learner knows nothing of environments or of
-sight ranges: a batch is just observations, states, masks, actions and rewards.
+transitions (`padding`): the same loss and gradients, less work on the zero-padded ends of short
+episodes. Target networks are hard copies, refreshed every `target_update_interval` episodes. The
+learner knows nothing of environments or of sight ranges: a batch is just observations, states,
+masks, actions and rewards.
 """
 from __future__ import annotations
 
@@ -154,7 +155,8 @@ class QLearner:
     @torch.no_grad()
     def act(self, acting: Acting, inputs: dict[str, np.ndarray], avail: np.ndarray, t_env: int, test_mode: bool,
             rng: np.random.Generator) -> np.ndarray:
-        """inputs["obs"] [n_envs, n_agents, obs_dim], avail [n_envs, n_agents, n_actions] -> actions [n_envs, n_agents]."""
+        """inputs["obs"] [n_envs, n_agents, obs_dim], avail [n_envs, n_agents, n_actions]
+        -> actions [n_envs, n_agents]."""
         obs = inputs["obs"]
         n_envs = obs.shape[0]
         obs_t = torch.as_tensor(obs, device=self.device)

@@ -6,4 +6,5 @@ from smaclite_dsr.nets.mixers import MIXERS, MixerDims
 from smaclite_dsr.nets.qmix import QMixer
 from smaclite_dsr.nets.vdn import VDNMixer
 
-__all__ = ["AGENTS", "CRITICS", "GRUAgent", "MIXERS", "MixerDims", "MLPAgent", "ObservationCritic", "QMixer", "StateCritic", "VDNMixer"]
+__all__ = ["AGENTS", "CRITICS", "GRUAgent", "MIXERS", "MixerDims", "MLPAgent", "ObservationCritic", "QMixer",
+           "StateCritic", "VDNMixer"]

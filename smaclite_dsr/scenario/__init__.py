@@ -6,7 +6,8 @@ from smaclite_dsr.scenario.loader import known_scenarios, load_scenario, registe
 register_kind("combat", parse_combat)
 register_kind("dynamic_team", parse_dynamic)
 
-__all__ = ["CombatScenario", "DynamicTeamScenario", "UnitGroup", "known_scenarios", "load_scenario", "register_kind", "scenario_label", "scenario_path"]
+__all__ = ["CombatScenario", "DynamicTeamScenario", "UnitGroup", "known_scenarios", "load_scenario", "register_kind",
+           "scenario_label", "scenario_path"]
 
 from smaclite_dsr.scenario.grid import LBFScenario, RWAREScenario, parse_lbf, parse_rware  # noqa: E402
 

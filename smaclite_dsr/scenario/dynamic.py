@@ -114,8 +114,9 @@ def parse_dynamic(data: dict, source: str) -> DynamicTeamScenario:
         for t in types:
             g.check(t in unit_types, "types", f"unit types listed in unit_types {list(unit_types)}", t)
         lo_hi = g.raw("size")
-        ok = (isinstance(lo_hi, list) and len(lo_hi) == 2 and all(isinstance(v, int) and not isinstance(v, bool)
-                                                                  for v in lo_hi) and 0 <= lo_hi[0] <= lo_hi[1] <= MAX_TEAM)
+        ok = (isinstance(lo_hi, list) and len(lo_hi) == 2
+              and all(isinstance(v, int) and not isinstance(v, bool) for v in lo_hi)
+              and 0 <= lo_hi[0] <= lo_hi[1] <= MAX_TEAM)
         g.check(ok, "size", f"[min, max] integers with 0 <= min <= max <= {MAX_TEAM}", lo_hi)
         g.done()
         groups.append(CompositionGroup(tuple(types), (lo_hi[0], lo_hi[1])))
@@ -126,8 +127,9 @@ def parse_dynamic(data: dict, source: str) -> DynamicTeamScenario:
 
     def sizes(key):
         v = f.raw(key)
-        f.check(isinstance(v, list) and v and all(isinstance(x, int) and not isinstance(x, bool) and 1 <= x <= MAX_TEAM
-                                                  for x in v), key, f"a non-empty list of team sizes in 1..{MAX_TEAM}", v)
+        f.check(isinstance(v, list) and v
+                and all(isinstance(x, int) and not isinstance(x, bool) and 1 <= x <= MAX_TEAM for x in v),
+                key, f"a non-empty list of team sizes in 1..{MAX_TEAM}", v)
         return tuple(sorted(set(v)))
 
     train, test = sizes("train_sizes"), sizes("test_sizes")

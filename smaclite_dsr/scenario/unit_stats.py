@@ -50,8 +50,8 @@ def parse_unit(name: str, f: Fields, base: UnitType | None = None) -> UnitType:
         f.check(h in ("ground", "air"), "hits", "a list of 'ground' and/or 'air'", hits)
     unit = UnitType(
         name=name, hp=hp, shield=num("shield", 0.0), armor=num("armor", 0.0), damage=num("damage"),
-        attacks=f.int("attacks", base.attacks if base else 1, min=1, max=MAX_ATTACKS), bonus=bonus, cooldown=num("cooldown"),
-        range=num("range"), speed=num("speed"), radius=num("radius", positive=True),
+        attacks=f.int("attacks", base.attacks if base else 1, min=1, max=MAX_ATTACKS), bonus=bonus,
+        cooldown=num("cooldown"), range=num("range"), speed=num("speed"), radius=num("radius", positive=True),
         attributes=tuple(attributes), air=f.bool("air", base.air if base else False),
         hits_ground="ground" in hits, hits_air="air" in hits, heal_rate=num("heal_rate", 0.0),
         energy=num("energy", 0.0), start_energy=num("start_energy", 0.0), beam_width=num("beam_width", 0.0),

@@ -34,8 +34,8 @@ from smaclite_dsr.sight.spec import SightSpec, build_controller, paper_set, spec
 from smaclite_dsr.sight.swucb import SlidingWindowUCB
 from smaclite_dsr.sight.thompson import SlidingWindowThompson
 
-__all__ = ["AgentGroups", "CONTROLLERS", "CostAware", "DiscountedUCB", "EXP3", "FactoredSWUCB", "Fixed", "JointSWUCB",
-           "LearningProgress", "ReturnWindow", "RisingUCB", "Schedule", "SensingCost", "SightController", "SightRequest",
-           "SightSpec", "SlidingWindowThompson", "SlidingWindowUCB", "SuccessiveHalving", "build_controller",
-           "check_ranges", "format_ranges", "format_sight", "paper_set", "parse_per_type", "parse_ranges",
-           "parse_sight", "spec_from_cli"]
+__all__ = ["AgentGroups", "CONTROLLERS", "CostAware", "DiscountedUCB", "EXP3", "FactoredSWUCB", "Fixed",
+           "JointSWUCB", "LearningProgress", "ReturnWindow", "RisingUCB", "Schedule", "SensingCost", "SightController",
+           "SightRequest", "SightSpec", "SlidingWindowThompson", "SlidingWindowUCB", "SuccessiveHalving",
+           "build_controller", "check_ranges", "format_ranges", "format_sight", "paper_set", "parse_per_type",
+           "parse_ranges", "parse_sight", "spec_from_cli"]

@@ -31,7 +31,8 @@ class Fixed:
 
     def load_state_dict(self, state: dict[str, Any]) -> None:
         if state.get("kind") != "fixed" or tuple(state["ranges"]) != self.ranges:
-            raise ValueError(f"saved controller {state.get('kind')} {state.get('ranges')} does not match Fixed({self.d:g})")
+            raise ValueError(f"saved controller {state.get('kind')} {state.get('ranges')} does not match "
+                             f"Fixed({self.d:g})")
         self.window.load_state_dict(state["window"])
 
     def __repr__(self) -> str:

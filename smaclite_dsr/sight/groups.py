@@ -39,8 +39,8 @@ class AgentGroups:
         if orphan.any():
             e, a = map(int, np.argwhere(orphan)[0])
             raise ValueError(f"agent {a} is a {self.unit_type_names[type_ids[e, a]]}, which no per-type sight group "
-                             f"names (groups: {', '.join(self.groups)}); add {self.unit_type_names[type_ids[e, a]]}=D1,D2,.."
-                             f" or agent{a}=D1,D2,..")
+                             f"names (groups: {', '.join(self.groups)}); "
+                             f"add {self.unit_type_names[type_ids[e, a]]}=D1,D2,.. or agent{a}=D1,D2,..")
         return g
 
     def agent_ranges(self, choices: np.ndarray, type_ids: np.ndarray, fill: float) -> np.ndarray:

@@ -113,4 +113,5 @@ class SuccessiveHalving:
         self.window.load_state_dict(state["window"])
 
     def __repr__(self) -> str:
-        return f"SuccessiveHalving({len(self.ranges)} ranges {self.ranges[0]:g}..{self.ranges[-1]:g}, budget={self.budget})"
+        return (f"SuccessiveHalving({len(self.ranges)} ranges {self.ranges[0]:g}..{self.ranges[-1]:g}, "
+                f"budget={self.budget})")

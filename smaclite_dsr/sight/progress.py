@@ -33,7 +33,8 @@ class LearningProgress:
                  seed: int = 0, stats_window: int = 5000):
         self.ranges = check_ranges(ranges)
         if isinstance(window, bool) or not isinstance(window, (int, np.integer)) or window < 2:
-            raise ValueError(f"the progress window K must be an integer >= 2 (a slope needs two returns), got {window!r}")
+            raise ValueError(f"the progress window K must be an integer >= 2 (a slope needs two returns), "
+                             f"got {window!r}")
         if not 0 <= epsilon <= 1:
             raise ValueError(f"the exploration share epsilon must be in [0, 1], got {epsilon!r}")
         if not math.isfinite(return_scale) or return_scale <= 0:

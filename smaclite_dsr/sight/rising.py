@@ -42,7 +42,8 @@ class RisingUCB:
                  window: int = 5000):
         self.ranges = check_ranges(ranges)
         if not 0 < epsilon <= 0.5:
-            raise ValueError(f"the window share epsilon must be in (0, 1/2] (two windows of epsilon N), got {epsilon!r}")
+            raise ValueError(f"the window share epsilon must be in (0, 1/2] (two windows of epsilon N), "
+                             f"got {epsilon!r}")
         if not math.isfinite(sigma) or sigma < 0:
             raise ValueError(f"the noise scale sigma must be >= 0, got {sigma!r}")
         if not math.isfinite(return_scale) or return_scale <= 0:

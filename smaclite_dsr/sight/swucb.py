@@ -81,4 +81,5 @@ class SlidingWindowUCB:
 
     def __repr__(self) -> str:
         ranges = ",".join(f"{d:g}" for d in self.ranges)
-        return f"SlidingWindowUCB([{ranges}], c={self.c:g}, window={self.window.size}, return_scale={self.return_scale:g})"
+        return (f"SlidingWindowUCB([{ranges}], c={self.c:g}, window={self.window.size}, "
+                f"return_scale={self.return_scale:g})")

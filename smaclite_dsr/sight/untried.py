@@ -1,5 +1,6 @@
-"""What the index bandits share (D-UCB, SW Thompson sampling, learning progress, R-ed-UCB): untried ranges go first, the least
-recently selected of them first, so N envs starting together spread over them (as SW-UCB does)."""
+"""What the index bandits share (D-UCB, SW Thompson sampling, learning progress, R-ed-UCB): untried
+ranges go first, the least recently selected of them first, so N envs starting together spread over
+them (as SW-UCB does)."""
 from __future__ import annotations
 
 import numpy as np

@@ -3,10 +3,12 @@
 Each env's playable area is a box, and up to `ENVS_PER_SPACE` boxes sit side by side in one space,
 far enough apart never to touch, so one `space.step` moves every unit of those envs and one batched
 read or write (`pymunk.batch`) moves all their data. (One space for every env of a large batch is
-slower: chipmunk's broad phase over hundreds of moving bodies costs more than a few more calls.) Units are dynamic circle bodies with infinite moment (no spin),
-no elasticity and no friction; ground units collide with ground units and air units with air units.
-The box's walls are a pathing limit applied to the velocities (`combat._keep_inside`). A dead unit keeps its body but its shape filter collides with nothing; bodies are
-never removed mid-episode (removal reorders the batch records).
+slower: chipmunk's broad phase over hundreds of moving bodies costs more than a few more calls.)
+Units are dynamic circle bodies with infinite moment (no spin), no elasticity and no friction;
+ground units collide with ground units and air units with air units. The box's walls are a pathing
+limit applied to the velocities (`combat._keep_inside`). A dead unit keeps its body but its shape
+filter collides with nothing; bodies are never removed mid-episode (removal reorders the batch
+records).
 """
 from __future__ import annotations
 

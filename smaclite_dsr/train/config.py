@@ -180,7 +180,8 @@ def parse_config(data: Mapping[str, Any], source: str) -> TrainConfig:
     sight_values = read_dataclass(SightSpec, s, skip=("settings", "per_type", "cost_table"))
     for entry in CONTROLLERS.values():  # every controller's constants, under their own flat keys
         sight_values.update(read_dataclass(entry.settings, s))
-    sight_values["per_type"] = _read_mapping(s, "per_type", "a mapping of group (unit type or agent<i>) -> list of ranges",
+    sight_values["per_type"] = _read_mapping(s, "per_type",
+                                             "a mapping of group (unit type or agent<i>) -> list of ranges",
                                              lambda v: isinstance(v, list) and v and all(_is_number(x) for x in v))
     sight_values["cost_table"] = _read_mapping(s, "cost_table", "a mapping of range -> cost", _is_number,
                                                key_ok=_is_number)

@@ -18,7 +18,8 @@ from smaclite_dsr.sim import UnitTable
 
 def _max_reward(table: UnitTable, enemy_types: np.ndarray) -> float:
     """SMAC's max_reward: 10 per kill + 200 for the win + all enemies' hp and shields."""
-    return len(enemy_types) * REWARD_DEATH + REWARD_WIN + float((table.hp[enemy_types] + table.shield[enemy_types]).sum())
+    return (len(enemy_types) * REWARD_DEATH + REWARD_WIN
+            + float((table.hp[enemy_types] + table.shield[enemy_types]).sum()))
 
 
 class FixedRoster:
