@@ -14,6 +14,8 @@
 #   MMM2, this config:            win 0.00 at 0.6M, return 9.0 (stopped there).
 #   8m_vs_9m, EPyMARL's MAPPO values (lr 5e-4, entropy_coef 0.01): return 8.35 at 0.6M, win 0.00 (no
 #                                 better than this config at the same step; see the report for its end).
+# Each pilot: smaclite-train MAP mappo --sight 9 --seed 100 --t-max 2000000 --set standardise_rewards=true
+# test_episodes=50 test_interval=100000 log_interval=100000 (plus lr=0.0005 entropy_coef=0.01 for the second).
 # No pilot reached the issue's win rate of 0.5 within its cap of 2M steps, so the budget is the cap,
 # 2M steps, and the study's metric is the test return (the report gives the win rate too): MAPPO
 # learns 8m_vs_9m's return here (1.7 at the start, 10.4 at 2M) but rarely wins it at this budget.
