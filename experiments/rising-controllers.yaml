@@ -10,8 +10,8 @@
 #   schedule=2,4,6,8,10                the hand schedule over equal fifths
 #   sight=6                            the best fixed range of the CPU study
 #
-# The new controllers' constants are the package defaults (their settings dataclasses in sight/registry.py), chosen before any
-# run of this study on the synthetic rising streams only (smaclite_dsr/sight/streams.py: `rising` and
+# The new controllers' constants are the package defaults (their settings dataclasses in
+# sight/registry.py), chosen before any run of this study on the synthetic rising streams only (smaclite_dsr/sight/streams.py: `rising` and
 # `late`, 5000 episodes, 10 selected together as MAPPO's 10 parallel envs, noise 0.1 and 0.3), never on
 # this task: the smallest sum of regrets over the two streams and two noise levels, over a grid of
 # K in {50, 100, 200, 400} x epsilon in {0.05, 0.1, 0.2} (progress) and epsilon in {0.1, 0.25, 0.5} x
