@@ -3,6 +3,7 @@ import numpy as np
 import pytest
 
 import smaclite_dsr
+from smaclite_dsr.envs.policies import POLICIES
 from smaclite_dsr.scenario import load_scenario
 from smaclite_dsr.validate import ConfigError
 
@@ -133,3 +134,39 @@ def test_bad_dynamic_file(tmp_path):
                  "unit_types: [stalker]\n")
     with pytest.raises(ConfigError, match=r"field 'train_sizes': expected team sizes that the groups can make"):
         load_scenario(p)
+
+
+def test_enemy_handicap_takes_units_from_the_scripted_side_only():
+    env = smaclite_dsr.make_vec_env("dt-MMM", 64, seed=2, enemy_handicap=2)
+    sym = smaclite_dsr.make_vec_env("dt-MMM", 64, seed=2)
+    env.reset()
+    sym.reset()
+    w, A = env.world, env.n_agents
+    allies, enemies = w.alive[:, :A].sum(axis=1), w.alive[:, A:].sum(axis=1)
+    assert (enemies == allies - 2).all()
+    # the allies are the symmetric env's: the handicap draws after the composition and the spawn
+    np.testing.assert_array_equal(w.alive[:, :A], sym.world.alive[:, :A])
+    np.testing.assert_array_equal(w.type_id[:, :A], sym.world.type_id[:, :A])
+    # every enemy side keeps a unit that can attack (a team of marauder + 2 medivacs keeps the marauder)
+    healer = env.table.healer[w.type_id[:, A:]]
+    assert ((w.alive[:, A:] & ~healer).sum(axis=1) >= 1).all()
+    # the units taken out count as dead: the scripted heuristic that wins few symmetric battles wins most here
+    assert _focus_fire_win_rate(env) > 0.6 > _focus_fire_win_rate(sym) + 0.2
+
+
+def _focus_fire_win_rate(env) -> float:
+    policy, won, done = POLICIES["focus_fire"](), np.zeros(env.n_envs, bool), np.zeros(env.n_envs, bool)
+    env.reset()
+    while not done.all():
+        _, terminated, infos = env.step(policy(env))
+        for e in np.flatnonzero(terminated & ~done):
+            won[e] = infos[e]["episode"]["battle_won"]
+        done |= terminated
+    return float(won.mean())
+
+
+def test_enemy_handicap_must_leave_the_smallest_team_a_unit():
+    with pytest.raises(ConfigError, match=r"field 'enemy_handicap': expected fewer units than the smallest team \(3\)"):
+        load_scenario("dt-sz", enemy_handicap=3)
+    with pytest.raises(ConfigError, match=r"field 'enemy_handicap': expected an integer >= 0"):
+        load_scenario("dt-sz", enemy_handicap=-1)

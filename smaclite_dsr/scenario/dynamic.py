@@ -11,10 +11,15 @@ drawn each episode uniformly over the allowed compositions, on an open map.
     test_sizes: [3, 4, 5]                    # ... and of test episodes (CAMA's default tests on [6, 7, 8])
     spawn: {separation: 14, jitter: 1.0}     # team centres 7 either side of the map centre, random angle
     unit_types: [stalker, zealot]
+    enemy_handicap: 0                        # the scripted side fields this many fewer units (default 0)
 
 Compositions are the Cartesian product over groups of the multisets of each group's types
 (`combinations_with_replacement`), kept when the team size is allowed (REFIL's `symmetric_armies`
-with CAMA's `constrain_num`); arrays are padded to the largest allowed team.
+with CAMA's `constrain_num`); arrays are padded to the largest allowed team. `enemy_handicap: k`
+removes k of the composition's units from the scripted side each episode, at random (SMAC's
+`5m_vs_6m` asymmetry the other way round): REFIL's families are symmetric (k = 0), and a learner that
+plays as well as the scripted side wins only about a third of their battles, so a small handicap gives
+a task that a CPU budget can learn.
 """
 from __future__ import annotations
 
@@ -67,6 +72,7 @@ class DynamicTeamScenario:
     sight_range: float = 9.0
     description: str = ""
     kind: str = "dynamic_team"
+    enemy_handicap: int = 0
 
     def compositions(self, split: str = "train") -> list[tuple[str, ...]]:
         """Every allowed team of the split, as a tuple of unit type names (sorted by type order)."""
@@ -137,10 +143,14 @@ def parse_dynamic(data: dict, source: str) -> DynamicTeamScenario:
     separation = sp.float("separation", 14.0, positive=True, max=MAX_MAP_SIZE)
     jitter = sp.float("jitter", 1.0, min=0.0, max=10.0)
     sp.done()
+    handicap = f.int("enemy_handicap", 0, min=0, max=MAX_TEAM - 1)
+    smallest = min(train + test)
+    f.check(handicap < smallest, "enemy_handicap",
+            f"fewer units than the smallest team ({smallest}), so the scripted side keeps at least one", handicap)
     scen = DynamicTeamScenario(
         name=name, source=source, episode_limit=episode_limit, map_size=size, playable=playable,
         groups=tuple(groups), train_sizes=train, test_sizes=test, separation=separation, jitter=jitter,
-        unit_types=tuple(unit_types), units=table, **parse_common(f))
+        unit_types=tuple(unit_types), units=table, enemy_handicap=handicap, **parse_common(f))
     f.done()
     for split, key in (("train", "train_sizes"), ("test", "test_sizes")):
         comps = scen.compositions(split)

@@ -58,7 +58,9 @@ class DynamicRoster:
     """REFIL's dynamic teams: both sides get one composition, drawn uniformly over the split's
     compositions; units take random slots (REFIL's random tags); the two team centres sit
     `separation / 2` either side of the map centre along a random angle, units on a touching grid
-    around them with a uniform jitter. The scripted side attack-moves to the allies' centre."""
+    around them with a uniform jitter. The scripted side attack-moves to the allies' centre. With
+    `enemy_handicap: k`, k of the scripted side's units, drawn at random, stay out (never one that is
+    the side's last attacker)."""
 
     def __init__(self, scenario: DynamicTeamScenario, table: UnitTable, n_envs: int, split: str):
         self.scenario = scenario
@@ -86,6 +88,7 @@ class DynamicRoster:
         x0, y0, x1, y1 = scenario.playable
         self.centre = np.array([(x0 + x1) / 2, (y0 + y1) / 2])
         self.radius = table.radius
+        self.healer = table.healer
         self.playable = scenario.playable
         self.types = np.zeros((n_envs, 2 * n), dtype=np.int64)
         self.present = np.zeros((n_envs, 2 * n), dtype=bool)
@@ -108,8 +111,19 @@ class DynamicRoster:
                 jitter = rng.uniform(-s.jitter, s.jitter, size=(n, 2)) if s.jitter > 0 else 0.0
                 self.pos[i, sl][slots] = centre + self.comp_offsets[c] + jitter
             self.attack_point[i] = self.centre - half
+            if s.enemy_handicap:
+                self._handicap(rng, i)
         r = self.radius[self.types[:k]]
         x0, y0, x1, y1 = self.playable
         self.pos[:k, :, 0] = np.clip(self.pos[:k, :, 0], x0 + r, x1 - r)
         self.pos[:k, :, 1] = np.clip(self.pos[:k, :, 1], y0 + r, y1 - r)
         return self.types[:k], self.present[:k], self.pos[:k], self.attack_point[:k]
+
+    def _handicap(self, rng: np.random.Generator, i: int) -> None:
+        """Take `enemy_handicap` random units out of row i's scripted side, keeping one attacker."""
+        n = self.n_agents
+        present = np.flatnonzero(self.present[i, n:])
+        attackers = present[~self.healer[self.types[i, n + present]]]
+        keep = rng.choice(attackers)
+        out = rng.choice(present[present != keep], size=self.scenario.enemy_handicap, replace=False)
+        self.present[i, n + out] = False
