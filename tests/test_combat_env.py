@@ -4,7 +4,7 @@ import pytest
 from pettingzoo.test import parallel_api_test
 
 import smaclite_dsr
-from smaclite_dsr.envs.policies import FocusFire, RandomPolicy, StopPolicy
+from smaclite_dsr.envs.policies import FocusFire, RandomPolicy, StopPolicy, play_episodes
 
 
 def placed(scenario="5m_vs_6m", d=9.0, **kw):
@@ -90,13 +90,7 @@ def test_episode_limit_is_a_truncated_loss():
 
 
 def run_episodes(scenario, policy, n, seed=0):
-    env = smaclite_dsr.make_vec_env(scenario, 10, seed=seed)
-    env.reset()
-    done = []
-    while len(done) < n:
-        _, terminated, infos = env.step(policy(env))
-        done += [infos[e]["episode"] for e in np.flatnonzero(terminated)]
-    return done[:n]
+    return play_episodes(smaclite_dsr.make_vec_env(scenario, 10, seed=seed), policy, n)
 
 
 def test_focus_fire_beats_stop_on_3s5z():

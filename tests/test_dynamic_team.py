@@ -3,7 +3,7 @@ import numpy as np
 import pytest
 
 import smaclite_dsr
-from smaclite_dsr.envs.policies import POLICIES
+from smaclite_dsr.envs.policies import POLICIES, play_episodes
 from smaclite_dsr.scenario import load_scenario
 from smaclite_dsr.validate import ConfigError
 
@@ -155,14 +155,7 @@ def test_enemy_handicap_takes_units_from_the_scripted_side_only():
 
 
 def _focus_fire_win_rate(env) -> float:
-    policy, won, done = POLICIES["focus_fire"](), np.zeros(env.n_envs, bool), np.zeros(env.n_envs, bool)
-    env.reset()
-    while not done.all():
-        _, terminated, infos = env.step(policy(env))
-        for e in np.flatnonzero(terminated & ~done):
-            won[e] = infos[e]["episode"]["battle_won"]
-        done |= terminated
-    return float(won.mean())
+    return float(np.mean([ep["battle_won"] for ep in play_episodes(env, POLICIES["focus_fire"](), env.n_envs)]))
 
 
 def test_enemy_handicap_must_leave_the_smallest_team_a_unit():

@@ -66,3 +66,14 @@ class FocusFire:
 
 
 POLICIES = {"random": RandomPolicy, "stop": StopPolicy, "focus_fire": FocusFire}
+
+
+def play_episodes(env, policy, n: int) -> list[dict]:
+    """Reset `env` (a self-resetting VecEnv), play `policy` until `n` episodes have ended; their
+    `info["episode"]` records, in the order they ended."""
+    env.reset()
+    done: list[dict] = []
+    while len(done) < n:
+        _, terminated, infos = env.step(policy(env))
+        done += [infos[e]["episode"] for e in np.flatnonzero(terminated)]
+    return done[:n]

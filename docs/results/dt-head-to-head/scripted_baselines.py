@@ -8,7 +8,7 @@ good as the scripted opponent wins about half its battles and timeouts count as 
 import numpy as np
 
 from smaclite_dsr.envs import make_vec_env
-from smaclite_dsr.envs.policies import POLICIES
+from smaclite_dsr.envs.policies import POLICIES, play_episodes
 
 TASKS = {
     "dt-sz, 1-3 a side": ("dt-sz", dict(groups=[{"types": ["stalker", "zealot"], "size": [1, 8]}],
@@ -26,16 +26,7 @@ TASKS = {
 
 for task, (scenario, overrides) in TASKS.items():
     for name in ("focus_fire", "random", "stop"):
-        env = make_vec_env(scenario, 16, seed=1, **overrides)
-        policy = POLICIES[name]()
-        wins, returns, lengths = [], [], []
-        env.reset()
-        while len(wins) < 64:
-            _, terminated, infos = env.step(policy(env))
-            for i in np.flatnonzero(terminated):
-                ep = infos[i]["episode"]
-                wins.append(ep.get("battle_won", False))
-                returns.append(ep["return"])
-                lengths.append(ep["length"])
+        episodes = play_episodes(make_vec_env(scenario, 16, seed=1, **overrides), POLICIES[name](), 64)
+        wins, returns, lengths = ([ep[k] for ep in episodes] for k in ("battle_won", "return", "length"))
         print(f"{task:<36} {name:<10} win {np.mean(wins):.2f}  return {np.mean(returns):4.1f}  "
               f"length {np.mean(lengths):3.0f}", flush=True)
