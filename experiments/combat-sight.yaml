@@ -28,7 +28,7 @@
 #   smaclite-train sweep experiments/combat-sight.yaml --order seed --workers 2 \
 #       --out ~/smaclite-runs/combat-sight --results docs/results/combat-sight/runs
 #   smaclite-train report docs/results/combat-sight/runs --out docs/results/combat-sight \
-#       --metric test/return_mean
+#       --metric test/return_mean --metric test/win_rate
 #
 # --order seed runs seed 0 of every cell first, so a stopped study leaves equal seed counts per cell.
 # Scheduled after section 2 if time is left (not yet in this file): MMM2 the same way.

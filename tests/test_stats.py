@@ -117,3 +117,31 @@ def test_report_shows_the_generalisation_test(tmp_path):
     assert "| im_qatten+dsr | im_qatten | 1.000 [" in text  # P(dsr > fixed) on the test sizes: every pair
     assert (tmp_path / "report" / "dt-sz_gen_curves.png").is_file()
     assert (tmp_path / "report" / "dt-sz_iqm_gen.png").is_file()
+
+
+def test_report_gives_each_further_metric_its_own_statistics(tmp_path):
+    from smaclite_dsr.experiments.records import discover
+    from smaclite_dsr.experiments.report import write_report
+    from smaclite_dsr.experiments.settings import group
+    from tests.test_experiments import fake_run
+
+    for seed, v in enumerate([0.2, 0.4, 0.9]):
+        fake_run(tmp_path, "8m_vs_9m", "mappo+sight=21", seed, v)
+    for seed, v in enumerate([0.5, 0.7, 0.8]):
+        fake_run(tmp_path, "8m_vs_9m", "mappo+sight=21+dsr", seed, v)
+    report = write_report(group(discover(tmp_path)), tmp_path / "report", "t",
+                          metric=["test/return_mean", "test/win_rate"])
+    text = report.read_text()
+    main, further = text.split("### 8m_vs_9m: win_rate")
+    assert "Interquartile mean of the final return_mean" in main  # the first metric leads
+    assert "Interquartile mean of the final win_rate" in further
+    # P(dsr > fixed) is 6 / 9 on either metric (the returns are the win rates times 20)
+    assert "| mappo+sight=21+dsr | mappo+sight=21 | 0.667 [" in main
+    assert "| mappo+sight=21+dsr | mappo+sight=21 | 0.667 [" in further
+    for png in ("8m_vs_9m_win_rate_curves.png", "8m_vs_9m_iqm_win_rate.png", "8m_vs_9m_improvement_win_rate.png"):
+        assert (tmp_path / "report" / png).stat().st_size > 1000
+    results = (tmp_path / "report" / "results.md").read_text()
+    assert "| 8m_vs_9m | mappo+sight=21 | return_mean | 10.000 ± 5.888 | 3 | complete |" in results
+    assert "| 8m_vs_9m | mappo+sight=21 | win_rate | 0.500 ± 0.294 | 3 | complete |" in results
+    metrics = {r.split(",")[1] for r in (tmp_path / "report" / "statistics.csv").read_text().splitlines()[1:]}
+    assert metrics == {"return_mean", "win_rate"}

@@ -2,6 +2,7 @@
 
   smaclite-train report runs/paper-table1
   smaclite-train report runs/sight-dilemma --out reports/sight-dilemma --title "Sight range dilemma"
+  smaclite-train report runs/combat --metric test/return_mean --metric test/win_rate
 
 Runs are found as RUNS_DIR/<scenario>/<method>/seed<k>/ (what `sweep` and `compare` write). The report
 folder (default RUNS_DIR/report) holds report.md, linking:
@@ -32,9 +33,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--title", help="the report's title (default: the folder's name)")
     parser.add_argument("--note", action="append", default=[], metavar="TEXT",
                         help="a paragraph at the top of report.md (repeatable): the command, machine, wall time")
-    parser.add_argument("--metric", metavar="TAG",
-                        help="test metric of the results table and curves, e.g. "
-                             "test/return_mean (default: win rate on SMAC maps, else return)")
+    parser.add_argument("--metric", metavar="TAG", action="append",
+                        help="test metric of the results table and curves, e.g. test/return_mean "
+                             "(default: win rate on SMAC maps, else return); repeat it to report more "
+                             "metrics, each with its own curves and statistics (the first is the main one)")
     parser.add_argument("--seeds", type=int, metavar="N",
                         help="seeds each setting should have, where no sweep plan says (default: the most found)")
 

@@ -33,21 +33,24 @@ from smaclite_dsr.experiments.tables import (
 
 def write_report(settings: Sequence[Setting], folder: str | Path, title: str,
                  expected_seeds=None, notes: Sequence[str] = (), paper_table: bool = False,
-                 metric: str | None = None) -> Path:
+                 metric: str | Sequence[str] | None = None) -> Path:
     """A report folder: learning curves and range choices per scenario, the results table, report.md;
     with `paper_table`, first the table in the form of the paper's Table 1 (see `paper_rows`), with a
     learning-curve figure per setting; where a scenario compares fixed ranges or sensing costs, the
     front of final performance against mean chosen range (`experiments.front`). `metric`: the test
-    metric of tables and curves (default: win rate on combat maps, else return)."""
+    metric of tables and curves (default: win rate on combat maps, else return), or several: the first
+    is the main one, each other gets its own curves, statistics and results rows (a study that
+    compares return but reports win rate beside it)."""
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
     lines = [f"# {title}", ""] + [part for n in notes for part in (n, "")]  # each note a paragraph
     if paper_table:
         lines += paper_section(settings, folder, expected_seeds)
     all_rows, stat_rows, poi_rows = [], [], []
+    chosen = [metric] if isinstance(metric, str) else list(metric or ())
     for scenario in dict.fromkeys(s.scenario for s in settings):
         group_ = [s for s in settings if s.scenario == scenario]
-        scen_metric = metric or main_metric([r for s in group_ for r in s.runs])
+        scen_metric, *extra = chosen or [main_metric([r for s in group_ for r in s.runs])]
         rows = table_rows(group_, scen_metric, expected_seeds)
         all_rows += rows
         curves = figures.plot_curves(group_, scen_metric, folder / f"{scenario}_curves.png")
@@ -62,14 +65,14 @@ def write_report(settings: Sequence[Setting], folder: str | Path, title: str,
         lines += stat_lines
         stat_rows += methods
         poi_rows += pairs
-        gen = GENERALISATION.get(scen_metric)
-        if gen and any(gen in r.metrics for s in group_ for r in s.runs):  # CAMA's test on larger teams
-            all_rows += table_rows(group_, gen, expected_seeds)
-            gen_curves = figures.plot_curves(group_, gen, folder / f"{scenario}_gen_curves.png",
-                                     title=f"{scenario}: on the test sizes (generalisation)")
-            lines += [f"### {scenario} on its test sizes (generalisation)", "",
-                      f"![learning curves]({gen_curves.name})", ""]
-            stat_lines, methods, pairs = statistics_section(group_, gen, folder, suffix="_gen")
+        for sec_metric, heading, suffix in further_sections(scenario, scen_metric, extra):
+            if not any(sec_metric in r.metrics for s in group_ for r in s.runs):
+                continue
+            all_rows += table_rows(group_, sec_metric, expected_seeds)
+            sec_curves = figures.plot_curves(group_, sec_metric, folder / f"{scenario}{suffix}_curves.png",
+                                             title=heading)
+            lines += [f"### {heading}", "", f"![learning curves]({sec_curves.name})", ""]
+            stat_lines, methods, pairs = statistics_section(group_, sec_metric, folder, suffix=suffix)
             lines += stat_lines
             stat_rows += methods
             poi_rows += pairs
@@ -104,6 +107,22 @@ def improvement_pairs(methods: Sequence[str]) -> list[tuple[str, str]]:
     paper = [m for m in shared if m not in other]
     return ([(x, y) for x in dsr for y in methods if y not in dsr] + [(x, y) for x in per_type for y in shared]
             + [(x, y) for x in other for y in paper])
+
+
+def further_sections(scenario: str, main: str, extra: Sequence[str]) -> list[tuple[str, str, str]]:
+    """(metric, heading, file-name suffix) of each section after the main metric's: the further metrics
+    asked for, then the generalisation twin of each (CAMA's test on larger teams), where it has one."""
+    def name(m: str) -> str:
+        return m.split("/")[-1]
+
+    out = [(m, f"{scenario}: {name(m)}", f"_{name(m)}") for m in extra]
+    for m in [main, *extra]:
+        gen = GENERALISATION.get(m)
+        if gen is not None and m == main:
+            out.append((gen, f"{scenario} on its test sizes (generalisation)", "_gen"))
+        elif gen is not None:
+            out.append((gen, f"{scenario}: {name(gen)} on its test sizes (generalisation)", f"_{name(gen)}"))
+    return out
 
 
 GENERALISATION = {"test/win_rate": "test/gen_win_rate", "test/return_mean": "test/gen_return_mean"}
@@ -178,7 +197,8 @@ def paper_section(settings: Sequence[Setting], folder: Path, expected=None) -> l
 
 
 def write_sweep_report(root: str | Path, folder: str | Path | None = None, title: str | None = None,
-                       notes: Sequence[str] = (), expected_seeds: int | None = None, metric: str | None = None) -> Path:
+                       notes: Sequence[str] = (), expected_seeds: int | None = None,
+                       metric: str | Sequence[str] | None = None) -> Path:
     """The report of every run under `root`: settings a sweep asked for (its OUT/sweep_*.json) but that
     have no run are listed as missing; without a plan, `expected_seeds` (or the seeds found) is the
     count each setting should have."""
