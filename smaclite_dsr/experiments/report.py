@@ -111,18 +111,14 @@ def improvement_pairs(methods: Sequence[str]) -> list[tuple[str, str]]:
 
 def further_sections(scenario: str, main: str, extra: Sequence[str]) -> list[tuple[str, str, str]]:
     """(metric, heading, file-name suffix) of each section after the main metric's: the further metrics
-    asked for, then the generalisation twin of each (CAMA's test on larger teams), where it has one."""
-    def name(m: str) -> str:
-        return m.split("/")[-1]
-
-    out = [(m, f"{scenario}: {name(m)}", f"_{name(m)}") for m in extra]
-    for m in [main, *extra]:
-        gen = GENERALISATION.get(m)
-        if gen is not None and m == main:
-            out.append((gen, f"{scenario} on its test sizes (generalisation)", "_gen"))
-        elif gen is not None:
-            out.append((gen, f"{scenario}: {name(gen)} on its test sizes (generalisation)", f"_{name(gen)}"))
-    return out
+    asked for, then the generalisation twin of each (CAMA's test on larger teams), where it has one; the
+    main metric's twin keeps its short names (`_gen`)."""
+    out = [(m, f"{scenario}: {m.split('/')[-1]}", f"_{m.split('/')[-1]}") for m in extra]
+    if main in GENERALISATION:
+        out.append((GENERALISATION[main], f"{scenario} on its test sizes (generalisation)", "_gen"))
+    twins = [GENERALISATION[m] for m in extra if m in GENERALISATION]
+    return out + [(g, f"{scenario}: {g.split('/')[-1]} on its test sizes (generalisation)", f"_{g.split('/')[-1]}")
+                  for g in twins]
 
 
 GENERALISATION = {"test/win_rate": "test/gen_win_rate", "test/return_mean": "test/gen_return_mean"}
