@@ -1,0 +1,65 @@
+scenario: 8m_vs_9m
+trainer: mappo
+learner: ppo
+seed: 4
+t_max: 2000000
+device: cpu
+torch_threads: 1
+parallel_envs: 10
+timeout_as_terminal: false
+runner: parallel
+overlap_collection: false
+test_interval: 100000
+test_episodes: 50
+test_parallel_envs: 10
+test_generalisation: false
+log_interval: 100000
+save_interval: 100000
+keep_checkpoints: 0
+save_buffer: true
+critic_type: cv_critic
+agent: gru
+hidden_dim: 64
+obs_agent_id: true
+obs_last_action: false
+lr: 0.0003
+gamma: 0.99
+batch_size: 10
+buffer_size: 10
+grad_norm_clip: 10.0
+q_nstep: 5
+epochs: 4
+eps_clip: 0.2
+entropy_coef: 0.001
+target_update_interval_or_tau: 0.01
+standardise_rewards: true
+test_greedy: false
+skip_padding: true
+env_args: {}
+sight:
+  mode: dsr
+  ranges:
+  - 3.0
+  - 6.0
+  - 9.0
+  - 12.0
+  - 15.0
+  - 18.0
+  - 21.0
+  ucb_c: 2.0
+  ucb_window: 5000
+  controller: swucb
+  ducb_gamma: 0.999
+  ts_sigma: 0.3
+  exp3_gamma: 0.1
+  exp3_alpha: 0.001
+  halving_budget: 1000
+  progress_window: 400
+  progress_epsilon: 0.1
+  rising_epsilon: 0.5
+  rising_sigma: 0.003
+  per_type: {}
+  joint: false
+  cost: none
+  cost_lambda: 0.0
+  cost_table: {}
