@@ -11,86 +11,74 @@ combat and dynamic-team maps 3, 6, ..., 21; LBF 2, 4, ..., 10 (up to the field's
 field); RWARE 1, ..., 5. A `-dsr<d>` id exists for every such d but the smallest, over the paper's
 set ending at d. Every id registers its scenario's episode limit as `max_episode_steps`.
 
-This module sits above `envs` and `sight` (it imports both, nothing above them): DSR here lives in the
-environment, where a framework that knows nothing of sight ranges can use it.
+This module registers every id of the package, `smaclite_dsr/<scenario>-v0` and
+`smaclite_dsr/scenario-v0` (any YAML file as a make-kwarg) included, by entry-point strings: it reads
+the scenario files and imports neither the envs nor their simulators (numba, lbforaging, rware), so
+`import smaclite_dsr` (which calls it) stays light, and gymnasium imports an env's module at its first
+`make`. It sits with the sight controllers (it reads the paper's sets from `sight.spec`).
 """
 from __future__ import annotations
 
-from pathlib import Path
-from typing import Any, Sequence
+from functools import lru_cache
+from typing import NamedTuple
 
-from smaclite_dsr.envs.gymnasium_env import ID_PREFIX, GymnasiumEnv, register_id, shipped_scenarios
-from smaclite_dsr.sight import SlidingWindowUCB
-from smaclite_dsr.sight.base import check_ranges
-from smaclite_dsr.sight.registry import DEFAULT_UCB_C, DEFAULT_UCB_WINDOW
+import gymnasium
+import numpy as np
+
+from smaclite_dsr.scenario import known_scenarios, scenario_path
 from smaclite_dsr.sight.spec import PAPER_LARGEST, paper_set
+from smaclite_dsr.validate import load_yaml
+
+ID_PREFIX = "smaclite_dsr/"
+ANY_SCENARIO_ID = f"{ID_PREFIX}scenario-v0"
+FIXED_ENTRY = "smaclite_dsr.envs.gymnasium_env:GymnasiumEnv"
+CHOOSING_ENTRY = "smaclite_dsr.sight_choosing_env:SightChoosingEnv"
+"""The ids' entry points (`tests/test_gymnasium.py` checks that they name the classes)."""
 
 
-class SightChoosingEnv(GymnasiumEnv):
-    """A `GymnasiumEnv` that chooses its own sight range at every reset: DSR's sliding-window UCB
-    (equation (3) of the paper) over `ranges`, told the return of each of this env's finished episodes
-    (divided by the scenario's `return_scale`, as in the package's DSR).
+class ScenarioFacts(NamedTuple):
+    kind: str
+    episode_limit: int
+    field_side: int | None
+    """LBF: the larger side of the field (the env's largest sight range); None for other kinds."""
 
-    An episode is finished when the env ends it or, when a wrapper cut it (a time limit), at the next
-    reset, with the return it had. `reset(options={"sight_range": d})` plays one episode at d outside
-    the controller (an evaluation episode; `controller.best()` is DSR's evaluation range). Every info
-    holds `sight_range`, the episode's d, so EPyMARL logs `sight_range_mean` (and `test_sight_range_mean`).
-    The observation size does not depend on d: the env is built at the largest range of the set.
-    """
 
-    def __init__(self, scenario: str | Path | None = None, ranges: Sequence[float] = (),
-                 ucb_c: float = DEFAULT_UCB_C, ucb_window: int = DEFAULT_UCB_WINDOW, **kwargs: Any):
-        if "sight_range" in kwargs:
-            raise TypeError("the env chooses its sight range itself: give `ranges` (the set DSR chooses from), "
-                            "not `sight_range`")
-        ranges = check_ranges(ranges)
-        super().__init__(scenario, sight_range=max(ranges), **kwargs)
-        self.controller = SlidingWindowUCB(ranges, c=ucb_c, window=ucb_window, return_scale=self.env.vec.return_scale)
-        self._d = float(max(ranges))
-        self._return = 0.0
-        self._steps = 0
-        self._told = True
-        """Whether the current episode goes to the controller (not one played at a given d)."""
-        self._t_env = 0
+@lru_cache(maxsize=None)
+def shipped_scenarios() -> dict[str, ScenarioFacts]:
+    """What registering an id needs of each shipped scenario, read from its file without building it
+    (a few milliseconds each, at import; `tests/test_gymnasium.py` checks them against the loaded records)."""
+    facts = {}
+    for name in known_scenarios():
+        data = load_yaml(scenario_path(name))
+        side = data.get("field_size")
+        facts[name] = ScenarioFacts(data.get("kind", "combat"), int(data["episode_limit"]),
+                                    None if side is None else int(np.max(side)))
+    return facts
 
-    def reset(self, *, seed: int | None = None, options: dict | None = None):
-        self._report()
-        options = dict(options or {})
-        self._told = "sight_range" not in options
-        if self._told:
-            options["sight_range"] = self.controller.select(self._t_env)
-        obs, info = super().reset(seed=seed, options=options)
-        self._d = self.sight_range
-        info["sight_range"] = self._d
-        return obs, info
 
-    def step(self, actions):
-        obs, reward, terminated, truncated, info = super().step(actions)
-        self._return += reward
-        self._steps += 1
-        self._t_env += 1
-        info["sight_range"] = self._d
-        if terminated or truncated:
-            self._report()
-        return obs, reward, terminated, truncated, info
+def register_id(env_id: str, entry_point: str, kwargs: dict, max_episode_steps: int | None) -> None:
+    if env_id not in gymnasium.registry:
+        gymnasium.register(id=env_id, entry_point=entry_point, kwargs=kwargs, max_episode_steps=max_episode_steps,
+                           disable_env_checker=False)
 
-    def _report(self) -> None:
-        """Tell the controller the return of the episode just played (once; none for an episode of no step)."""
-        if self._steps and self._told:
-            self.controller.update(self._d, self._return)
-        self._return, self._steps = 0.0, 0
+
+def register_envs() -> None:
+    """Register `smaclite_dsr/<scenario>-v0` for every shipped scenario (its episode limit as
+    `max_episode_steps`) and `smaclite_dsr/scenario-v0` (any YAML file: no registered limit)."""
+    for name, facts in shipped_scenarios().items():
+        register_id(f"{ID_PREFIX}{name}-v0", FIXED_ENTRY, {"scenario": name}, facts.episode_limit)
+    register_id(ANY_SCENARIO_ID, FIXED_ENTRY, {}, None)
 
 
 def register_ids() -> None:
     """Register `<scenario>-<d>s-v0` and `<scenario>-dsr<d>-v0` for every shipped scenario."""
-    fixed, choosing = f"{GymnasiumEnv.__module__}:GymnasiumEnv", f"{__name__}:SightChoosingEnv"
     for name, facts in shipped_scenarios().items():
         largest = PAPER_LARGEST[facts.kind] if facts.field_side is None else min(PAPER_LARGEST[facts.kind],
                                                                                  facts.field_side)
         grid = paper_set(facts.kind, largest)
         for d in grid:
-            register_id(f"{ID_PREFIX}{name}-{d:g}s-v0", fixed, {"scenario": name, "sight_range": d},
+            register_id(f"{ID_PREFIX}{name}-{d:g}s-v0", FIXED_ENTRY, {"scenario": name, "sight_range": d},
                         facts.episode_limit)
         for d in grid[1:]:
-            register_id(f"{ID_PREFIX}{name}-dsr{d:g}-v0", choosing,
+            register_id(f"{ID_PREFIX}{name}-dsr{d:g}-v0", CHOOSING_ENTRY,
                      {"scenario": name, "ranges": list(paper_set(facts.kind, d))}, facts.episode_limit)

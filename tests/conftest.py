@@ -5,8 +5,9 @@ import numpy as np
 import pytest
 
 from smaclite_dsr.scenario.unit_stats import load_unit_table
-from smaclite_dsr.sim import BattleWorld, UnitTable
 from smaclite_dsr.sim.orders import Order
+from smaclite_dsr.sim.unit_types import UnitTable
+from smaclite_dsr.sim.world import BattleWorld
 
 
 class Battle:

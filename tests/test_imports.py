@@ -2,16 +2,21 @@
 (DESIGN.md's table), and no module imports one of the package's own modules inside a function."""
 import ast
 import graphlib
+import subprocess
+import sys
 from pathlib import Path
+
+import pytest
 
 import smaclite_dsr
 
 ROOT = Path(smaclite_dsr.__file__).parent
 LAYERS = ("sim", "scenario", "envs", "sight", "nets", "learners", "train", "experiments", "cli")
 """DESIGN.md's order: each layer imports only those before it (and its own modules)."""
-TOP_LEVEL = {"smaclite_dsr.validate": -1, "smaclite_dsr.paths": -1, "smaclite_dsr.gymnasium_ids": LAYERS.index("sight")}
+TOP_LEVEL = {"smaclite_dsr.validate": -1, "smaclite_dsr.paths": -1, "smaclite_dsr.gymnasium_ids": LAYERS.index("sight"),
+             "smaclite_dsr.sight_choosing_env": LAYERS.index("sight")}
 """The package's own top-level modules: validate and paths below every layer; the gymnasium ids (they
-name a sight range or DSR) with the sight controllers."""
+name a sight range or DSR) and the env that runs DSR itself with the sight controllers."""
 
 
 def _modules() -> dict[str, ast.Module]:
@@ -80,8 +85,9 @@ def test_layers_import_downwards_only():
 
 
 def test_no_own_module_imported_inside_a_function():
-    """The CLI's subcommands are imported on demand by the dispatcher (`cli/__init__.py`), the one lazy
-    import of the package's own modules; every other module imports them at its top."""
+    """The CLI's subcommands are imported on demand by the dispatcher (`cli/__init__.py`), and the env
+    makers by the front door's `__getattr__`: the two lazy imports of the package's own modules (both by
+    `importlib`, from the top down); every other module imports them at its top."""
     inside = []
     for name, tree in MODULES.items():
         for fn in ast.walk(tree):
@@ -91,3 +97,22 @@ def test_no_own_module_imported_inside_a_function():
             if isinstance(node, ast.If):
                 inside += [f"{name} (under an if): {t}" for sub in ast.walk(node) for t in _imported(sub)]
     assert inside == []
+
+
+def test_the_front_door_loads_no_simulator_and_no_torch():
+    """`import smaclite_dsr` registers every gymnasium id but loads no simulator (numba, pymunk,
+    lbforaging, rware) and no torch; a maker asked for loads its envs then."""
+    code = """
+import sys, gymnasium, smaclite_dsr
+heavy = ("numba", "pymunk", "lbforaging", "rware", "torch", "smaclite_dsr.envs")
+print(*[m for m in heavy if m in sys.modules], sep=",")
+ids = ("3m-v0", "scenario-v0", "8m_vs_9m-21s-v0", "lbf-10x10-4p-4f-coop-dsr10-v0")
+print(all(f"smaclite_dsr/{i}" in gymnasium.registry for i in ids))
+make_env = smaclite_dsr.make_env
+print(make_env.__module__, "numba" in sys.modules, "torch" in sys.modules)
+"""
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert out.stdout.splitlines() == ["", "True", "smaclite_dsr.envs.factory True False"], out.stderr[-2000:]
+    assert "make_env" in dir(smaclite_dsr)
+    with pytest.raises(AttributeError, match="no attribute 'nothing_here'"):
+        smaclite_dsr.nothing_here  # noqa: B018

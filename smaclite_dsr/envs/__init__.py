@@ -16,7 +16,6 @@ register_env_kind("lbf", LBFVecEnv, LBFVecEnv.OPTIONS)
 register_env_kind("rware", RWAREVecEnv, RWAREVecEnv.OPTIONS)
 __all__ += ["LBFVecEnv", "RWAREVecEnv"]
 
-from smaclite_dsr.envs.gymnasium_env import GymnasiumEnv, register_envs  # noqa: E402
+from smaclite_dsr.envs.gymnasium_env import GymnasiumEnv  # noqa: E402
 
-register_envs()  # gymnasium ids smaclite_dsr/<scenario>-v0
-__all__ += ["GymnasiumEnv", "register_envs"]
+__all__ += ["GymnasiumEnv"]

@@ -6,12 +6,12 @@ any framework that takes a gymnasium id) runs it unchanged:
       env_args.time_limit=150
 
 Every shipped scenario is `smaclite_dsr/<name>-v0`, registered with its episode limit as
-`max_episode_steps`; `smaclite_dsr/scenario-v0` takes the scenario as a make-kwarg
-(`scenario="path/to/map.yaml"`). Ids that name a sight range or DSR (`8m_vs_9m-21s-v0`,
-`8m_vs_9m-dsr21-v0`) are registered by `smaclite_dsr.gymnasium_ids`. Other make-kwargs go to
-`make_env`: `sight_range`, `seed`, env options (`state`, `attack_requires_sight`, `split`, ...) and
-scenario field overrides (`episode_limit=50`; above the registered limit, give `max_episode_steps` too,
-or gymnasium's TimeLimit cuts the episode there).
+`max_episode_steps`, as are the ids that name a sight range or DSR (`8m_vs_9m-21s-v0`,
+`8m_vs_9m-dsr21-v0`); `smaclite_dsr/scenario-v0` takes the scenario as a make-kwarg
+(`scenario="path/to/map.yaml"`). `smaclite_dsr.gymnasium_ids` registers them all without importing
+this module. Other make-kwargs go to `make_env`: `sight_range`, `seed`, env options (`state`,
+`attack_requires_sight`, `split`, ...) and scenario field overrides (`episode_limit=50`; above the
+registered limit, give `max_episode_steps` too, or gymnasium's TimeLimit cuts the episode there).
 
 The contract (the one gymma relies on): `action_space` is a `Tuple` of `Discrete`, `observation_space`
 a `Tuple` of `Box`, one per agent; `reset(seed=, options=)` returns (tuple of per-agent observations,
@@ -39,9 +39,8 @@ Frameworks that mask read `info["action_mask"]` (with `action_mask_in_info=True`
 """
 from __future__ import annotations
 
-from functools import lru_cache
 from pathlib import Path
-from typing import Any, NamedTuple
+from typing import Any
 
 import gymnasium
 import numpy as np
@@ -49,11 +48,7 @@ from gymnasium import spaces
 
 from smaclite_dsr.envs.base import SingleEnv, check_seed
 from smaclite_dsr.envs.factory import make_env
-from smaclite_dsr.scenario import known_scenarios, scenario_path
-from smaclite_dsr.validate import load_yaml
 
-ID_PREFIX = "smaclite_dsr/"
-ANY_SCENARIO_ID = f"{ID_PREFIX}scenario-v0"
 OBS_BOUND = np.float32(1e6)
 """Observation boxes are (-1e6, 1e6): features are bounded, but not by one shared constant."""
 
@@ -66,8 +61,8 @@ class GymnasiumEnv(gymnasium.Env):
     def __init__(self, scenario: str | Path | None = None, sight_range: Any = None, seed: int | None = None,
                  render_mode: str | None = None, action_mask_in_info: bool = False, **kwargs: Any):
         if scenario is None:
-            raise TypeError(f"{ANY_SCENARIO_ID} needs the scenario as a make-kwarg: "
-                            f"gymnasium.make({ANY_SCENARIO_ID!r}, scenario='path/to/map.yaml')")
+            raise TypeError("smaclite_dsr/scenario-v0 needs the scenario as a make-kwarg: "
+                            "gymnasium.make('smaclite_dsr/scenario-v0', scenario='path/to/map.yaml')")
         if render_mode not in (None, "rgb_array"):
             raise ValueError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
         if not isinstance(action_mask_in_info, (bool, np.bool_)):
@@ -167,38 +162,3 @@ class GymnasiumEnv(gymnasium.Env):
         if blocked.any():
             acts[blocked] = avail[blocked].argmax(axis=1)
         return acts
-
-
-class ScenarioFacts(NamedTuple):
-    kind: str
-    episode_limit: int
-    field_side: int | None
-    """LBF: the larger side of the field (the env's largest sight range); None for other kinds."""
-
-
-@lru_cache(maxsize=None)
-def shipped_scenarios() -> dict[str, ScenarioFacts]:
-    """What registering an id needs of each shipped scenario, read from its file without building it
-    (a few milliseconds each, at import; `tests/test_gymnasium.py` checks them against the loaded records)."""
-    facts = {}
-    for name in known_scenarios():
-        data = load_yaml(scenario_path(name))
-        side = data.get("field_size")
-        facts[name] = ScenarioFacts(data.get("kind", "combat"), int(data["episode_limit"]),
-                                    None if side is None else int(np.max(side)))
-    return facts
-
-
-def register_envs() -> None:
-    """Register `smaclite_dsr/<scenario>-v0` for every shipped scenario (its episode limit as
-    `max_episode_steps`) and `smaclite_dsr/scenario-v0` (any YAML file: no registered limit)."""
-    entry = f"{__name__}:GymnasiumEnv"
-    for name, facts in shipped_scenarios().items():
-        register_id(f"{ID_PREFIX}{name}-v0", entry, {"scenario": name}, facts.episode_limit)
-    register_id(ANY_SCENARIO_ID, entry, {}, None)
-
-
-def register_id(env_id: str, entry_point: str, kwargs: dict, max_episode_steps: int | None) -> None:
-    if env_id not in gymnasium.registry:
-        gymnasium.register(id=env_id, entry_point=entry_point, kwargs=kwargs, max_episode_steps=max_episode_steps,
-                           disable_env_checker=False)

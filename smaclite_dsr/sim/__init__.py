@@ -1,8 +1,7 @@
 """The combat simulator: units as rows of (envs, units) arrays, pymunk for movement and collisions,
-numba kernels for the combat rules. It knows nothing of observations or RL."""
-from smaclite_dsr.sim.clock import LOOP_SECONDS, LOOPS_PER_STEP
-from smaclite_dsr.sim.unit_types import TypeArrays, UnitTable, UnitType
-from smaclite_dsr.sim.world import BattleState, BattleWorld, Order
+numba kernels for the combat rules. It knows nothing of observations or RL.
 
-__all__ = ["BattleState", "BattleWorld", "Order", "TypeArrays", "UnitType", "UnitTable", "LOOPS_PER_STEP",
-           "LOOP_SECONDS"]
+Import from the module that defines a name (`sim.world.BattleWorld`, `sim.unit_types.UnitTable`): this
+package's front re-exports nothing, so that the scenario loader, which reads `sim.unit_types`, loads
+neither pymunk nor numba.
+"""

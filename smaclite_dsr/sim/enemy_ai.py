@@ -14,7 +14,8 @@ import numpy as np
 from numba import njit
 
 from smaclite_dsr.sim.orders import ATTACK, ATTACK_MOVE, HEAL, MOVE, STOP
-from smaclite_dsr.sim.unit_types import C_AIR, C_HEAL, C_HP, C_RADIUS, C_RANGE, C_SCAN, can_hit
+from smaclite_dsr.sim.targeting import can_hit
+from smaclite_dsr.sim.unit_types import C_AIR, C_HEAL, C_HP, C_RADIUS, C_RANGE, C_SCAN
 
 FOLLOW_DISTANCE = 1.5
 

@@ -26,6 +26,7 @@ from smaclite_dsr.sim.clock import (
 )
 from smaclite_dsr.sim.enemy_ai import choose_orders
 from smaclite_dsr.sim.orders import ATTACK, ATTACK_MOVE, HEAL, MOVE, STOP
+from smaclite_dsr.sim.targeting import can_hit
 from smaclite_dsr.sim.unit_types import (
     C_AIR,
     C_ARMOR,
@@ -41,7 +42,6 @@ from smaclite_dsr.sim.unit_types import (
     C_RANGE,
     C_SHIELD,
     C_SPEED,
-    can_hit,
 )
 
 ARRIVED = 0.05

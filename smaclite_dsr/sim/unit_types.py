@@ -6,7 +6,6 @@ from dataclasses import dataclass, field
 from typing import Mapping, NamedTuple, Sequence
 
 import numpy as np
-from numba import njit
 
 from smaclite_dsr.sim.clock import LOOP_SECONDS, seconds_to_loops
 
@@ -133,13 +132,3 @@ class UnitTable:
 
     def __len__(self) -> int:
         return len(self.types)
-
-
-@njit(cache=True, inline="always")
-def can_hit(stats, attacker_type, target_type):
-    """Whether a unit type can attack another: healers never attack; air targets need anti-air."""
-    if stats[attacker_type, C_HEAL] > 0 or stats[attacker_type, C_DAMAGE] <= 0:
-        return False
-    if stats[target_type, C_AIR] > 0:
-        return stats[attacker_type, C_HITS_AIR] > 0
-    return stats[attacker_type, C_HITS_GROUND] > 0

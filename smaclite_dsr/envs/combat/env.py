@@ -35,8 +35,9 @@ from smaclite_dsr.envs.combat.rules import REWARD_SCALE_RATE, StepOutcome, battl
 from smaclite_dsr.envs.render import render_combat
 from smaclite_dsr.scenario.combat_map import MAX_MAP_SIZE, CombatScenario
 from smaclite_dsr.scenario.dynamic import DynamicTeamScenario
-from smaclite_dsr.sim import BattleWorld, UnitTable
 from smaclite_dsr.sim.dispatch import FixedTypes
+from smaclite_dsr.sim.unit_types import UnitTable
+from smaclite_dsr.sim.world import BattleWorld
 
 STATES = ("concat_obs", "global")
 ACTION_NAMES = ["no-op", "stop", "move north", "move south", "move east", "move west"]

@@ -13,7 +13,7 @@ import numpy as np
 from smaclite_dsr.envs.combat.rules import REWARD_DEATH, REWARD_WIN
 from smaclite_dsr.scenario.combat_map import SPAWN_GAP, CombatScenario
 from smaclite_dsr.scenario.dynamic import DynamicTeamScenario
-from smaclite_dsr.sim import UnitTable
+from smaclite_dsr.sim.unit_types import UnitTable
 
 
 def _max_reward(table: UnitTable, enemy_types: np.ndarray) -> float:
