@@ -1,9 +1,12 @@
 """Where the package's data files live: `smaclite_dsr/data/scenarios` and `data/trainers`. In a source
 checkout these are links to the top-level `scenarios/` and `trainers/` folders; a wheel holds the files
-themselves (pyproject.toml's package-data)."""
+themselves (pyproject.toml's package-data). A trainer is found by name here (light: the CLI checks a
+name before it loads torch); a scenario by `scenario.loader.scenario_path`."""
 from __future__ import annotations
 
 from pathlib import Path
+
+from smaclite_dsr.validate import ConfigError
 
 _PACKAGE = Path(__file__).resolve().parent
 
@@ -24,3 +27,20 @@ def scenario_dir() -> Path:
 
 def trainer_dir() -> Path:
     return data_dir("trainers")
+
+
+def known_trainers() -> list[str]:
+    return sorted(p.stem for p in trainer_dir().glob("*.yaml"))
+
+
+def trainer_path(name_or_path: str | Path) -> Path:
+    p = Path(name_or_path)
+    if p.suffix in (".yaml", ".yml"):
+        if not p.is_file():
+            raise ConfigError(f"{p}: no such trainer file")
+        return p
+    path = trainer_dir() / f"{name_or_path}.yaml"
+    if not path.is_file():
+        raise ConfigError(f"unknown trainer {str(name_or_path)!r}; known trainers: {', '.join(known_trainers())} "
+                          "(or give the path of a YAML file)")
+    return path

@@ -3,15 +3,19 @@ logged once, and the warning of a long run."""
 from __future__ import annotations
 
 import dataclasses
+import subprocess
+import sys
 import time
 
 import pytest
 from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
 
 from smaclite_dsr.cli import SUBCOMMANDS, main
+from smaclite_dsr.paths import known_trainers
 from smaclite_dsr.train import config as config_mod
 from smaclite_dsr.train.loop import train
 from smaclite_dsr.train.progress import Progress, duration
+from smaclite_dsr.validate import ConfigError
 
 LBF = "lbf-8x8-2p-2f-coop"
 TINY = ["--set", "batch_size=4", "--set", "buffer_size=50", "--set", "hidden_dim=16", "--set", "mixing_embed_dim=8",
@@ -25,7 +29,7 @@ def test_top_level_help_shows_the_train_form_trainers_and_subcommands(capsys):
     assert out.startswith("usage: smaclite-train SCENARIO TRAINER [options]")
     assert "--resume RUN_DIR" in out and "Examples" in out and "smaclite-train 8m_vs_9m qmix" in out
     assert all(f"  {name} " in out for name in SUBCOMMANDS)
-    trainers = config_mod.known_trainers()
+    trainers = known_trainers()
     assert "im_qatten" in trainers and f"({', '.join(trainers)})" in " ".join(out.split())
 
 
@@ -48,6 +52,26 @@ def test_help_for_an_unknown_scenario_says_why(capsys):
     with pytest.raises(SystemExit):
         main(["nowhere", "qmix", "-h"])
     assert "cannot list the settings of qmix on nowhere: unknown scenario 'nowhere'" in capsys.readouterr().out
+
+
+def test_a_misspelt_scenario_or_trainer_is_answered_before_torch_loads():
+    """The names are checked with the scenario and trainer files alone; the message is the one the full
+    config check gives (`resolve_config`), and nothing heavy has been imported when it is printed."""
+    code = """
+import sys
+from smaclite_dsr.cli import main
+rcs = [main(["nowhere", "qmix", "--seed", "3"]), main(["3m", "qmox"]), main(["missing.yaml", "qmix"])]
+print(rcs, [m for m in ("torch", "numba", "lbforaging", "rware") if m in sys.modules])
+"""
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert out.stdout.strip() == "[2, 2, 2] []", out.stderr[-2000:]
+    lines = out.stderr.splitlines()
+    with pytest.raises(ConfigError) as scenario_error:
+        config_mod.resolve_config("nowhere", "qmix", [], {})
+    with pytest.raises(ConfigError) as trainer_error:
+        config_mod.resolve_config("3m", "qmox", [], {})
+    assert lines == [f"smaclite-train: error: {scenario_error.value}", f"smaclite-train: error: {trainer_error.value}",
+                     "smaclite-train: error: missing.yaml: no such scenario file"]
 
 
 def _snapshot(run_dir):

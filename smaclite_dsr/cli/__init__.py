@@ -6,8 +6,11 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import itertools
 import sys
 
+from smaclite_dsr.paths import trainer_path
+from smaclite_dsr.scenario import scenario_path
 from smaclite_dsr.validate import ConfigError
 
 SUBCOMMANDS = {
@@ -35,6 +38,19 @@ def _parser(name: str, module: str, help_text: str) -> argparse.ArgumentParser:
     return parser
 
 
+def _name_error(argv: list[str]) -> str | None:
+    """What is wrong with a run's SCENARIO and TRAINER (the leading positionals) as names or files, found
+    before the trainer's modules (torch, the simulators) load: a misspelt name is answered in a fraction
+    of a second, with the same message the full check gives."""
+    names = list(itertools.takewhile(lambda a: not a.startswith("-"), argv))[:2]
+    try:
+        for check, name in zip((scenario_path, trainer_path), names):
+            check(name)
+    except ConfigError as exc:
+        return str(exc)
+    return None
+
+
 def main(argv: list[str] | None = None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
     if argv and argv[0] in SUBCOMMANDS:
@@ -50,8 +66,12 @@ def main(argv: list[str] | None = None) -> int:
         parser.print_help()
         return 0
     else:
+        asks_help = "-h" in argv or "--help" in argv  # the settings' listing explains a bad name itself
+        if not asks_help and (error := _name_error(argv)) is not None:
+            print(f"smaclite-train: error: {error}", file=sys.stderr)
+            return 2
         parser = _parser("", TRAIN_MODULE, "train a run")
-        if "-h" in argv or "--help" in argv:
+        if asks_help:
             importlib.import_module(TRAIN_MODULE).explain(parser, argv)
         args = parser.parse_args(argv)
     try:

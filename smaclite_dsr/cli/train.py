@@ -27,6 +27,7 @@ from pathlib import Path
 import yaml
 
 from smaclite_dsr.envs.combat import kernel_cache
+from smaclite_dsr.paths import known_trainers
 from smaclite_dsr.scenario import known_scenarios, load_scenario, scenario_label
 from smaclite_dsr.sight import CONTROLLERS
 from smaclite_dsr.sight.cost import COSTS
@@ -47,7 +48,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("scenario", nargs="?", metavar="SCENARIO",
                         help="scenario name (see `smaclite-train scenarios`) or YAML path")
     parser.add_argument("trainer", nargs="?", metavar="TRAINER",
-                        help=f"trainer name, a file of trainers/ ({', '.join(config_mod.known_trainers())}), "
+                        help=f"trainer name, a file of trainers/ ({', '.join(known_trainers())}), "
                              "or YAML path")
     sight = parser.add_argument_group("sight range (default: the scenario's fixed range)")
     sight.add_argument("--sight", metavar="D", help="fixed sight range D; with --dsr/--schedule, names the setting "
@@ -204,7 +205,7 @@ def _new_config(args: argparse.Namespace):
     if not args.scenario or not args.trainer:
         raise ConfigError("give a SCENARIO and a TRAINER (e.g. smaclite-train 5m_vs_6m qmix), or --resume RUN_DIR; "
                           f"scenarios: {', '.join(known_scenarios())}; trainers: "
-                          f"{', '.join(config_mod.known_trainers())}")
+                          f"{', '.join(known_trainers())}")
     set_items = config_mod.parse_set(args.set)
     sight = parse_sight(cli_modifiers(args.sight, args.dsr, args.schedule, args.dsr_per_type, args.dsr_joint,
                                       args.controller, args.ucb_c, args.ucb_window, args.sight_cost, args.cost_lambda),

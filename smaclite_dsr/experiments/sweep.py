@@ -40,8 +40,9 @@ from typing import Any, Iterable, Sequence
 from smaclite_dsr.experiments.methods import parse_method
 from smaclite_dsr.experiments.runner import build_config
 from smaclite_dsr.experiments.runs import RunSpec
+from smaclite_dsr.paths import trainer_path
 from smaclite_dsr.scenario import load_scenario, scenario_label
-from smaclite_dsr.train.config import load_run_config, parse_set, resolve_config, trainer_path
+from smaclite_dsr.train.config import load_run_config, parse_set, resolve_config
 from smaclite_dsr.validate import ConfigError, Fields, load_yaml
 
 SCALED_KEYS = ("test_interval", "log_interval", "epsilon_anneal_time", "sight.ucb_window")

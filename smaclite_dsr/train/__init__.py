@@ -1,8 +1,8 @@
 """The training loop and what it needs: configs, episode buffer, logger, checkpoints, evaluation, and a
 run's policy restored from its folder (`load_policy`)."""
+from smaclite_dsr.paths import known_trainers
 from smaclite_dsr.train.config import (
                                        TrainConfig,
-                                       known_trainers,
                                        load_run_config,
                                        parse_config,
                                        parse_set,

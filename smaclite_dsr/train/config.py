@@ -27,7 +27,7 @@ from typing import Any, Mapping
 import yaml
 
 from smaclite_dsr.learners import LEARNERS
-from smaclite_dsr.paths import trainer_dir
+from smaclite_dsr.paths import trainer_path
 from smaclite_dsr.scenario import load_scenario
 from smaclite_dsr.sight import CONTROLLERS, SightSpec
 from smaclite_dsr.train import files
@@ -238,23 +238,6 @@ def _check(cfg: TrainConfig, source: str) -> None:
 
 
 # ----- the layers ------------------------------------------------------------------------------------
-def known_trainers() -> list[str]:
-    return sorted(p.stem for p in trainer_dir().glob("*.yaml"))
-
-
-def trainer_path(name_or_path: str | Path) -> Path:
-    p = Path(name_or_path)
-    if p.suffix in (".yaml", ".yml"):
-        if not p.is_file():
-            raise ConfigError(f"{p}: no such trainer file")
-        return p
-    path = trainer_dir() / f"{name_or_path}.yaml"
-    if not path.is_file():
-        raise ConfigError(f"unknown trainer {str(name_or_path)!r}; known trainers: {', '.join(known_trainers())} "
-                          "(or give the path of a YAML file)")
-    return path
-
-
 def known_keys() -> dict[str, str]:
     """Every settable key (for `--set` and `--help`) -> its one-line doc."""
     docs = {k: v for k, v in field_docs(TrainConfig).items() if k not in ("algo", "sight", "env_args", "scenario",
