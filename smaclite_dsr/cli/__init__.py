@@ -9,6 +9,7 @@ import importlib
 import itertools
 import sys
 
+from smaclite_dsr.cli.errors import fail
 from smaclite_dsr.paths import trainer_path
 from smaclite_dsr.scenario import scenario_path
 from smaclite_dsr.validate import ConfigError
@@ -68,8 +69,7 @@ def main(argv: list[str] | None = None) -> int:
     else:
         asks_help = "-h" in argv or "--help" in argv  # the settings' listing explains a bad name itself
         if not asks_help and (error := _name_error(argv)) is not None:
-            print(f"smaclite-train: error: {error}", file=sys.stderr)
-            return 2
+            return fail(error)
         parser = _parser("", TRAIN_MODULE, "train a run")
         if asks_help:
             importlib.import_module(TRAIN_MODULE).explain(parser, argv)
@@ -77,8 +77,7 @@ def main(argv: list[str] | None = None) -> int:
     try:
         return int(args._run(args) or 0)
     except ConfigError as exc:  # a bad file, scenario name or override: the message says what and where
-        print(f"error: {exc}", file=sys.stderr)
-        return 2
+        return fail(str(exc), argv[0] if argv[0] in SUBCOMMANDS else "")
     except KeyboardInterrupt:
         print("interrupted", file=sys.stderr)
         return 130

@@ -18,6 +18,7 @@ import re
 import sys
 from pathlib import Path
 
+from smaclite_dsr.cli.errors import fail
 from smaclite_dsr.experiments.methods import parse_method
 from smaclite_dsr.experiments.records import discover
 from smaclite_dsr.experiments.report import write_report
@@ -49,9 +50,9 @@ def split_methods(text: str) -> list[str]:
 def run(args: argparse.Namespace) -> int:
     methods = split_methods(args.methods)
     if not methods:
-        raise SystemExit("--methods: give at least one method")
+        return fail("--methods: give at least one method", "compare")
     if args.seeds < 1 or args.t_max < 1:
-        raise SystemExit("--seeds and --t-max must be positive")
+        return fail("--seeds and --t-max must be positive", "compare")
     sets = tuple(parse_set(args.set).items())
     specs = [RunSpec(args.scenario, m, seed, args.t_max, sets) for m in methods for seed in range(args.seeds)]
     for m in methods:  # every method is checked (trainer, modifiers, ranges) before anything runs
@@ -59,8 +60,7 @@ def run(args: argparse.Namespace) -> int:
             parse_method(m)
             build_config(RunSpec(args.scenario, m, 0, args.t_max, sets))
         except ValueError as exc:
-            print(f"smaclite-train compare: error: {exc}", file=sys.stderr)
-            return 2
+            return fail(str(exc), "compare")
     out = Path(args.out)
     records = []
     if not args.report_only:

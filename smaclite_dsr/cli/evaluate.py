@@ -14,10 +14,10 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import json
-import sys
 
 import torch
 
+from smaclite_dsr.cli.errors import fail
 from smaclite_dsr.envs.render import check_replay_path, write_replay
 from smaclite_dsr.sight import check_ranges
 from smaclite_dsr.train.config import load_run_config
@@ -45,42 +45,39 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    def error(message: str) -> int:
-        print(f"smaclite-train eval: error: {message}", file=sys.stderr)
-        return 2
-
     if args.gif:
         try:
             check_replay_path(args.gif)
         except (ValueError, RuntimeError) as exc:
-            return error(f"--gif: {exc}")
+            return fail(f"--gif: {exc}", "eval")
     try:
         cfg = load_run_config(args.run_dir)
     except ConfigError as exc:
-        return error(str(exc))
+        return fail(str(exc), "eval")
     if args.epsilon is not None:
         if "evaluation_epsilon" not in {f.name for f in dataclasses.fields(cfg.algo)}:
-            return error(f"--epsilon: trainer {cfg.trainer} ({cfg.learner}) has no epsilon: it samples from its policy")
+            return fail(f"--epsilon: trainer {cfg.trainer} ({cfg.learner}) has no epsilon: it samples from its "
+                        "policy", "eval")
         if not 0 <= args.epsilon <= 1:
-            return error(f"--epsilon must be in [0, 1], got {args.epsilon}")
+            return fail(f"--epsilon must be in [0, 1], got {args.epsilon}", "eval")
         cfg = dataclasses.replace(cfg, algo=dataclasses.replace(cfg.algo, evaluation_epsilon=args.epsilon))
     try:
         policy = load_policy(args.run_dir, args.model, args.device, cfg=cfg)  # a damaged file: the newest intact one
     except (ConfigError, FileNotFoundError, ValueError) as exc:
-        return error(str(exc))
+        return fail(str(exc), "eval")
     torch.set_num_threads(cfg.torch_threads)
     episodes = args.episodes or cfg.test_episodes
     n_envs = min(args.envs or cfg.test_parallel_envs, episodes)
     try:
         env = make_envs(cfg, n_envs, seed=args.seed)
     except ValueError as exc:
-        return error(str(exc))
+        return fail(str(exc), "eval")
     if args.sight is not None:
         try:
             check_ranges([args.sight], "--sight", servable=env.max_sight_range, scenario=str(cfg.scenario))
         except ValueError as exc:
             env.close()
-            return error(str(exc))
+            return fail(str(exc), "eval")
     sight = policy.eval_sight(args.sight)
     d = float(args.sight) if args.sight is not None else policy.eval_ranges()
     shown = ", ".join(f"{g} {x:g}" for g, x in d.items()) if isinstance(d, dict) else f"{d:g}"
@@ -97,7 +94,7 @@ def run(args: argparse.Namespace) -> int:
         try:
             frames, ep = record_episode(policy.learner, gif_env, sight, args.seed)
         except NotImplementedError as exc:
-            return error(f"--gif: {exc}")
+            return fail(f"--gif: {exc}", "eval")
         finally:
             gif_env.close()
         summary["gif"] = str(write_replay(frames, args.gif))

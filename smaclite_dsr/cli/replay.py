@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import argparse
 
+from smaclite_dsr.cli.errors import fail
 from smaclite_dsr.envs import make_vec_env
 from smaclite_dsr.envs.policies import POLICIES, RandomPolicy
 from smaclite_dsr.envs.render import check_replay_path, write_replay
@@ -28,10 +29,10 @@ def run(args: argparse.Namespace) -> int:
     try:
         check_replay_path(args.out)
     except (ValueError, RuntimeError) as exc:
-        raise SystemExit(f"smaclite-train replay: error: {exc}") from None
+        return fail(str(exc), "replay")
     scen = load_scenario(args.scenario)
     if scen.kind not in ("combat", "dynamic_team"):
-        raise SystemExit(f"replay draws combat maps; {scen.name} is a {scen.kind} scenario")
+        return fail(f"replay draws combat maps; {scen.name} is a {scen.kind} scenario", "replay")
     env = make_vec_env(scen, 1, sight_range=args.sight, seed=args.seed, autoreset=False)
     env.reset()
     policy = RandomPolicy(args.seed) if POLICIES[args.policy] is RandomPolicy else POLICIES[args.policy]()

@@ -21,9 +21,9 @@ with no run, or with fewer seeds than asked, is marked as such. Nothing is dropp
 from __future__ import annotations
 
 import argparse
-import sys
 from pathlib import Path
 
+from smaclite_dsr.cli.errors import fail
 from smaclite_dsr.experiments.report import write_sweep_report
 
 
@@ -44,8 +44,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     root = Path(args.runs_dir)
     if not root.is_dir():
-        print(f"smaclite-train report: error: {root}: no such folder", file=sys.stderr)
-        return 2
+        return fail(f"{root}: no such folder", "report")
     report = write_sweep_report(root, args.out, title=args.title or f"Runs under {root}",
                                 notes=args.note, expected_seeds=args.seeds, metric=args.metric)
     print(f"report: {report}")

@@ -28,6 +28,7 @@ import dataclasses
 import sys
 from pathlib import Path
 
+from smaclite_dsr.cli.errors import fail
 from smaclite_dsr.experiments import sweep
 from smaclite_dsr.experiments.report import write_sweep_report
 from smaclite_dsr.experiments.runner import run_all, summary_line
@@ -66,7 +67,7 @@ def run(args: argparse.Namespace) -> int:
     exp = sweep.load_experiment(args.file)
     if args.seeds is not None:
         if args.seeds < 1:
-            raise SystemExit("--seeds must be positive")
+            return fail("--seeds must be positive", "sweep")
         exp = dataclasses.replace(exp, groups=tuple(dataclasses.replace(g, seeds=tuple(range(args.seeds)))
                                                     for g in exp.groups))
     sets = parse_set(args.set)

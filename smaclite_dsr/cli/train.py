@@ -26,6 +26,7 @@ from pathlib import Path
 
 import yaml
 
+from smaclite_dsr.cli.errors import fail
 from smaclite_dsr.envs.combat import kernel_cache
 from smaclite_dsr.paths import known_trainers
 from smaclite_dsr.scenario import known_scenarios, load_scenario, scenario_label
@@ -129,11 +130,6 @@ def _algo_label(algo) -> str:
     return ", ".join(f"{key} {getattr(algo, key)}" for key in ("mixer", "critic_type") if key in names)
 
 
-def _error(message: str) -> int:
-    print(f"smaclite-train: error: {message}", file=sys.stderr)
-    return 2
-
-
 def run(args: argparse.Namespace) -> int:
     try:
         if args.resume:
@@ -141,26 +137,26 @@ def run(args: argparse.Namespace) -> int:
         else:
             cfg, run_dir = _new_config(args)
     except (ConfigError, ValueError) as exc:
-        return _error(str(exc))
+        return fail(str(exc))
     if not args.resume:
         try:
             cfg = resolve_sight(cfg)
         except (ConfigError, ValueError) as exc:
-            return _error(str(exc))
+            return fail(str(exc))
         run_dir = run_dir_for(cfg, args.out, args.variant)
         try:
             check_free(run_dir)  # a live writer is named, whatever else the folder holds
         except RunLockedError as exc:
-            return _error(str(exc))
+            return fail(str(exc))
         if (run_dir / "config.yaml").exists():
             if not args.overwrite:
-                return _error(f"{run_dir} already holds a run: continue it with --resume {run_dir}, "
+                return fail(f"{run_dir} already holds a run: continue it with --resume {run_dir}, "
                               "or pass --overwrite (or another --variant/--seed)")
             try:
                 with files.writing(run_dir):
                     shutil.rmtree(run_dir)
             except OSError as exc:
-                return _error(str(exc))
+                return fail(str(exc))
     print(f"run {run_dir}\n  {scenario_label(cfg.scenario)} | {cfg.trainer} ({cfg.learner}, {_algo_label(cfg.algo)}) | "
           f"sight {cfg.sight.variant()} | t_max {cfg.t_max:,} | "
           f"seed {cfg.seed} | {cfg.device}", file=sys.stderr)
@@ -173,9 +169,9 @@ def run(args: argparse.Namespace) -> int:
     try:
         result = train(cfg, run_dir, resume=bool(args.resume), progress=not args.no_progress)
     except ValueError as exc:
-        return _error(str(exc))
+        return fail(str(exc))
     except OSError as exc:  # a full or read-only disk, a path through a file: one line, and what to do next
-        return _error(f"{_write_error(exc)}; {_after_write_error(run_dir)}")
+        return fail(f"{_write_error(exc)}; {_after_write_error(run_dir)}")
     line = f"step {cfg.t_max:,}: test return {result.get('test/return_mean', float('nan')):.4f}"
     if "test/win_rate" in result:
         line += f", win rate {result['test/win_rate']:.3f}"
