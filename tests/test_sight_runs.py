@@ -159,6 +159,28 @@ def test_front_on_known_numbers(tmp_path):
     assert front_rows(settings[:1], "test/return_mean") == []   # one fixed range: nothing to trade
 
 
+def test_each_trainer_gets_its_own_front_and_pairs(tmp_path):
+    """A scenario run with two learners: QMIX's ranges are traded against QMIX's, MAPPO's against
+    MAPPO's; a weak learner's best range stays on its own front, and DSR is not compared across learners."""
+    from smaclite_dsr.experiments.report import by_trainer, improvement_pairs, write_report
+
+    finals = {"qmix+sight=2": 0.1, "qmix+sight=10": 0.0, "mappo+sight=2": 0.4, "mappo+sight=10": 0.3}
+    settings = [Setting("lbf", m, [_run(m, 0, v, [float(m.split("=")[1])] * 4)]) for m, v in finals.items()]
+    assert [(len(g), name) for g, name in by_trainer(settings, "lbf")] == [(2, "lbf_qmix"), (2, "lbf_mappo")]
+    assert {r["method"]: r["on_front"] for r in front_rows(by_trainer(settings, "lbf")[0][0], "test/return_mean")} \
+        == {"qmix+sight=2": True, "qmix+sight=10": False}
+    text = write_report(settings, tmp_path, "two learners", metric="test/return_mean").read_text()
+    assert "### lbf_qmix: the cost of seeing" in text and "### lbf_mappo: the cost of seeing" in text
+    assert "| qmix+sight=2 | none | 0 | 2.00 | 4.0 | 0.100 ± 0.000 | 1 | yes |" in text
+    assert (tmp_path / "lbf_qmix_front.png").is_file() and (tmp_path / "lbf_mappo_front.csv").is_file()
+    methods = ["qmix+sight=10", "qmix+sight=10+dsr", "mappo+sight=2", "mappo+sight=10+dsr",
+               "mappo+sight=10+dsr+controller=progress"]
+    assert improvement_pairs(methods) == [
+        ("qmix+sight=10+dsr", "qmix+sight=10"), ("mappo+sight=10+dsr", "mappo+sight=2"),
+        ("mappo+sight=10+dsr+controller=progress", "mappo+sight=2"),
+        ("mappo+sight=10+dsr+controller=progress", "mappo+sight=10+dsr")]
+
+
 def test_report_draws_the_front_from_real_runs(tmp_path):
     for method in ("qmix+sight=2", "qmix+sight=8", "qmix+dsr=2,8+cost=range+lambda=0.05"):
         assert execute(RunSpec("lbf-8x8-2p-2f-coop", method, 0, 200, TINY_SETS), tmp_path)["state"] == "done"

@@ -6,7 +6,8 @@ training episodes in the second half of training (from the runs' per-interval re
 controller has settled; the mean over agents for per-agent ranges), y the mean ± std over seeds of
 the final test value. A point is on the front when no other point has at least its performance at
 no more range (and is better in one).
-A scenario gets a front when it compares at least two fixed ranges or has a method with a cost.
+A scenario gets a front when it compares at least two fixed ranges or has a method with a cost; the report
+draws one front per trainer of a scenario (`report.by_trainer`).
 Numbers (`front_rows`) are kept apart from the figure (`plot_front`).
 """
 from __future__ import annotations
@@ -61,15 +62,16 @@ def front_rows(settings: Sequence[Any], metric: str) -> list[dict]:
     return rows
 
 
-def front_section(rows: Sequence[dict], folder: Path, scenario: str) -> list[str]:
-    """Report lines: the front's figure and table (also as CSV)."""
-    stem = f"{scenario}_front"
-    fig = plot_front(rows, folder / f"{stem}.png", title=f"{scenario}: performance against sight")
+def front_section(rows: Sequence[dict], folder: Path, name: str) -> list[str]:
+    """Report lines: the front's figure and table (also as CSV); `name` heads the section and starts the
+    files' names (a scenario, or a scenario and trainer)."""
+    stem = f"{name}_front"
+    fig = plot_front(rows, folder / f"{stem}.png", title=f"{name}: performance against sight")
     csv_path = write_csv(list(rows), folder / f"{stem}.csv", empty_header="scenario")
     md = ["| method | cost | λ | mean range | mean d² | final " + rows[0]["metric"] + " | seeds | on front |",
           "|---|---|--:|--:|--:|--:|--:|---|"]
     for r in sorted(rows, key=lambda r: r["mean_range"]):
         md.append(f"| {r['method']} | {r['cost']} | {r['lambda']:g} | {r['mean_range']:.2f} | {r['mean_area']:.1f} | "
                   f"{r['mean']:.3f} ± {r['std']:.3f} | {r['seeds']} | {'yes' if r['on_front'] else ''} |")
-    return [f"### {scenario}: the cost of seeing", "", f"![front]({fig.name})", "", *md, "",
+    return [f"### {name}: the cost of seeing", "", f"![front]({fig.name})", "", *md, "",
             f"(also as [{csv_path.name}]({csv_path.name}))", ""]

@@ -110,12 +110,17 @@ def agent_unit_types(scenario: Any) -> tuple[str, ...]:
     return ()
 
 
+def trainer_of(text: str) -> str:
+    """The trainer a method's label starts with (`qmix+sight=10+dsr` -> qmix), for a label that may not parse."""
+    return str(text).split("+", 1)[0].strip()
+
+
 def parse_method(text: str) -> Method:
     """'im_qatten+cama', 'qmix+sight=21+dsr' ... -> Method; errors name the bad part."""
     parts = [p.strip() for p in str(text).split("+")]
-    if not parts[0]:
+    trainer, sets = trainer_of(text), {}
+    if not trainer:
         raise ValueError(f"method {text!r}: expected TRAINER[+modifier...], e.g. im_qatten+dsr")
-    trainer, sets = parts[0], {}
     for part in parts[1:]:
         if part in SWITCHES:
             sets.update(SWITCHES[part])

@@ -16,7 +16,7 @@ from typing import Sequence
 
 from smaclite_dsr.experiments import figures, stats
 from smaclite_dsr.experiments.front import front_rows, front_section
-from smaclite_dsr.experiments.methods import parse_method
+from smaclite_dsr.experiments.methods import parse_method, trainer_of
 from smaclite_dsr.experiments.records import discover
 from smaclite_dsr.experiments.settings import Setting, group, main_metric
 from smaclite_dsr.experiments.sweep import read_plans
@@ -58,9 +58,10 @@ def write_report(settings: Sequence[Setting], folder: str | Path, title: str,
         lines += [f"## {scenario}", "", f"![learning curves]({curves.name})", ""]
         if choices is not None:
             lines += [f"![sight ranges chosen]({choices.name})", ""]
-        front = front_rows(group_, scen_metric)
-        if front:
-            lines += front_section(front, folder, scenario)
+        for trainer_settings, name in by_trainer(group_, scenario):  # a front compares ranges within a learner
+            front = front_rows(trainer_settings, scen_metric)
+            if front:
+                lines += front_section(front, folder, name)
         stat_lines, methods, pairs = statistics_section(group_, scen_metric, folder)
         lines += stat_lines
         stat_rows += methods
@@ -90,9 +91,11 @@ def write_report(settings: Sequence[Setting], folder: str | Path, title: str,
 
 def improvement_pairs(methods: Sequence[str]) -> list[tuple[str, str]]:
     """(X, Y) for every DSR method X (a bandit choosing the range) and every other method Y of the same
-    scenario that does not choose by DSR: fixed ranges, schedules, attention selection (CAMA); every
-    per-type DSR method X against every shared-range DSR method Y; and every shared-range DSR method
-    with another controller X (`+controller=rising`, ...) against every one with the paper's SW-UCB Y."""
+    scenario and trainer that does not choose by DSR: fixed ranges, schedules, attention selection (CAMA);
+    every per-type DSR method X against every shared-range DSR method Y; and every shared-range DSR
+    method with another controller X (`+controller=rising`, ...) against every one with the paper's
+    SW-UCB Y. Methods of different trainers are never paired: DSR is measured against the learner it
+    runs on, not against another learner."""
     def parsed(m: str):
         try:
             return parse_method(m)
@@ -105,8 +108,17 @@ def improvement_pairs(methods: Sequence[str]) -> list[tuple[str, str]]:
     shared = [m for m in dsr if kinds[m].per_type is None]
     other = [m for m in shared if dict(kinds[m].options).get("controller", "swucb") != "swucb"]
     paper = [m for m in shared if m not in other]
-    return ([(x, y) for x in dsr for y in methods if y not in dsr] + [(x, y) for x in per_type for y in shared]
-            + [(x, y) for x in other for y in paper])
+    pairs = ([(x, y) for x in dsr for y in methods if y not in dsr] + [(x, y) for x in per_type for y in shared]
+             + [(x, y) for x in other for y in paper])
+    return [(x, y) for x, y in pairs if trainer_of(x) == trainer_of(y)]
+
+
+def by_trainer(settings: Sequence[Setting], scenario: str) -> list[tuple[list[Setting], str]]:
+    """One scenario's settings split by trainer, each with the name its front's section and files take:
+    the scenario's alone where it has one trainer, `<scenario>_<trainer>` where it has several."""
+    trainers = list(dict.fromkeys(trainer_of(s.method) for s in settings))
+    return [([s for s in settings if trainer_of(s.method) == t], scenario if len(trainers) == 1 else f"{scenario}_{t}")
+            for t in trainers]
 
 
 def further_sections(scenario: str, main: str, extra: Sequence[str]) -> list[tuple[str, str, str]]:
