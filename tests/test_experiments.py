@@ -1,5 +1,6 @@
 """Methods, the resumable runner, reports, and `smaclite-train compare` on tiny budgets."""
 import json
+import shutil
 import subprocess
 import sys
 
@@ -7,9 +8,10 @@ import numpy as np
 import pytest
 import yaml
 
+from smaclite_dsr.cli import main
 from smaclite_dsr.experiments.methods import paper_set, parse_method
 from smaclite_dsr.experiments.records import discover
-from smaclite_dsr.experiments.report import write_report
+from smaclite_dsr.experiments.report import OWNED, write_report
 from smaclite_dsr.experiments.runner import execute, run_all
 from smaclite_dsr.experiments.runs import RunSpec, live_status, run_state
 from smaclite_dsr.experiments.settings import group
@@ -135,3 +137,40 @@ def test_live_status_of_a_running_run(tmp_path):
     assert live_status(tmp_path, 1000) == "400/1,000 test return 0.250"
     (tmp_path / "metrics.jsonl").write_text('{"step": 900, "test/return_mean": 3.0, "test/win_rate": 0.5}\n')
     assert live_status(tmp_path, 1000) == "900/1,000 test win 0.50"
+
+
+def test_rebuilt_report_removes_only_what_it_no_longer_writes(tmp_path):
+    """A scenario dropped from the runs takes its figures, front and per-setting curves out of the
+    report folder on the next build; a README beside the report, a file a note links and anything the
+    list of written files points outside the folder survive."""
+    runs, out = tmp_path / "runs", tmp_path / "report"
+    for scenario, methods in (("lbf-10x10-4p-4f-coop", ("qmix+sight=10",)),
+                              ("lbf-8x8-2p-2f-coop", ("qmix+sight=2", "qmix+sight=8"))):
+        for method in methods:
+            for seed, v in enumerate([0.2, 0.4]):
+                fake_run(runs, scenario, method, seed, v)
+                sight = {"ranges": [int(method.split("=")[1])]}  # a fixed range: a point of the front
+                (runs / scenario / method / f"seed{seed}" / "config.yaml").write_text(
+                    yaml.safe_dump({"t_max": 100, "sight": sight}))
+    out.mkdir()
+    (out / "README.md").write_text("the study")
+    (out / "notes.md").write_text("by hand")
+    (tmp_path / "outside.txt").write_text("not the report's")
+
+    def build():
+        assert main(["report", str(runs), "--out", str(out), "--note", "see [notes](notes.md)"]) == 0
+        owned = set((out / OWNED).read_text().splitlines()[1:])
+        files = {p.relative_to(out).as_posix() for p in out.rglob("*") if p.is_file()}
+        assert files == owned | {"README.md", "notes.md", OWNED}  # every file it wrote is listed, nothing else
+        return owned
+
+    first = build()
+    small = {f for f in first if "lbf-8x8" in f}
+    assert {"report.md", "results.md", "table1.md", "lbf-8x8-2p-2f-coop_front.csv",
+            "settings/setting_lbf-8x8-2p-2f-coop-8s_qmix.png"} <= first and len(small) >= 6
+    (out / OWNED).write_text((out / OWNED).read_text() + "../outside.txt\n")
+    shutil.rmtree(runs / "lbf-8x8-2p-2f-coop")
+    second = build()
+    assert second == first - small and not any("lbf-8x8" in p.name for p in out.rglob("*"))
+    assert (out / "settings").is_dir() and (tmp_path / "outside.txt").is_file()
+    assert (out / "README.md").read_text() == "the study" and (out / "notes.md").read_text() == "by hand"

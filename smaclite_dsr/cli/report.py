@@ -17,6 +17,8 @@ folder (default RUNS_DIR/report) holds report.md, linking:
   mean chosen range (<scenario>_front.png / .csv).
 A run that has not reached its t_max is partial; a setting a sweep asked for (RUNS_DIR/sweep_*.json)
 with no run, or with fewer seeds than asked, is marked as such. Nothing is dropped silently.
+A rebuild into the same folder removes the files the last build wrote and this one does not (a scenario
+gone, a figure renamed; their list is the folder's .report-files) and touches nothing else there.
 """
 from __future__ import annotations
 

@@ -11,6 +11,7 @@ setting with missing seeds says how many it has: nothing is dropped silently.
 """
 from __future__ import annotations
 
+import re
 from pathlib import Path
 from typing import Sequence
 
@@ -40,12 +41,17 @@ def write_report(settings: Sequence[Setting], folder: str | Path, title: str,
     front of final performance against mean chosen range (`experiments.front`). `metric`: the test
     metric of tables and curves (default: win rate on combat maps, else return), or several: the first
     is the main one, each other gets its own curves, statistics and results rows (a study that
-    compares return but reports win rate beside it)."""
+    compares return but reports win rate beside it). A rebuild removes what the folder's previous
+    build wrote and this one does not (`remove_stale`)."""
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
     lines = [f"# {title}", ""] + [part for n in notes for part in (n, "")]  # each note a paragraph
+    head = len(lines)  # the title and notes: what they link is the user's, not the report's
+    embedded = []  # tables written as Markdown and shown inline (their CSV twins are linked)
     if paper_table:
-        lines += paper_section(settings, folder, expected_seeds)
+        paper_lines, paper_md = paper_section(settings, folder, expected_seeds)
+        lines += paper_lines
+        embedded += [paper_md] if paper_md is not None else []
     all_rows, stat_rows, poi_rows = [], [], []
     chosen = [metric] if isinstance(metric, str) else list(metric or ())
     for scenario in dict.fromkeys(s.scenario for s in settings):
@@ -78,6 +84,7 @@ def write_report(settings: Sequence[Setting], folder: str | Path, title: str,
             stat_rows += methods
             poi_rows += pairs
     md_path, csv_path = write_table(all_rows, folder)
+    embedded.append(md_path)
     lines += ["## Final results", "", md_path.read_text(), f"(also as [{csv_path.name}]({csv_path.name}))", ""]
     if stat_rows:
         write_csv(stat_rows, folder / "statistics.csv", empty_header="scenario")
@@ -86,7 +93,53 @@ def write_report(settings: Sequence[Setting], folder: str | Path, title: str,
                   "in [improvement.csv](improvement.csv).", ""]
     report = folder / "report.md"
     report.write_text("\n".join(lines))
+    owned = {p.name for p in (report, *embedded)} | linked_files(lines[head:], folder)
+    remove_stale(folder, owned)
     return report
+
+
+OWNED = ".report-files"
+"""In a report folder, the files its last build wrote, one path (relative to the folder) a line: a
+rebuild removes those it no longer writes (a scenario or trainer gone, a figure renamed) and nothing
+else, so a study's README, its records or a script beside them are never touched."""
+
+LINK = re.compile(r"\]\(([^)\s]+)\)")
+"""A Markdown link or image target: `[text](target)`, `![alt](target)`."""
+
+
+def linked_files(lines: Sequence[str], folder: Path) -> set[str]:
+    """The files inside `folder` that report lines link to (every figure and CSV a report writes is
+    linked from report.md): paths relative to the folder."""
+    root = folder.resolve()
+    out = set()
+    for target in LINK.findall("\n".join(lines)):
+        path = (folder / target).resolve()
+        if "://" not in target and path.is_file() and path.is_relative_to(root):
+            out.add(path.relative_to(root).as_posix())
+    return out
+
+
+def remove_stale(folder: Path, owned: set[str]) -> list[str]:
+    """Remove the files the folder's previous build wrote (its `OWNED` list) that this build did not,
+    with the sub-folders that leaves empty, and record `owned` as this build's; the removed paths. A
+    folder without the list (a first build, or one made before the list existed) loses nothing."""
+    root = folder.resolve()
+    listing = folder / OWNED
+    before = set(listing.read_text().splitlines()[1:]) if listing.is_file() else set()
+    removed = []
+    for rel in sorted(before - owned):
+        path = (folder / rel).resolve()
+        if not rel or not path.is_relative_to(root) or path == root or not path.is_file():
+            continue  # gone already, or not a file of this folder: never followed out of it
+        path.unlink()
+        removed.append(rel)
+        parent = path.parent
+        while parent != root and not any(parent.iterdir()):
+            parent.rmdir()
+            parent = parent.parent
+    listing.write_text("# written by smaclite-train report; a rebuild removes those it no longer writes\n"
+                       + "".join(f"{rel}\n" for rel in sorted(owned)))
+    return removed
 
 
 def improvement_pairs(methods: Sequence[str]) -> list[tuple[str, str]]:
@@ -183,12 +236,13 @@ def statistics_section(settings: Sequence[Setting], metric: str, folder: Path,
     return lines, rows, [{**tag, **r} for r in pairs]
 
 
-def paper_section(settings: Sequence[Setting], folder: Path, expected=None) -> list[str]:
+def paper_section(settings: Sequence[Setting], folder: Path, expected=None) -> tuple[list[str], Path | None]:
     """Report lines: Table 1 (mean ± std over seeds of each seed's final test point; best in bold) and
-    a learning-curve figure per setting, both columns with their std bands."""
+    a learning-curve figure per setting, both columns with their std bands; and the table's Markdown
+    file (None where no setting has the paper's form)."""
     rows = paper_rows(settings)
     if not rows:
-        return []
+        return [], None
     md_path, csv_path = write_paper_table(paper_table(rows, expected), folder)
     lines = ["## Table 1: without and with DSR", "",
              "Final test value (the last test point of each seed: return on LBF and RWARE, win rate on SMAC), "
@@ -201,7 +255,7 @@ def paper_section(settings: Sequence[Setting], folder: Path, expected=None) -> l
         name = f"setting_{row.setting}_{row.trainer}.png".replace("/", "_")
         figures.plot_curves(cells, row.metric, folder / "settings" / name, title=f"{row.setting} ({row.trainer})")
         lines.append(f"- [{row.setting} ({row.trainer})](settings/{name})")
-    return lines + [""]
+    return lines + [""], md_path
 
 
 def write_sweep_report(root: str | Path, folder: str | Path | None = None, title: str | None = None,
