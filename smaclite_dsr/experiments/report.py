@@ -119,27 +119,24 @@ def linked_files(lines: Sequence[str], folder: Path) -> set[str]:
     return out
 
 
-def remove_stale(folder: Path, owned: set[str]) -> list[str]:
+def remove_stale(folder: Path, owned: set[str]) -> None:
     """Remove the files the folder's previous build wrote (its `OWNED` list) that this build did not,
-    with the sub-folders that leaves empty, and record `owned` as this build's; the removed paths. A
-    folder without the list (a first build, or one made before the list existed) loses nothing."""
+    with the sub-folders that leaves empty, and record `owned` as this build's. A folder without the
+    list (a first build, or one made before the list existed) loses nothing."""
     root = folder.resolve()
     listing = folder / OWNED
     before = set(listing.read_text().splitlines()[1:]) if listing.is_file() else set()
-    removed = []
     for rel in sorted(before - owned):
         path = (folder / rel).resolve()
-        if not rel or not path.is_relative_to(root) or path == root or not path.is_file():
+        if not path.is_relative_to(root) or not path.is_file():
             continue  # gone already, or not a file of this folder: never followed out of it
         path.unlink()
-        removed.append(rel)
         parent = path.parent
         while parent != root and not any(parent.iterdir()):
             parent.rmdir()
             parent = parent.parent
     listing.write_text("# written by smaclite-train report; a rebuild removes those it no longer writes\n"
                        + "".join(f"{rel}\n" for rel in sorted(owned)))
-    return removed
 
 
 def improvement_pairs(methods: Sequence[str]) -> list[tuple[str, str]]:
