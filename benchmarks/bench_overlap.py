@@ -29,8 +29,8 @@ import torch
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
-from smaclite_dsr.train import parse_set, resolve_config, resolve_sight  # noqa: E402
-from smaclite_dsr.train.loop import Run  # noqa: E402
+from smaclite_dsr.train.config import parse_set, resolve_config  # noqa: E402
+from smaclite_dsr.train.loop import Run, resolve_sight  # noqa: E402
 
 CASES = ["mappo:lbf-10x10-4p-2f-coop", "mappo:8m_vs_9m", "qmix:8m_vs_9m"]
 

@@ -29,8 +29,8 @@ sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
 from smaclite_dsr.envs import make_vec_env  # noqa: E402
 from smaclite_dsr.sight import spec_from_cli  # noqa: E402
-from smaclite_dsr.train import parse_set, resolve_config, resolve_sight  # noqa: E402
-from smaclite_dsr.train.loop import Run  # noqa: E402
+from smaclite_dsr.train.config import parse_set, resolve_config  # noqa: E402
+from smaclite_dsr.train.loop import Run, resolve_sight  # noqa: E402
 
 
 def env_only(scenario: str, n_envs: int, steps: int, seed: int = 0) -> float:

@@ -44,8 +44,8 @@ from torch.utils.flop_counter import FlopCounterMode
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
 from smaclite_dsr.envs import make_vec_env  # noqa: E402
-from smaclite_dsr.train import parse_set, resolve_config, resolve_sight  # noqa: E402
-from smaclite_dsr.train.loop import Run  # noqa: E402
+from smaclite_dsr.train.config import parse_set, resolve_config  # noqa: E402
+from smaclite_dsr.train.loop import Run, resolve_sight  # noqa: E402
 
 
 def count_flops(fn: Callable[..., Any], *args: Any, **kwargs: Any) -> tuple[int, Any]:

@@ -3,9 +3,10 @@
 import pytest
 import torch
 
-from smaclite_dsr.learners import LEARNERS
-from smaclite_dsr.train import checkpoint, load_run_config, parse_set, resolve_config, resolve_sight
-from smaclite_dsr.train.loop import Run
+from smaclite_dsr.learners.registry import LEARNERS
+from smaclite_dsr.train import checkpoint
+from smaclite_dsr.train.config import load_run_config, parse_set, resolve_config
+from smaclite_dsr.train.loop import Run, resolve_sight
 
 pytestmark = pytest.mark.skipif(not torch.cuda.is_available(), reason="no CUDA device")
 
@@ -34,7 +35,7 @@ def test_learner_trains_on_cuda_and_loads_on_cpu(tmp_path, scenario, trainer, ex
     model = sorted((tmp_path / "run" / "checkpoints").glob("model_*.pt"))[-1]
     state = checkpoint.load_model(model, "cpu")
     loaded = load_run_config(tmp_path / "run")
-    cpu = LEARNERS[loaded.learner][0].from_env_info(loaded.algo, info, "cpu")
+    cpu = LEARNERS[loaded.learner].cls.from_env_info(loaded.algo, info, "cpu")
     cpu.load_state_dict(state["learner"], agent_only=True)
     for name, tensor in cpu.agent.state_dict().items():
         assert tensor.device.type == "cpu"

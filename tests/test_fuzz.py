@@ -195,7 +195,7 @@ def test_duplicate_yaml_keys_are_rejected_with_both_lines(tmp_path):
         load_scenario(nested)
     trainer = tmp_path / "t.yaml"
     trainer.write_text("lr: 0.1\nlr: 0.2\n")
-    from smaclite_dsr.train import resolve_config
+    from smaclite_dsr.train.config import resolve_config
 
     with pytest.raises(ConfigError, match=r"t.yaml: duplicate key 'lr' on line 2 \(first given on line 1\)"):
         resolve_config("3m", str(trainer))

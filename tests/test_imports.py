@@ -85,8 +85,9 @@ def test_layers_import_downwards_only():
 
 
 def test_no_own_module_imported_inside_a_function():
-    """The CLI's subcommands are imported on demand by the dispatcher (`cli/__init__.py`), and the env
-    makers by the front door's `__getattr__`: the two lazy imports of the package's own modules (both by
+    """The CLI's subcommands are imported on demand by the dispatcher (`cli/__init__.py`), the env makers
+    by the front door's `__getattr__`, and a learner class by its registry entry's entry point
+    (`learners.registry.LearnerEntry.cls`): the three lazy imports of the package's own modules (all by
     `importlib`, from the top down); every other module imports them at its top."""
     inside = []
     for name, tree in MODULES.items():

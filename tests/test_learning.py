@@ -12,9 +12,9 @@ import textwrap
 
 import pytest
 
-from smaclite_dsr.train import parse_set, resolve_config, resolve_sight
+from smaclite_dsr.train.config import parse_set, resolve_config
 from smaclite_dsr.train.evaluation import run_test_episodes
-from smaclite_dsr.train.loop import Run
+from smaclite_dsr.train.loop import Run, resolve_sight
 
 MAP_3M = textwrap.dedent("""\
     name: 3m

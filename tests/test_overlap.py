@@ -7,8 +7,8 @@ import pytest
 import torch
 
 from smaclite_dsr.sight import spec_from_cli
-from smaclite_dsr.train import parse_set, resolve_config, resolve_sight
-from smaclite_dsr.train.loop import Run
+from smaclite_dsr.train.config import parse_set, resolve_config
+from smaclite_dsr.train.loop import Run, resolve_sight
 from smaclite_dsr.validate import ConfigError
 
 LBF = "lbf-8x8-2p-2f-coop"

@@ -8,9 +8,9 @@ import pytest
 import torch
 from batches import real_batch
 
-from smaclite_dsr.learners import LEARNERS
 from smaclite_dsr.learners.padding import drop_absent_slots, on_rows, present_slot_index, sequence_lengths
-from smaclite_dsr.train import resolve_config
+from smaclite_dsr.learners.registry import LEARNERS
+from smaclite_dsr.train.config import resolve_config
 
 
 def assert_lengths_vary_and_some_time_out(batch):
@@ -64,7 +64,7 @@ def test_present_slot_index_by_hand():
 
 
 def test_drop_absent_slots_keeps_every_present_value():
-    batch, info = real_batch("dt-sz", LEARNERS["im_qatten"][0], test_sizes=(6, 7, 8))
+    batch, info = real_batch("dt-sz", LEARNERS["im_qatten"].cls, test_sizes=(6, 7, 8))
     n = info["n_agents"]
     assert n == 8 and bool((batch.entity_mask[:, :n] == 1).any())  # the train sizes 3-5 leave slots empty
     packed, a = drop_absent_slots(batch, n)
@@ -92,7 +92,7 @@ def test_on_rows_and_sequence_lengths():
 
 @pytest.mark.parametrize("mixer,cama", [("attention_qmix", False), ("attention_qmix", True), ("qatten", False)])
 def test_im_qatten_update_equals_plain(mixer, cama):
-    cls, cfg_cls = LEARNERS["im_qatten"]
+    cls, cfg_cls = LEARNERS["im_qatten"].cls, LEARNERS["im_qatten"].config
     batch, info = real_batch("dt-sz", cls, test_sizes=(6, 7, 8))
     assert_lengths_vary_and_some_time_out(batch)
     cfg = cfg_cls(mixer=mixer, cama_ranking=cama, attn_embed_dim=32, hypernet_embed=32, inverse_model_weight=1.0)
@@ -103,7 +103,7 @@ def test_im_qatten_update_equals_plain(mixer, cama):
                                           ("iql", {}), ("mappo", {}), ("ippo", {})])
 def test_update_equals_plain(trainer, sets):
     run_cfg = resolve_config("3m", trainer)
-    cls = LEARNERS[run_cfg.learner][0]
+    cls = LEARNERS[run_cfg.learner].cls
     batch, info = real_batch("3m", cls, episode_limit=40)
     assert_lengths_vary_and_some_time_out(batch)
     cfg = dataclasses.replace(run_cfg.algo, **sets)

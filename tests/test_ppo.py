@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 import torch
 
-from smaclite_dsr.learners import EpisodeBatch
+from smaclite_dsr.learners.batch import EpisodeBatch
 from smaclite_dsr.learners.ppo import (
     PPOConfig,
     PPOLearner,
@@ -268,8 +268,8 @@ QUICK = ["--set", "hidden_dim=16", "--set", "test_episodes=4", "--set", "test_pa
 
 def _run(tmp_path, trainer, sets=(), t_max=1000, scenario=LBF, sight=None, seed=0):
     from smaclite_dsr.sight import spec_from_cli
-    from smaclite_dsr.train import parse_set, resolve_config, resolve_sight
-    from smaclite_dsr.train.loop import Run
+    from smaclite_dsr.train.config import parse_set, resolve_config
+    from smaclite_dsr.train.loop import Run, resolve_sight
 
     cfg = resolve_config(scenario, trainer, parse_set(list(sets)), {"t_max": t_max, "seed": seed})
     if sight:
@@ -278,7 +278,7 @@ def _run(tmp_path, trainer, sets=(), t_max=1000, scenario=LBF, sight=None, seed=
 
 
 def test_trainer_files_carry_the_paper_tables_per_env_kind():
-    from smaclite_dsr.train import resolve_config
+    from smaclite_dsr.train.config import resolve_config
 
     for trainer, critic, lbf_target in (("ippo", "ac_critic", 200), ("mappo", "cv_critic", 0.01)):
         lbf, rware, smac = (resolve_config(s, trainer) for s in (LBF, "rware-tiny-2ag", "8m_vs_9m"))
@@ -334,7 +334,7 @@ def test_parallel_runner_learns_once_per_round_of_lockstep_episodes_each_with_it
 @pytest.mark.parametrize("trainer", ["ippo", "mappo"])
 def test_smoke_run_on_every_env_kind_then_eval(tmp_path, capsys, trainer, scenario, extra):
     from smaclite_dsr.cli import main
-    from smaclite_dsr.train import load_run_config
+    from smaclite_dsr.train.config import load_run_config
     from smaclite_dsr.train.logger import read_metrics
 
     args = [scenario, trainer, "--out", str(tmp_path), *QUICK, *extra, "--t-max", "600", "--set", "test_interval=300"]

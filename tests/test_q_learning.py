@@ -5,10 +5,14 @@ import numpy as np
 import pytest
 import torch
 
-from smaclite_dsr.learners import EpisodeBatch, QLearner, QLearningConfig
 from smaclite_dsr.learners.action_selection import LinearSchedule, epsilon_greedy
+from smaclite_dsr.learners.batch import EpisodeBatch
+from smaclite_dsr.learners.configs import QLearningConfig
+from smaclite_dsr.learners.q_learning import QLearner
 from smaclite_dsr.learners.running_stats import RunningMeanStd
-from smaclite_dsr.nets import GRUAgent, QMixer, VDNMixer
+from smaclite_dsr.nets.agents import GRUAgent
+from smaclite_dsr.nets.qmix import QMixer
+from smaclite_dsr.nets.vdn import VDNMixer
 
 
 def test_qmix_is_monotonic_in_every_agent_q():

@@ -168,7 +168,7 @@ def test_architecture_names_only_what_exists():
 
 def test_architecture_check_rejects_a_stale_name():
     assert resolves("envs.combat.features.compute_obs") and resolves("train.loop.Run.step")
-    assert resolves("learners.LEARNERS") and resolves("sight.base.ReturnWindow.means")
+    assert resolves("learners.registry.LEARNERS") and resolves("sight.base.ReturnWindow.means")
     assert not resolves("envs.combat.features.compute_observations")
     assert not resolves("train.loop.Run.no_such_method") and not resolves("envs.no_such_module.f")
 

@@ -12,7 +12,7 @@ import yaml
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from smaclite_dsr.cli.train import add_arguments
+from smaclite_dsr.cli.train_args import add_arguments
 from smaclite_dsr.experiments import sweep
 from smaclite_dsr.experiments.methods import agent_unit_types, parse_method
 from smaclite_dsr.experiments.runner import RunSpec, build_config
@@ -328,22 +328,32 @@ def test_a_settings_object_of_another_controller_is_refused():
 def test_every_registered_mixer_builds_and_each_learner_offers_the_mixers_that_read_what_it_has():
     import torch
 
-    from smaclite_dsr.learners import LEARNERS, ImQattenConfig, QLearningConfig
-    from smaclite_dsr.nets import MIXERS, MixerDims, mixers
+    from smaclite_dsr.learners.configs import ImQattenConfig, QLearningConfig
+    from smaclite_dsr.learners.registry import LEARNERS
+    from smaclite_dsr.nets import agents, catalogue, critics, mixers
+    from smaclite_dsr.nets.mixers import MIXERS, MixerDims
 
     dims, qs = MixerDims(n_agents=3, state_dim=12, n_entities=5, entity_dim=4), torch.ones(2, 7, 3)
     inputs = {"state": torch.zeros(2, 7, 12), "entities": torch.zeros(2, 7, 5, 4)}
     for name, entry in MIXERS.items():
-        h = QLearningConfig() if entry.reads == "state" else ImQattenConfig()
+        reads = catalogue.MIXERS[name]
+        h = QLearningConfig() if reads == "state" else ImQattenConfig()
         mixer = mixers.build(name, dims, h)
         assert type(mixer) is entry.cls
-        if entry.reads == "state":
+        if reads == "state":
             assert mixer(qs, inputs["state"]).shape == (2, 7, 1)
-    assert mixers.names("state") == ["vdn", "qmix"] and mixers.names("entities") == ["attention_qmix", "qatten"]
+    assert catalogue.mixer_names("state") == ["vdn", "qmix"]
+    assert catalogue.mixer_names("entities") == ["attention_qmix", "qatten"]
+    # the torch registries hold exactly the catalogue's names (each checks so at its import)
+    assert (list(MIXERS), list(agents.AGENTS), list(critics.CRITICS)) == \
+        (list(catalogue.MIXERS), list(catalogue.AGENTS), list(catalogue.CRITICS))
+    with pytest.raises(RuntimeError, match=r"the agent registry has \['gru'\], the catalogue \['gru', 'mlp'\]"):
+        catalogue.same_names("agent", {"gru": None}, catalogue.AGENTS)
     assert dict(QLearningConfig(mixer="qatten").check())["mixer"] == "one of vdn, qmix, null (IQL)"
     assert dict(ImQattenConfig(mixer="qmix").check())["mixer"] == "attention_qmix or qatten"
     assert QLearningConfig(mixer=None).check() == [] and ImQattenConfig(mixer="qatten").check() == []
-    for name, (cls, config) in LEARNERS.items():
-        assert config().check() == [] and hasattr(cls, "from_env_info"), name
+    for name, entry in LEARNERS.items():  # each entry point names a learner of its config's family
+        assert entry.config().check() == [] and hasattr(entry.cls, "from_env_info"), name
+        assert entry.cls.from_env_info.__annotations__["cfg"] == entry.config.__name__
     assert config_mod.parse_config({"learner": "q_learning", "scenario": "3m", "trainer": "t"}, "x").algo == \
         QLearningConfig()

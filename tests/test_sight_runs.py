@@ -13,7 +13,7 @@ from smaclite_dsr.experiments.methods import parse_method
 from smaclite_dsr.experiments.records import RunData, discover
 from smaclite_dsr.experiments.runner import RunSpec, build_config, execute
 from smaclite_dsr.experiments.settings import Setting, group
-from smaclite_dsr.train import load_run_config
+from smaclite_dsr.train.config import load_run_config
 from smaclite_dsr.train.logger import read_metrics
 
 TINY = ["--set", "batch_size=2", "buffer_size=20", "hidden_dim=8", "hypernet_embed=8", "mixing_embed_dim=8",

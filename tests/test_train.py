@@ -7,11 +7,12 @@ import pytest
 import torch
 
 from smaclite_dsr.cli import main
-from smaclite_dsr.train import checkpoint, load_run_config, parse_set, resolve_config, resolve_sight
+from smaclite_dsr.train import checkpoint
 from smaclite_dsr.train.buffer import EpisodeRecorder, ReplayBuffer
+from smaclite_dsr.train.config import load_run_config, parse_set, resolve_config
 from smaclite_dsr.train.evaluation import run_test_episodes
 from smaclite_dsr.train.logger import read_metrics
-from smaclite_dsr.train.loop import TEST, Run, derive_seed
+from smaclite_dsr.train.loop import TEST, Run, derive_seed, resolve_sight
 from smaclite_dsr.train.policy import load_policy
 from smaclite_dsr.train.rollout import make_envs
 from smaclite_dsr.validate import ConfigError

@@ -1,7 +1,8 @@
 """IM-Qatten: entity-attention agents, an attention mixer and an inverse-model auxiliary loss (the
 learner of CAMA's `cama_qmix_atten` config, as the DSR paper ran it on SMAC-DT; section 4.6, table C.2).
 
-Read top to bottom: hyperparameters, acting, then one training step on a batch of whole episodes:
+Read top to bottom (the hyperparameters are `configs.ImQattenConfig`): acting, then one training step
+on a batch of whole episodes:
 
     Q_i(t), f_i(t)  the entity-attention GRU agent over the episode (entities, observability mask,
                     previous action); with `cama_ranking`, each head of each agent keeps only its top
@@ -31,101 +32,15 @@ from torch.nn import functional as F
 
 from smaclite_dsr.learners.action_selection import LinearSchedule, epsilon_greedy
 from smaclite_dsr.learners.batch import EpisodeBatch
+from smaclite_dsr.learners.configs import ImQattenConfig
 from smaclite_dsr.learners.double_q import bootstrap_values
 from smaclite_dsr.learners.optim import gradient_step, make_optimiser
 from smaclite_dsr.learners.padding import drop_absent_slots, episode_steps, on_rows
 from smaclite_dsr.learners.running_stats import RunningMeanStd
-from smaclite_dsr.nets import MixerDims, mixers
+from smaclite_dsr.nets import mixers
 from smaclite_dsr.nets.entity_agent import EntityAttentionAgent, InverseModel
 from smaclite_dsr.nets.entity_attention import cama_top_k
-
-
-@dataclass(frozen=True)
-class ImQattenConfig:
-    mixer: str = "attention_qmix"
-    """attention_qmix (REFIL/CAMA's QMIX-Atten, softmax weights) or qatten (Yang et al.'s Qatten)."""
-    attn_embed_dim: int = 128
-    """Entity encoder and attention width."""
-    attn_n_heads: int = 4
-    """Attention heads (agent and mixer)."""
-    hidden_dim: int = 64
-    """GRU width of the agent (CAMA's rnn_hidden_dim)."""
-    mixing_embed_dim: int = 32
-    """Mixing network width."""
-    hypernet_embed: int = 128
-    """Width of the mixer's attention hypernetworks (Qatten: its query and head-weight MLPs)."""
-    softmax_mixing_weights: bool = True
-    """Attention QMIX: softmax (else abs) keeps mixing weights positive."""
-    inverse_model_weight: float = 0.005
-    """Weight of the inverse-model loss (CAMA's ce_weight)."""
-    inverse_model_hidden: int = 64
-    """Hidden width of the inverse model."""
-    cama_ranking: bool = False
-    """CAMA's attention-weight ranking (hard top-k per head, agent and step) in acting and training."""
-    rank_alpha: float = 0.8
-    """CAMA's rank_percent: k = ceil(rank_alpha x entities present)."""
-    lr: float = 0.0005
-    """Learning rate."""
-    optimizer: str = "rmsprop"
-    """rmsprop (CAMA) or adam."""
-    optim_alpha: float = 0.99
-    """RMSprop smoothing constant."""
-    optim_eps: float = 1e-5
-    """RMSprop epsilon."""
-    gamma: float = 0.99
-    """Discount factor."""
-    batch_size: int = 32
-    """Episodes per training batch."""
-    buffer_size: int = 5000
-    """Replay buffer capacity, in episodes."""
-    training_iters: int = 8
-    """Gradient steps per collection of `parallel_envs` episodes (CAMA: 8 per 8 episodes)."""
-    grad_norm_clip: float = 10.0
-    """Clip the gradient's global norm to this."""
-    double_q: bool = True
-    """Double Q-learning."""
-    target_update_interval: int = 200
-    """Episodes between hard copies of the networks into the targets."""
-    standardise_rewards: bool = False
-    """Standardise rewards with running statistics (off in CAMA)."""
-    epsilon_start: float = 1.0
-    """Exploration epsilon at step 0."""
-    epsilon_finish: float = 0.05
-    """Exploration epsilon after annealing."""
-    epsilon_anneal_time: int = 200000
-    """Env steps of linear annealing (DSR's table C.2; CAMA's own config: 500,000)."""
-    evaluation_epsilon: float = 0.0
-    """Epsilon of test episodes (greedy)."""
-    skip_padding: bool = True
-    """Skip padded steps and absent entity slots in updates (exact; false runs the plain padded
-    computation, kept to check that). Qatten's mixer reads the padded state, so it keeps every slot."""
-
-    def check(self) -> list[tuple[str, str]]:
-        bad = []
-        if self.mixer not in mixers.names("entities"):
-            bad.append(("mixer", " or ".join(mixers.names("entities"))))
-        if self.optimizer not in ("adam", "rmsprop"):
-            bad.append(("optimizer", "adam or rmsprop"))
-        for name in ("attn_embed_dim", "attn_n_heads", "hidden_dim", "mixing_embed_dim", "hypernet_embed",
-                     "inverse_model_hidden", "batch_size", "buffer_size", "training_iters", "target_update_interval"):
-            if getattr(self, name) < 1:
-                bad.append((name, "a positive integer"))
-        if self.attn_embed_dim % max(self.attn_n_heads, 1):
-            bad.append(("attn_embed_dim", f"a multiple of attn_n_heads ({self.attn_n_heads})"))
-        if not 0 < self.rank_alpha <= 1:
-            bad.append(("rank_alpha", "a number in (0, 1]"))
-        if self.inverse_model_weight < 0:
-            bad.append(("inverse_model_weight", "a number >= 0"))
-        if self.buffer_size < self.batch_size:
-            bad.append(("buffer_size", f"at least batch_size ({self.batch_size})"))
-        for name in ("epsilon_start", "epsilon_finish", "evaluation_epsilon"):
-            if not 0 <= getattr(self, name) <= 1:
-                bad.append((name, "a probability in [0, 1]"))
-        if not 0 <= self.gamma <= 1:
-            bad.append(("gamma", "a number in [0, 1]"))
-        if self.lr <= 0:
-            bad.append(("lr", "a positive number"))
-        return bad
+from smaclite_dsr.nets.mixers import MixerDims
 
 
 @dataclass

@@ -1,9 +1,9 @@
 """The PPO family, as EPyMARL's `ppo_learner`: IPPO (a critic on each agent's observation) and MAPPO
 (a critic on the centralised state). The only difference is `critic_type`.
 
-Read top to bottom: the hyperparameters, n-step return targets, the clipped surrogate, acting
-(sampling from the masked softmax policy, one network call for all agents of all envs), then one
-update on a batch of whole episodes:
+Read top to bottom (the hyperparameters are `configs.PPOConfig`): n-step return targets, the clipped
+surrogate, acting (sampling from the masked softmax policy, one network call for all agents of all
+envs), then one update on a batch of whole episodes:
 
     old policy  pi_old = the policy before this update (no gradient); EPyMARL's old_mac
     each of `epochs` passes over the full batch (no minibatches):
@@ -25,7 +25,6 @@ real steps only (`padding`): the same losses and gradients, less work on padded 
 from __future__ import annotations
 
 import copy
-from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -34,83 +33,17 @@ from torch import nn
 
 from smaclite_dsr.learners.agent_inputs import Acting, AgentInputs
 from smaclite_dsr.learners.batch import EpisodeBatch
+from smaclite_dsr.learners.configs import PPOConfig
 from smaclite_dsr.learners.optim import gradient_step
 from smaclite_dsr.learners.padding import episode_steps, on_rows
 from smaclite_dsr.learners.running_stats import RunningMeanStd
-from smaclite_dsr.nets import AGENTS
-from smaclite_dsr.nets.critics import CRITICS, ObservationCritic, StateCritic
+from smaclite_dsr.nets.agents import AGENTS
+from smaclite_dsr.nets.critics import ObservationCritic, StateCritic
 
 MASKED_LOGIT = -1e10
 """Logit of an unavailable action (EPyMARL's `mask_before_softmax`)."""
 LOG_EPS = 1e-10
 """Added inside log(pi), as EPyMARL."""
-
-
-@dataclass(frozen=True)
-class PPOConfig:
-    critic_type: str = "cv_critic"
-    """ac_critic: V on the agent's observation (IPPO); cv_critic: V on the centralised state (MAPPO)."""
-    agent: str = "gru"
-    """Agent network: gru (EPyMARL use_rnn: True) or mlp."""
-    hidden_dim: int = 64
-    """Width of the agent network (and, for PPO, of the critic)."""
-    obs_agent_id: bool = True
-    """Append a one-hot agent id to each agent's input (parameter sharing)."""
-    obs_last_action: bool = False
-    """Append the agent's previous action, one-hot, to its input."""
-    lr: float = 0.0003
-    """Learning rate (PPO: of the actor and of the critic, each with its own Adam)."""
-    gamma: float = 0.99
-    """Discount factor."""
-    batch_size: int = 10
-    """Episodes per training batch."""
-    buffer_size: int = 10
-    """Episode buffer capacity, in episodes (PPO: equal to batch_size, the latest episodes only)."""
-    grad_norm_clip: float = 10.0
-    """Clip the gradient's global norm to this."""
-    q_nstep: int = 5
-    """PPO: steps of the n-step return targets of the critic (1: r + gamma V)."""
-    epochs: int = 4
-    """PPO: full-batch passes (critic step + actor step) per batch."""
-    eps_clip: float = 0.2
-    """PPO: clip of the probability ratio in the surrogate objective."""
-    entropy_coef: float = 0.001
-    """PPO: weight of the policy entropy bonus."""
-    target_update_interval_or_tau: float = 0.01
-    """PPO: > 1: copy the critic into the target every this many updates; <= 1: soft update with this tau."""
-    standardise_rewards: bool = False
-    """Standardise rewards with running mean and std (EPyMARL's RunningMeanStd)."""
-    test_greedy: bool = False
-    """PPO: test episodes take the most probable action (EPyMARL's PPO samples them: false)."""
-    skip_padding: bool = True
-    """Skip most computation on padded steps in updates (exact; false runs the plain padded
-    computation, kept to check that)."""
-
-    def check(self) -> list[tuple[str, str]]:
-        """(field, what is wrong) for each invalid value."""
-        bad = []
-        if self.critic_type not in CRITICS:
-            bad.append(("critic_type", f"one of {sorted(CRITICS)}"))
-        if self.agent not in AGENTS:
-            bad.append(("agent", f"one of {sorted(AGENTS)}"))
-        for name in ("hidden_dim", "batch_size", "buffer_size", "q_nstep", "epochs"):
-            if getattr(self, name) < 1:
-                bad.append((name, "a positive integer"))
-        if self.buffer_size != self.batch_size:
-            bad.append(("buffer_size", f"equal to batch_size ({self.batch_size}): PPO learns from the latest "
-                                       "episodes only"))
-        if not 0 <= self.gamma <= 1:
-            bad.append(("gamma", "a number in [0, 1]"))
-        if self.lr <= 0:
-            bad.append(("lr", "a positive number"))
-        if not 0 < self.eps_clip < 1:
-            bad.append(("eps_clip", "a number in (0, 1)"))
-        if self.entropy_coef < 0:
-            bad.append(("entropy_coef", "a number >= 0"))
-        x = self.target_update_interval_or_tau
-        if not (0 < x <= 1 or (x > 1 and float(x).is_integer())):
-            bad.append(("target_update_interval_or_tau", "a tau in (0, 1] or a whole number of updates > 1"))
-        return bad
 
 
 # ----- targets and objective: pure functions, tested by hand ----------------------------------------

@@ -1,7 +1,8 @@
 """The Q-learning family, as EPyMARL's `q_learner`: IQL (no mixer), VDN (sum) and QMIX (hypernetwork mixer).
 
-Read top to bottom: the hyperparameters, how agent inputs are built, acting (epsilon-greedy, one
-network call for all agents of all envs), then one training step on a batch of whole episodes:
+Read top to bottom (the hyperparameters are `configs.QLearningConfig`): how agent inputs are built,
+acting (epsilon-greedy, one network call for all agents of all envs), then one training step on a batch
+of whole episodes:
 
     Q_i(t)      shared agent network over each agent's episode (obs + one-hot agent id [+ last action])
     chosen      Q_i(t, a_i(t)) for t = 0..T-1, mixed into Q_tot(t) with the state s(t)
@@ -20,7 +21,6 @@ masks, actions and rewards.
 from __future__ import annotations
 
 import copy
-from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -30,92 +30,14 @@ from torch import nn
 from smaclite_dsr.learners.action_selection import LinearSchedule, epsilon_greedy
 from smaclite_dsr.learners.agent_inputs import Acting, AgentInputs
 from smaclite_dsr.learners.batch import EpisodeBatch
+from smaclite_dsr.learners.configs import QLearningConfig
 from smaclite_dsr.learners.double_q import bootstrap_values
 from smaclite_dsr.learners.optim import gradient_step, make_optimiser
 from smaclite_dsr.learners.padding import on_rows
 from smaclite_dsr.learners.running_stats import RunningMeanStd
-from smaclite_dsr.nets import AGENTS, MixerDims, mixers
-
-
-@dataclass(frozen=True)
-class QLearningConfig:
-    mixer: str | None = "qmix"
-    """qmix, vdn, or null for IQL (independent Q-learners)."""
-    agent: str = "gru"
-    """Agent network: gru (EPyMARL use_rnn: True) or mlp."""
-    hidden_dim: int = 128
-    """Width of the agent network."""
-    obs_agent_id: bool = True
-    """Append a one-hot agent id to each agent's input (parameter sharing)."""
-    obs_last_action: bool = False
-    """Append the agent's previous action, one-hot, to its input."""
-    lr: float = 0.0005
-    """Learning rate."""
-    optimizer: str = "adam"
-    """adam or rmsprop."""
-    optim_alpha: float = 0.99
-    """RMSprop smoothing constant (rmsprop only)."""
-    optim_eps: float = 1e-5
-    """RMSprop epsilon (rmsprop only)."""
-    gamma: float = 0.99
-    """Discount factor."""
-    batch_size: int = 32
-    """Episodes per training batch."""
-    buffer_size: int = 5000
-    """Replay buffer capacity, in episodes."""
-    grad_norm_clip: float = 10.0
-    """Clip the gradient's global norm to this."""
-    double_q: bool = True
-    """Double Q-learning: the live network picks the target action."""
-    target_update_interval: int = 200
-    """Episodes between hard copies of the networks into the targets."""
-    standardise_rewards: bool = True
-    """Standardise rewards with running mean and std (EPyMARL's RunningMeanStd)."""
-    epsilon_start: float = 1.0
-    """Exploration epsilon at step 0."""
-    epsilon_finish: float = 0.05
-    """Exploration epsilon after annealing."""
-    epsilon_anneal_time: int = 50000
-    """Env steps of linear annealing from epsilon_start to epsilon_finish."""
-    evaluation_epsilon: float = 0.05
-    """Epsilon of test episodes (the DSR paper's tables: 0.05; EPyMARL's default: 0)."""
-    mixing_embed_dim: int = 32
-    """QMIX mixing network width."""
-    hypernet_layers: int = 2
-    """QMIX hypernetwork depth (1 or 2)."""
-    hypernet_embed: int = 64
-    """QMIX hypernetwork hidden width (hypernet_layers 2)."""
-    skip_padding: bool = True
-    """Skip most computation on padded steps in updates (exact; false runs the plain padded
-    computation, kept to check that)."""
-
-    def check(self) -> list[tuple[str, str]]:
-        """(field, what is wrong) for each invalid value."""
-        bad = []
-        if self.mixer is not None and self.mixer not in mixers.names("state"):
-            bad.append(("mixer", f"one of {', '.join(mixers.names('state'))}, null (IQL)"))
-        if self.agent not in AGENTS:
-            bad.append(("agent", f"one of {sorted(AGENTS)}"))
-        if self.optimizer not in ("adam", "rmsprop"):
-            bad.append(("optimizer", "adam or rmsprop"))
-        for name in ("hidden_dim", "batch_size", "buffer_size", "target_update_interval", "mixing_embed_dim",
-                     "hypernet_embed"):
-            if getattr(self, name) < 1:
-                bad.append((name, "a positive integer"))
-        if self.hypernet_layers not in (1, 2):
-            bad.append(("hypernet_layers", "1 or 2"))
-        if self.buffer_size < self.batch_size:
-            bad.append(("buffer_size", f"at least batch_size ({self.batch_size})"))
-        if not 0 <= self.gamma <= 1:
-            bad.append(("gamma", "a number in [0, 1]"))
-        for name in ("epsilon_start", "epsilon_finish", "evaluation_epsilon"):
-            if not 0 <= getattr(self, name) <= 1:
-                bad.append((name, "a probability in [0, 1]"))
-        if self.lr <= 0:
-            bad.append(("lr", "a positive number"))
-        if self.epsilon_anneal_time < 0:
-            bad.append(("epsilon_anneal_time", "an integer >= 0"))
-        return bad
+from smaclite_dsr.nets import mixers
+from smaclite_dsr.nets.agents import AGENTS
+from smaclite_dsr.nets.mixers import MixerDims
 
 
 class QLearner:

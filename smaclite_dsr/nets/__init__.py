@@ -1,10 +1,7 @@
 """Torch modules: agent networks, mixers and critics. No environments, no sight controllers. Each kind
-of part is chosen by name from its registry: `AGENTS`, `CRITICS`, `MIXERS` (`nets.mixers`)."""
-from smaclite_dsr.nets.agents import AGENTS, GRUAgent, MLPAgent
-from smaclite_dsr.nets.critics import CRITICS, ObservationCritic, StateCritic
-from smaclite_dsr.nets.mixers import MIXERS, MixerDims
-from smaclite_dsr.nets.qmix import QMixer
-from smaclite_dsr.nets.vdn import VDNMixer
+of part is chosen by name from its registry: `agents.AGENTS`, `critics.CRITICS`, `mixers.MIXERS`;
+`catalogue` holds their names without torch, for checking a config before torch loads.
 
-__all__ = ["AGENTS", "CRITICS", "GRUAgent", "MIXERS", "MixerDims", "MLPAgent", "ObservationCritic", "QMixer",
-           "StateCritic", "VDNMixer"]
+Nothing is imported here, so that importing `nets.catalogue` loads no torch: import a name from the
+module that defines it.
+"""

@@ -13,6 +13,7 @@ import torch
 from torch import nn
 from torch.nn import functional as F
 
+from smaclite_dsr.nets import catalogue
 from smaclite_dsr.nets.packed_gru import Packing, packed_gru
 
 
@@ -82,3 +83,4 @@ class MLPAgent(nn.Module):
 
 
 AGENTS = {"gru": GRUAgent, "mlp": MLPAgent}
+catalogue.same_names("agent", AGENTS, catalogue.AGENTS)

@@ -18,6 +18,8 @@ import torch
 from torch import nn
 from torch.nn import functional as F
 
+from smaclite_dsr.nets import catalogue
+
 
 class _ValueMLP(nn.Module):
     def __init__(self, input_dim: int, hidden_dim: int):
@@ -80,3 +82,4 @@ class StateCritic(nn.Module):
 
 CRITICS = {"ac_critic": ObservationCritic, "cv_critic": StateCritic}
 """EPyMARL's `critic_type` names -> critic classes."""
+catalogue.same_names("critic", CRITICS, catalogue.CRITICS)

@@ -1,12 +1,13 @@
 """The registry of mixers: a trainer file's `mixer` name -> the class and how it is built.
 
-A mixer reads either the state (`reads="state"`: the Q-learning family's VDN and QMIX) or the
-entities (`reads="entities"`: IM-Qatten's attention QMIX and Qatten); a learner offers the mixers
-that read what it has (`names(reads)`) and builds one with `build(name, dims, h)`, where `dims` are
+A mixer reads either the state (the Q-learning family's VDN and QMIX) or the entities (IM-Qatten's
+attention QMIX and Qatten), as `catalogue.MIXERS` says; a learner offers the mixers that read what it
+has (`catalogue.mixer_names(reads)`) and builds one with `build(name, dims, h)`, where `dims` are
 the env's sizes and `h` any object with the mixer's hyperparameters as attributes (the learner's
 config: mixing_embed_dim, hypernet_layers, hypernet_embed, attn_n_heads, softmax_mixing_weights).
 
-Adding a mixer takes its module in `nets/` and one entry here; plus its test.
+Adding a mixer takes its module in `nets/`, one entry here and its name in `catalogue.MIXERS`; plus its
+test.
 """
 from __future__ import annotations
 
@@ -15,6 +16,7 @@ from typing import Any, Callable
 
 from torch import nn
 
+from smaclite_dsr.nets import catalogue
 from smaclite_dsr.nets.attention_mixers import AttentionQMixer, QattenMixer
 from smaclite_dsr.nets.qmix import QMixer
 from smaclite_dsr.nets.vdn import VDNMixer
@@ -33,25 +35,19 @@ class MixerDims:
 @dataclass(frozen=True)
 class MixerEntry:
     cls: type
-    reads: str
-    """state or entities."""
     make: Callable[[MixerDims, Any], nn.Module]
 
 
 MIXERS: dict[str, MixerEntry] = {
-    "vdn": MixerEntry(VDNMixer, "state", lambda d, h: VDNMixer()),
-    "qmix": MixerEntry(QMixer, "state", lambda d, h: QMixer(d.n_agents, d.state_dim, h.mixing_embed_dim,
-                                                            h.hypernet_layers, h.hypernet_embed)),
-    "attention_qmix": MixerEntry(AttentionQMixer, "entities", lambda d, h: AttentionQMixer(
+    "vdn": MixerEntry(VDNMixer, lambda d, h: VDNMixer()),
+    "qmix": MixerEntry(QMixer, lambda d, h: QMixer(d.n_agents, d.state_dim, h.mixing_embed_dim,
+                                                   h.hypernet_layers, h.hypernet_embed)),
+    "attention_qmix": MixerEntry(AttentionQMixer, lambda d, h: AttentionQMixer(
         d.n_agents, d.entity_dim, h.mixing_embed_dim, h.hypernet_embed, h.attn_n_heads, h.softmax_mixing_weights)),
-    "qatten": MixerEntry(QattenMixer, "entities", lambda d, h: QattenMixer(
+    "qatten": MixerEntry(QattenMixer, lambda d, h: QattenMixer(
         d.n_agents, d.n_entities, d.entity_dim, h.mixing_embed_dim, h.attn_n_heads, h.hypernet_embed)),
 }
-
-
-def names(reads: str) -> list[str]:
-    """The mixers that read `reads` (state or entities), in the registry's order."""
-    return [name for name, e in MIXERS.items() if e.reads == reads]
+catalogue.same_names("mixer", MIXERS, catalogue.MIXERS)
 
 
 def build(name: str, dims: MixerDims, h: Any) -> nn.Module:

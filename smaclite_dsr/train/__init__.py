@@ -1,15 +1,6 @@
-"""The training loop and what it needs: configs, episode buffer, logger, checkpoints, evaluation, and a
-run's policy restored from its folder (`load_policy`)."""
-from smaclite_dsr.paths import known_trainers
-from smaclite_dsr.train.config import (
-                                       TrainConfig,
-                                       load_run_config,
-                                       parse_config,
-                                       parse_set,
-                                       resolve_config,
-)
-from smaclite_dsr.train.loop import Run, resolve_sight, run_dir_for, train
-from smaclite_dsr.train.policy import Policy, load_policy
+"""The training loop and what it needs: configs (`config`), episode buffer, logger, checkpoints,
+evaluation, and a run's policy restored from its folder (`policy.load_policy`).
 
-__all__ = ["Policy", "Run", "TrainConfig", "known_trainers", "load_policy", "load_run_config", "parse_config",
-           "parse_set", "resolve_config", "resolve_sight", "run_dir_for", "train"]
+Nothing is imported here, so that reading a config (`train.config`) loads no torch: import a name from
+the module that defines it (`train.loop.train`, `train.config.resolve_config`).
+"""

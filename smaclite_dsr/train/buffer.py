@@ -14,7 +14,7 @@ from typing import Any
 import numpy as np
 import torch
 
-from smaclite_dsr.learners import EpisodeBatch
+from smaclite_dsr.learners.batch import EpisodeBatch
 
 StepFields = dict[str, tuple[tuple[int, ...], Any]]
 """name -> (shape of one env's value at one step, numpy dtype)."""

@@ -26,7 +26,7 @@ from typing import Any, Mapping
 
 import yaml
 
-from smaclite_dsr.learners import LEARNERS
+from smaclite_dsr.learners.registry import LEARNERS
 from smaclite_dsr.paths import trainer_path
 from smaclite_dsr.scenario import load_scenario
 from smaclite_dsr.sight import CONTROLLERS, SightSpec
@@ -170,7 +170,7 @@ def parse_config(data: Mapping[str, Any], source: str) -> TrainConfig:
     """A flat mapping (a resolved config, or merged layers) -> a validated, frozen TrainConfig."""
     f = Fields(dict(data), source)
     learner = f.str("learner", "q_learning", choices=LEARNERS)
-    _, algo_cls = LEARNERS[learner]
+    algo_cls = LEARNERS[learner].config
     run = read_dataclass(TrainConfig, f, skip=("learner", "algo", "sight", "env_args"))
     algo = algo_cls(**read_dataclass(algo_cls, f))
     env_args = f.raw("env_args", {})
@@ -242,8 +242,8 @@ def known_keys() -> dict[str, str]:
     """Every settable key (for `--set` and `--help`) -> its one-line doc."""
     docs = {k: v for k, v in field_docs(TrainConfig).items() if k not in ("algo", "sight", "env_args", "scenario",
                                                                          "trainer")}
-    for _, algo_cls in LEARNERS.values():
-        docs.update(field_docs(algo_cls))
+    for entry in LEARNERS.values():
+        docs.update(field_docs(entry.config))
     docs.update({f"sight.{k}": v for k, v in field_docs(SightSpec).items() if k != "settings"})
     for name, entry in CONTROLLERS.items():
         docs.update({f"sight.{k}": f"{v} ({name})" for k, v in field_docs(entry.settings).items()})
@@ -300,23 +300,23 @@ def resolve_config(scenario: str, trainer: str, set_items: Mapping[str, Any] | N
                    flags: Mapping[str, Any] | None = None, flags_source: str = "command line") -> TrainConfig:
     """Layer defaults < trainer file < its env-kind override < --set < flags, then validate. A bad
     value is blamed on the layer that gave it (`flags_source` names where the flags came from)."""
+    kind = load_scenario(scenario).kind  # the first name first: a misspelt scenario is named before the trainer
     path = trainer_path(trainer)
     data = load_yaml(path)
     overrides = data.pop("env_overrides", {}) or {}
     if not isinstance(overrides, dict):
         raise ConfigError(f"{path}: field 'env_overrides': expected a mapping of env kind -> settings, "
                           f"got {type(overrides).__name__}")
-    for kind, values in overrides.items():
-        if kind not in ENV_KINDS:
-            raise ConfigError(f"{path}: field 'env_overrides.{kind}': unknown env kind (known kinds: "
+    for name, values in overrides.items():
+        if name not in ENV_KINDS:
+            raise ConfigError(f"{path}: field 'env_overrides.{name}': unknown env kind (known kinds: "
                               f"{', '.join(ENV_KINDS)})")
         if not isinstance(values, dict):
-            raise ConfigError(f"{path}: field 'env_overrides.{kind}': expected a mapping of settings, got "
+            raise ConfigError(f"{path}: field 'env_overrides.{name}': expected a mapping of settings, got "
                               f"{type(values).__name__}")
     for key in ("scenario", "trainer"):
         if key in data:
             raise ConfigError(f"{path}: field '{key}': set by the command line, not by a trainer file")
-    kind = load_scenario(scenario).kind
     data = _merge(data, overrides.get(kind, {}))
     data["scenario"] = str(scenario)
     data["trainer"] = path.stem
