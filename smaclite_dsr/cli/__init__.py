@@ -1,17 +1,17 @@
 """`smaclite-train`: train a run (`smaclite-train SCENARIO TRAINER ...`) or one of the subcommands.
 
-Each subcommand lives in its own module with `add_arguments(parser)` and `run(args) -> int`.
+Each subcommand lives in its own module with `add_arguments(parser)` and `run(args) -> int`. The train
+command has two: its arguments and config (`train_args`, light), which answer `-h` and every mistake in a
+command line, and its run (`train`), loaded after them with torch and the simulators.
 """
 from __future__ import annotations
 
 import argparse
 import importlib
-import itertools
 import sys
 
 from smaclite_dsr.cli.errors import fail
-from smaclite_dsr.paths import trainer_path
-from smaclite_dsr.scenario import scenario_path
+from smaclite_dsr.cli.train_args import new_config
 from smaclite_dsr.validate import ConfigError
 
 SUBCOMMANDS = {
@@ -25,29 +25,33 @@ SUBCOMMANDS = {
 }
 """name -> (module, one-line help); `train` is the default when the first argument is a scenario."""
 
+TRAIN_ARGS = "smaclite_dsr.cli.train_args"
+"""The train command's arguments and config (no torch, no simulator)."""
 TRAIN_MODULE = "smaclite_dsr.cli.train"
+"""The train command's run (torch and the simulators), loaded once its command line has passed."""
 
 
 def _parser(name: str, module: str, help_text: str) -> argparse.ArgumentParser:
-    # the CLI's one on-demand import: only the subcommand asked for is loaded (each imports what it needs
-    # at its top), so a light one (`scenarios`, `replay`) answers without torch, which the others load
+    # the CLI's on-demand import: only the subcommand asked for is loaded (each imports what it needs
+    # at its top), so a light one (`scenarios`, `replay`) answers without torch, which the others load;
+    # a run is parsed and checked with `cli.train_args` first and `cli.train` loaded after
     mod = importlib.import_module(module)
     parser = argparse.ArgumentParser(prog=f"smaclite-train {name}".strip(), description=(mod.__doc__ or help_text),
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     mod.add_arguments(parser)
-    parser.set_defaults(_run=mod.run)
+    parser.set_defaults(_run=getattr(mod, "run", None))
     return parser
 
 
-def _name_error(argv: list[str]) -> str | None:
-    """What is wrong with a run's SCENARIO and TRAINER (the leading positionals) as names or files, found
-    before the trainer's modules (torch, the simulators) load: a misspelt name is answered in a fraction
-    of a second, with the same message the full check gives."""
-    names = list(itertools.takewhile(lambda a: not a.startswith("-"), argv))[:2]
+def _config_error(args: argparse.Namespace) -> str | None:
+    """What is wrong with a new run's config (a scenario or trainer name or file, a `--set` key or value,
+    a sight flag), found before the trainer's modules (torch, the simulators) load: a mistake is answered
+    in a fraction of a second, with the message the run itself would give."""
+    if args.resume:
+        return None
     try:
-        for check, name in zip((scenario_path, trainer_path), names):
-            check(name)
-    except ConfigError as exc:
+        new_config(args)
+    except (ConfigError, ValueError) as exc:
         return str(exc)
     return None
 
@@ -59,7 +63,7 @@ def main(argv: list[str] | None = None) -> int:
         parser = _parser(argv[0], module, help_text)
         args = parser.parse_args(argv[1:])
     elif not argv or argv[0] in ("-h", "--help"):
-        parser = _parser("", TRAIN_MODULE, "train a run")
+        parser = _parser("", TRAIN_ARGS, "train a run")
         lines = [f"  {name:<10} {h}" for name, (_, h) in SUBCOMMANDS.items()]
         parser.epilog = ("subcommands (smaclite-train SUBCOMMAND -h for each):\n" + "\n".join(lines) +
                          "\n\nsmaclite-train SCENARIO TRAINER -h lists every setting of --set with its value "
@@ -67,13 +71,13 @@ def main(argv: list[str] | None = None) -> int:
         parser.print_help()
         return 0
     else:
-        asks_help = "-h" in argv or "--help" in argv  # the settings' listing explains a bad name itself
-        if not asks_help and (error := _name_error(argv)) is not None:
-            return fail(error)
-        parser = _parser("", TRAIN_MODULE, "train a run")
-        if asks_help:
+        parser = _parser("", TRAIN_ARGS, "train a run")
+        if "-h" in argv or "--help" in argv:  # with a SCENARIO and a TRAINER: that run's settings and values
             importlib.import_module(TRAIN_MODULE).explain(parser, argv)
         args = parser.parse_args(argv)
+        if (error := _config_error(args)) is not None:
+            return fail(error)
+        args._run = importlib.import_module(TRAIN_MODULE).run
     try:
         return int(args._run(args) or 0)
     except ConfigError as exc:  # a bad file, scenario name or override: the message says what and where

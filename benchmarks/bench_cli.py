@@ -1,0 +1,52 @@
+"""How fast `smaclite-train` answers what needs no training: help, a mistake in a command line, a listing.
+
+    python benchmarks/bench_cli.py [--repeats 5]
+
+Each command runs as a fresh process (`python -m smaclite_dsr.cli ...`, as the console script does), one at
+a time on one core; the figure is the median wall time over `--repeats`. Beside it, the ratio to
+`python -c "import torch"` on the same host, so hosts of different speeds compare: a command below 1.0
+answered without loading torch. The commands run in turn within each repeat, so a slow spell of a shared
+host hits all of them.
+"""
+from __future__ import annotations
+
+import argparse
+import statistics
+import subprocess
+import sys
+import time
+
+COMMANDS = {
+    "python -c pass": ["-c", "pass"],
+    "python -c 'import torch'": ["-c", "import torch"],
+    "smaclite-train -h": ["-m", "smaclite_dsr.cli", "-h"],
+    "unknown scenario": ["-m", "smaclite_dsr.cli", "nowhere", "qmix"],
+    "unknown --set key": ["-m", "smaclite_dsr.cli", "3m", "qmix", "--set", "lrr=1"],
+    "bad --set value": ["-m", "smaclite_dsr.cli", "3m", "qmix", "--set", "lr=-1"],
+    "bad --dsr": ["-m", "smaclite_dsr.cli", "3m", "qmix", "--dsr", "2,x"],
+    "scenarios": ["-m", "smaclite_dsr.cli", "scenarios"],
+    "3m qmix -h (settings)": ["-m", "smaclite_dsr.cli", "3m", "qmix", "-h"],
+    "report -h": ["-m", "smaclite_dsr.cli", "report", "-h"],
+}
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--repeats", type=int, default=5)
+    args = parser.parse_args()
+    times: dict[str, list[float]] = {name: [] for name in COMMANDS}
+    for _ in range(args.repeats):
+        for name, argv in COMMANDS.items():
+            t0 = time.perf_counter()
+            subprocess.run([sys.executable, *argv], capture_output=True, check=False)
+            times[name].append(time.perf_counter() - t0)
+    torch_s = statistics.median(times["python -c 'import torch'"])
+    print(f"{'command':<26} {'median s':>9} {'/ import torch':>15}   (one process at a time, 1 core, "
+          f"{args.repeats} repeats)")
+    for name, values in times.items():
+        median = statistics.median(values)
+        print(f"{name:<26} {median:>9.2f} {median / torch_s:>15.2f}")
+
+
+if __name__ == "__main__":
+    main()
