@@ -29,7 +29,7 @@ import sys
 from pathlib import Path
 
 from smaclite_dsr.cli.errors import fail
-from smaclite_dsr.experiments import sweep
+from smaclite_dsr.experiments import plans, sweep
 from smaclite_dsr.experiments.report import write_sweep_report
 from smaclite_dsr.experiments.runner import run_all, summary_line
 from smaclite_dsr.experiments.runs import run_state
@@ -89,14 +89,12 @@ def run(args: argparse.Namespace) -> int:
                       file=sys.stderr)
     if args.list or not chosen:
         return 0
-    sweep.write_plan(exp, chosen, out, args.scale)
-    if results is not None:
-        sweep.write_plan(exp, chosen, results, args.scale)
+    for folder in (out, results) if results is not None else (out,):
+        plans.write_plan(folder, exp.plan_header(args.scale), [r.plan_entry() for r in chosen])
     records = run_all([r.spec for r in chosen], out, workers=args.workers, backend=args.backend,
                       address=args.address, labels={r.name: f"#{r.index}" for r in chosen}, results=results)
-    sweep.record_results(exp, out, records)
-    if results is not None:
-        sweep.record_results(exp, results, records)
+    for folder in (out, results) if results is not None else (out,):
+        plans.record_results(folder, exp.name, records)
     print(f"{exp.name}: {summary_line(records)}", file=sys.stderr)
     for rec in records:
         if rec["state"] == "failed":

@@ -18,9 +18,9 @@ from typing import Sequence
 from smaclite_dsr.experiments import figures, stats
 from smaclite_dsr.experiments.front import front_rows, front_section
 from smaclite_dsr.experiments.methods import parse_method, trainer_of
+from smaclite_dsr.experiments.plans import read_plans
 from smaclite_dsr.experiments.records import discover
 from smaclite_dsr.experiments.settings import Setting, group, main_metric
-from smaclite_dsr.experiments.sweep import read_plans
 from smaclite_dsr.experiments.tables import (
     PAPER_COLUMNS,
     paper_rows,

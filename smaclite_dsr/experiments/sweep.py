@@ -31,7 +31,6 @@ settings given on the command line (`--set`) are taken as they are, never scaled
 from __future__ import annotations
 
 import fnmatch
-import json
 import re
 from dataclasses import dataclass
 from pathlib import Path
@@ -49,8 +48,6 @@ SCALED_KEYS = ("test_interval", "log_interval", "epsilon_anneal_time", "sight.uc
 """Settings that `--scale` multiplies along with t_max (those counted in env steps or training episodes).
 `save_interval` is not among them: a shortened run keeps the full run's checkpoint spacing (and so,
 often, only its final checkpoint) rather than writing as many model files as the full run."""
-PLAN_PREFIX = "sweep_"
-"""A sweep writes OUT/sweep_<name>.json: the runs it was asked for, so `report` can mark missing ones."""
 
 
 @dataclass(frozen=True)
@@ -73,6 +70,10 @@ class Experiment:
     groups: tuple[Group, ...]
     source: str
 
+    def plan_header(self, scale: float) -> dict[str, Any]:
+        """What the plan file (`experiments.plans`) says of the sweep."""
+        return {"experiment": self.name, "file": self.source, "description": self.description, "scale": scale}
+
 
 @dataclass(frozen=True)
 class PlannedRun:
@@ -83,6 +84,12 @@ class PlannedRun:
     @property
     def name(self) -> str:
         return self.spec.name
+
+    def plan_entry(self) -> dict[str, Any]:
+        """The run as the plan file (`experiments.plans`) lists it."""
+        return {"index": self.index, "name": self.name, "group": self.group,
+                "scenario": scenario_label(self.spec.scenario), "method": self.spec.method, "seed": self.spec.seed,
+                "t_max": self.spec.t_max}
 
 
 def method_name(trainer: str, variant: str) -> str:
@@ -282,55 +289,6 @@ def select(runs: Sequence[PlannedRun], patterns: Iterable[str]) -> list[PlannedR
 def _in_range(index: int, part: str) -> bool:
     lo, _, hi = part.partition("-")
     return int(lo) <= index <= int(hi or lo)
-
-
-# ----- the plan file ---------------------------------------------------------------------------------
-def write_plan(exp: Experiment, runs: Sequence[PlannedRun], out: str | Path, scale: float) -> Path:
-    """OUT/sweep_<name>.json: the runs asked for (merged with earlier invocations of the same file)."""
-    out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
-    path = out / f"{PLAN_PREFIX}{exp.name}.json"
-    old = {}
-    if path.is_file():
-        try:
-            old = {r["name"]: r for r in json.loads(path.read_text()).get("runs", [])}
-        except (OSError, ValueError):
-            old = {}
-    for r in runs:
-        old[r.name] = {**old.get(r.name, {}), "index": r.index, "name": r.name, "group": r.group,
-                       "scenario": scenario_label(r.spec.scenario), "method": r.spec.method, "seed": r.spec.seed,
-                       "t_max": r.spec.t_max}
-    plan = {"experiment": exp.name, "file": exp.source, "description": exp.description, "scale": scale,
-            "runs": sorted(old.values(), key=lambda r: r["index"])}
-    path.write_text(json.dumps(plan, indent=1))
-    return path
-
-
-def record_results(exp: Experiment, out: str | Path, records: Sequence[dict]) -> None:
-    """Note each run's last state (and a failure's error) in the plan file, for `report`."""
-    path = Path(out) / f"{PLAN_PREFIX}{exp.name}.json"
-    plan = json.loads(path.read_text())
-    by_name = {r["run"]: r for r in records}
-    for run in plan["runs"]:
-        rec = by_name.get(run["name"])
-        if rec is not None:
-            run["state"] = rec["state"]
-            if rec["state"] == "failed":
-                run["error"] = rec.get("error", "")
-            else:
-                run.pop("error", None)
-    path.write_text(json.dumps(plan, indent=1))
-
-
-def read_plans(root: str | Path) -> list[dict]:
-    """The runs every sweep into `root` was asked for (see write_plan), in file and index order."""
-    runs = []
-    for path in sorted(Path(root).glob(f"{PLAN_PREFIX}*.json")):
-        try:
-            runs += json.loads(path.read_text()).get("runs", [])
-        except (OSError, ValueError):
-            continue
-    return runs
 
 
 def config_drift(spec: RunSpec, out: str | Path) -> list[str]:
