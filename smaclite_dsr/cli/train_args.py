@@ -15,12 +15,11 @@ Examples (each trainer's default budget, t_max, and its wall time on a 2-core CP
   smaclite-train --resume runs/8m_vs_9m/qmix/dsr3-6-9-12-15-18-21/seed1  # continue a killed run
 A run estimated to take over an hour says so once its early speed is measured.
 `smaclite-train SCENARIO TRAINER -h` lists every setting with its value for that scenario and trainer.
-
-This module holds the command's arguments and the config they give, and loads neither torch nor a
-simulator: the dispatcher (`cli/__init__.py`) parses a run's command line here and checks its config
-(the names, each `--set` key and value, the sight flags) before it loads `cli.train`, which trains. So
-a mistake is answered in a fraction of a second.
 """
+# (The docstring above is the command's `-h`.) This module holds the command's arguments and the config
+# they give, and loads neither torch nor a simulator: the dispatcher (`cli/__init__.py`) parses a run's
+# command line here and checks its config (the names, each `--set` key and value, the sight flags)
+# before it loads `cli.train`, which trains. So a mistake is answered in a fraction of a second.
 from __future__ import annotations
 
 import argparse
