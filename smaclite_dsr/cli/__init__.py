@@ -43,19 +43,6 @@ def _parser(name: str, module: str, help_text: str) -> argparse.ArgumentParser:
     return parser
 
 
-def _config_error(args: argparse.Namespace) -> str | None:
-    """What is wrong with a new run's config (a scenario or trainer name or file, a `--set` key or value,
-    a sight flag), found before the trainer's modules (torch, the simulators) load: a mistake is answered
-    in a fraction of a second, with the message the run itself would give."""
-    if args.resume:
-        return None
-    try:
-        new_config(args)
-    except (ConfigError, ValueError) as exc:
-        return str(exc)
-    return None
-
-
 def main(argv: list[str] | None = None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
     if argv and argv[0] in SUBCOMMANDS:
@@ -75,8 +62,11 @@ def main(argv: list[str] | None = None) -> int:
         if "-h" in argv or "--help" in argv:  # with a SCENARIO and a TRAINER: that run's settings and values
             importlib.import_module(TRAIN_MODULE).explain(parser, argv)
         args = parser.parse_args(argv)
-        if (error := _config_error(args)) is not None:
-            return fail(error)
+        if not args.resume:  # a new run's config, resolved before torch and the simulators load: a bad
+            try:  # name, `--set` key or value or sight flag is answered in a fraction of a second
+                args.config = new_config(args)
+            except (ConfigError, ValueError) as exc:
+                return fail(str(exc))
         args._run = importlib.import_module(TRAIN_MODULE).run
     try:
         return int(args._run(args) or 0)

@@ -89,11 +89,12 @@ def run(args: argparse.Namespace) -> int:
                       file=sys.stderr)
     if args.list or not chosen:
         return 0
-    for folder in (out, results) if results is not None else (out,):
+    plan_folders = (out, results) if results is not None else (out,)
+    for folder in plan_folders:
         plans.write_plan(folder, exp.plan_header(args.scale), [r.plan_entry() for r in chosen])
     records = run_all([r.spec for r in chosen], out, workers=args.workers, backend=args.backend,
                       address=args.address, labels={r.name: f"#{r.index}" for r in chosen}, results=results)
-    for folder in (out, results) if results is not None else (out,):
+    for folder in plan_folders:
         plans.record_results(folder, exp.name, records)
     print(f"{exp.name}: {summary_line(records)}", file=sys.stderr)
     for rec in records:

@@ -12,7 +12,6 @@ from pathlib import Path
 
 import yaml
 
-from smaclite_dsr.cli import train_args
 from smaclite_dsr.cli.errors import fail
 from smaclite_dsr.envs.combat import kernel_cache
 from smaclite_dsr.scenario import load_scenario, scenario_label
@@ -70,7 +69,7 @@ def run(args: argparse.Namespace) -> int:
         if args.resume:
             cfg, run_dir = _resume_config(args)
         else:
-            cfg, run_dir = train_args.new_config(args), None
+            cfg, run_dir = args.config, None  # resolved by the dispatcher (`cli.train_args.new_config`)
     except (ConfigError, ValueError) as exc:
         return fail(str(exc))
     if not args.resume:
