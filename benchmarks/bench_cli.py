@@ -27,6 +27,9 @@ COMMANDS = {
     "scenarios": ["-m", "smaclite_dsr.cli", "scenarios"],
     "3m qmix -h (settings)": ["-m", "smaclite_dsr.cli", "3m", "qmix", "-h"],
     "report -h": ["-m", "smaclite_dsr.cli", "report", "-h"],
+    "sweep -h": ["-m", "smaclite_dsr.cli", "sweep", "-h"],
+    "compare -h": ["-m", "smaclite_dsr.cli", "compare", "-h"],
+    "eval -h": ["-m", "smaclite_dsr.cli", "eval", "-h"],
 }
 
 

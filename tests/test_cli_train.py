@@ -78,24 +78,31 @@ print(rcs, [m for m in ("torch", "numba", "lbforaging", "rware") if m in sys.mod
 def test_help_and_a_bad_setting_are_answered_before_torch_loads():
     """`-h`, an unknown `--set` key, a bad value, a bad sight flag and no TRAINER are all answered from the
     config alone (`cli.train_args`), with the run's own messages, and nothing heavy has been imported; nor
-    by `report -h` (a report reads records: `experiments.plans`, not the sweep's runner)."""
+    by each subcommand's `-h` or a missing option of `compare` (their arguments live apart from their
+    runs, and a report reads records: `experiments.plans`, not the sweep's runner)."""
     code = """
 import contextlib, io, sys
 from smaclite_dsr.cli import main
 out = io.StringIO()
 with contextlib.redirect_stdout(out), contextlib.suppress(SystemExit):
     main(["-h"])
-with contextlib.redirect_stdout(out), contextlib.suppress(SystemExit):
-    main(["report", "-h"])
+for command in ("report", "sweep", "compare", "eval", "demo"):
+    with contextlib.redirect_stdout(out), contextlib.suppress(SystemExit):
+        main([command, "-h"])
+with contextlib.suppress(SystemExit):
+    main(["compare", "3m", "--t-max", "100"])
 rcs = [main(["3m", "qmix", "--set", "lrr=1"]), main(["3m", "qmix", "--set", "lr=-1"]),
        main(["3m", "qmix", "--dsr", "2,x"]), main(["3m", "mappo", "--set", "critic_type=v"]), main(["3m"])]
 print(rcs, "subcommands (smaclite-train SUBCOMMAND -h for each)" in out.getvalue(),
-      "usage: smaclite-train report" in out.getvalue(),
+      [c for c in ("report", "sweep", "compare", "eval", "demo") if f"usage: smaclite-train {c}" not in out.getvalue()],
       [m for m in ("torch", "numba", "pymunk", "lbforaging", "rware") if m in sys.modules])
 """
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
-    assert out.stdout.strip() == "[2, 2, 2, 2, 2] True True []", out.stderr[-2000:]
+    assert out.stdout.strip() == "[2, 2, 2, 2, 2] True [] []", out.stderr[-2000:]
     lines = out.stderr.splitlines()
+    assert lines[0].startswith("usage: smaclite-train compare")  # argparse's usage, then its error
+    missing = lines.index("smaclite-train compare: error: the following arguments are required: --methods")
+    lines = lines[missing + 1:]
     assert lines[0].startswith("smaclite-train: error: --set lrr: no such setting; settable keys: agent, ")
     assert lines[1] == "smaclite-train: error: --set lr: field 'lr': expected a positive number, got -1.0"
     assert lines[2].startswith("smaclite-train: error: --dsr: expected positive distinct numbers")

@@ -233,7 +233,7 @@ def test_rising_constants_reach_the_run_from_settings():
 
 
 def test_compare_splits_methods_around_range_sets():
-    from smaclite_dsr.cli.compare import split_methods
+    from smaclite_dsr.cli.compare_args import split_methods
 
     assert split_methods("mappo, mappo+dsr=3,6,9,mappo+dsr_type=marine=3,6+dsr_type=medivac=6,9+joint") == [
         "mappo", "mappo+dsr=3,6,9", "mappo+dsr_type=marine=3,6+dsr_type=medivac=6,9+joint"]

@@ -1,23 +1,13 @@
-"""Compare methods head to head on one scenario, over seeds, and write a report.
-
-  smaclite-train compare dt-sz --methods im_qatten,im_qatten+cama,im_qatten+dsr --seeds 3 --t-max 200000
-  smaclite-train compare 8m_vs_9m --methods qmix,qmix+dsr --seeds 5 --t-max 1000000 --set env_args.state=global
-
-A method is a trainer plus modifiers: +dsr (DSR over the paper's set for the scenario's range),
-+dsr=3,6,9, +sight=21, +schedule=2,4,6,8,10, +cama (CAMA's ranking), +qatten (Qatten mixer).
-Runs go to OUT/<scenario>/<method>/seed<k>/ on a local process pool; finished runs are not rerun and
-killed ones continue from their last checkpoint, so the same command resumes a comparison. The report
-(OUT/<scenario>/report/: learning curves, the ranges DSR chose, results.md and results.csv) is
-written at the end, from whatever runs exist.
-"""
+"""The `compare` command's run: check every method, run the seeds, write the report and print one line
+per method (its arguments and `-h` text: `cli.compare_args`)."""
 from __future__ import annotations
 
 import argparse
 import csv
-import re
 import sys
 from pathlib import Path
 
+from smaclite_dsr.cli.compare_args import command_line, split_methods
 from smaclite_dsr.cli.errors import fail
 from smaclite_dsr.experiments.methods import parse_method
 from smaclite_dsr.experiments.records import discover
@@ -27,24 +17,6 @@ from smaclite_dsr.experiments.runs import RunSpec
 from smaclite_dsr.experiments.settings import group
 from smaclite_dsr.scenario import scenario_label
 from smaclite_dsr.train.config import parse_set
-
-
-def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("scenario", help="scenario name or YAML path")
-    parser.add_argument("--methods", required=True, metavar="M1,M2,..",
-                        help="comma-separated methods, e.g. im_qatten,im_qatten+cama,im_qatten+dsr")
-    parser.add_argument("--seeds", type=int, default=3, metavar="N", help="seeds 0..N-1 per method (default 3)")
-    parser.add_argument("--t-max", type=int, required=True, metavar="T", help="training env steps per run")
-    parser.add_argument("--out", default="runs/compare", metavar="DIR", help="folder of runs (default runs/compare)")
-    parser.add_argument("--workers", type=int, metavar="N", help="runs at a time (default: the CPU count)")
-    parser.add_argument("--set", action="extend", nargs="+", default=[], metavar="KEY=VALUE",
-                        help="override settings of every run (as smaclite-train --set)")
-    parser.add_argument("--report-only", action="store_true", help="write the report from existing runs")
-
-
-def split_methods(text: str) -> list[str]:
-    """'qmix,qmix+dsr=3,6,9' -> ['qmix', 'qmix+dsr=3,6,9']: a comma before a digit belongs to a set."""
-    return [m.strip() for m in re.split(r",(?=\s*[A-Za-z_])", text) if m.strip()]
 
 
 def run(args: argparse.Namespace) -> int:
@@ -81,15 +53,6 @@ def run(args: argparse.Namespace) -> int:
     print((report.parent / "results.md").read_text())
     print(final_lines(report.parent, scen))
     return 1 if any(r["state"] == "failed" for r in records) else 0
-
-
-def command_line(args: argparse.Namespace) -> str:
-    """The compare command that makes these runs (whichever way it was started)."""
-    parts = ["smaclite-train compare", args.scenario, "--methods", args.methods, "--seeds", str(args.seeds),
-             "--t-max", str(args.t_max), "--out", args.out]
-    if args.set:
-        parts += ["--set", *args.set]
-    return " ".join(parts)
 
 
 def final_lines(folder: Path, scenario: str) -> str:

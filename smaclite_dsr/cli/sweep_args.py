@@ -1,0 +1,55 @@
+"""Run an experiment file: expand its grid (scenarios x trainers x variants x seeds), print it, run it.
+
+  smaclite-train sweep experiments/paper-table1.yaml --out runs/paper-table1
+  smaclite-train sweep experiments/paper-table1.yaml --only 'lbf-*' --only 8m_vs_9m --seeds 3 --scale 0.01
+  smaclite-train sweep experiments/paper-ablation.yaml --list
+  smaclite-train sweep experiments/paper-algorithms.yaml --backend ray --address auto --out /shared/runs
+
+Every run has an index (its place in the grid) and a name, <scenario>/<method>/seed<k>, which is also
+its folder under OUT. The same command resumes a sweep: a finished run is skipped, a killed one
+continues from its last checkpoint, a failed one is reported with its error and the others go on
+(the exit status is 1 when any failed). With --results DIR (a folder of compact records, e.g. a
+study's docs/results/<study>/runs/), a run whose record is in DIR counts as finished, and each run's
+record is copied there as it ends: a sweep stopped on one machine continues on another from the
+records alone (`smaclite-train report DIR` reads them). --order seed runs seed 0 of every cell first.
+--only takes indices ('0-9,12'), a group's name, globs on the name
+('8m_vs_9m/*', '*+dsr/*', '*/seed0') or a plain substring ('lbf-10x10-4p-2f-coop/'); it is repeatable.
+--scale multiplies each budget and the settings counted in env steps or episodes (test and log
+intervals, epsilon_anneal_time, the SW-UCB window), so a shortened sweep keeps the shape of the full
+one; settings given with --set are taken as they are. Test points keep their number, so on a short
+sweep --set test_episodes=20 keeps testing cheap. Backends: a local process pool (default) or Ray
+(`pip install smaclite-dsr[ray]`; one training run per Ray task, every node writing to OUT, which
+must be a folder they share). At the end the report is written (`smaclite-train report OUT`).
+"""
+# (The docstring above is the command's `-h`.) The arguments live apart from the run (`cli.sweep`), which
+# loads torch and the simulators, so `-h` and a mistyped option are answered in a fraction of a second.
+from __future__ import annotations
+
+import argparse
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("file", help="experiment file (YAML), e.g. experiments/paper-table1.yaml")
+    parser.add_argument("--out", metavar="DIR", help="folder of runs (default: runs/<experiment name>)")
+    parser.add_argument("--only", action="append", default=[], metavar="PATTERN",
+                        help="run only the matching part of the grid: indices (0-9,12), a group's name, a glob on "
+                             "<scenario>/<method>/seed<k>, or a substring; repeatable (union)")
+    parser.add_argument("--seeds", type=int, metavar="N", help="seeds 0..N-1 instead of the file's")
+    parser.add_argument("--scale", type=float, default=1.0, metavar="F",
+                        help="multiply budgets (and step-counted settings) by F, e.g. 0.01 (default 1)")
+    parser.add_argument("--set", action="extend", nargs="+", default=[], metavar="KEY=VALUE",
+                        help="override settings of every run, unscaled (as smaclite-train --set)")
+    parser.add_argument("--workers", type=int, metavar="N",
+                        help="local runs at a time (default: the CPU count; with Ray, the cluster's CPUs decide)")
+    parser.add_argument("--backend", choices=["local", "ray"], default="local",
+                        help="local process pool (default) or a Ray cluster")
+    parser.add_argument("--address", metavar="ADDR",
+                        help="Ray cluster address (e.g. auto, ray://host:10001); default: a local Ray instance")
+    parser.add_argument("--results", metavar="DIR",
+                        help="a folder of runs' compact records (config, metrics, sight choices): a run whose record "
+                             "is there counts as finished, and each run's record is copied there as it ends")
+    parser.add_argument("--order", choices=["grid", "seed"], default="grid",
+                        help="run order: the grid's (default), or seed by seed (seed 0 of every cell first), so a "
+                             "sweep stopped part-way leaves its cells with equal seed counts")
+    parser.add_argument("--list", action="store_true", help="print the grid (index, state, name, t_max) and stop")
+    parser.add_argument("--no-report", action="store_true", help="do not write the report at the end")
