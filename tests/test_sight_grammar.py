@@ -13,7 +13,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from smaclite_dsr.cli.train_args import add_arguments
-from smaclite_dsr.experiments import sweep
+from smaclite_dsr.experiments import experiment_file, sweep
 from smaclite_dsr.experiments.methods import agent_unit_types, parse_method
 from smaclite_dsr.experiments.runner import RunSpec, build_config
 from smaclite_dsr.scenario import load_scenario
@@ -44,7 +44,7 @@ def trimmed(block: dict) -> dict:
 # ----- what exists keeps its name -----------------------------------------------------------------------
 @pytest.mark.parametrize("name", sorted(FROZEN["runs"]))
 def test_committed_experiment_files_keep_their_run_names(name):
-    runs = sweep.expand(sweep.load_experiment(REPO / "experiments" / name), check=False)
+    runs = sweep.expand(experiment_file.load_experiment(REPO / "experiments" / name), check=False)
     assert [r.name for r in runs] == FROZEN["runs"][name]
 
 

@@ -17,7 +17,7 @@ import pytest
 import yaml
 
 from smaclite_dsr.cli import main as cli_main
-from smaclite_dsr.experiments import sweep
+from smaclite_dsr.experiments import experiment_file, sweep
 from smaclite_dsr.experiments.records import discover
 from smaclite_dsr.experiments.runner import run_all
 from smaclite_dsr.experiments.runs import RunSpec, run_state
@@ -57,7 +57,7 @@ GRID = """
 
 
 def test_grid_expands_in_order_with_indices_scaling_and_selection(tmp_path):
-    exp = sweep.load_experiment(write_file(tmp_path, GRID))
+    exp = experiment_file.load_experiment(write_file(tmp_path, GRID))
     runs = sweep.expand(exp)
     assert len(runs) == 2 * 2 * 2 * 2 + 2 and [r.index for r in runs] == list(range(18))
     names = [r.name for r in runs]
@@ -102,11 +102,34 @@ def test_grid_expands_in_order_with_indices_scaling_and_selection(tmp_path):
 ])
 def test_experiment_file_errors_name_the_file_and_field(tmp_path, body, message):
     with pytest.raises(ConfigError, match=message):
-        sweep.load_experiment(write_file(tmp_path, body))
+        experiment_file.load_experiment(write_file(tmp_path, body))
+
+
+def test_a_bad_experiment_file_or_option_is_answered_before_torch_loads(tmp_path):
+    """`sweep_args.check` reads the file with the scenario and trainer files alone: the message is the
+    one `load_experiment` gives, and neither torch nor a simulator has been imported when it is printed."""
+    bad = write_file(tmp_path, "groups: [{scenarios: [lbf-8x8-2p-2f-coop], trainers: [qmix], variants: [x+dsr2]}]")
+    code = f"""
+import sys
+from smaclite_dsr.cli import main
+rcs = [main(["sweep", {str(bad)!r}]), main(["sweep", {str(tmp_path / "none.yaml")!r}]),
+       main(["sweep", {str(REPO / "experiments" / "cpu-dilemma.yaml")!r}, "--seeds", "0"]),
+       main(["sweep", {str(REPO / "experiments" / "cpu-dilemma.yaml")!r}, "--set", "lrr=1"])]
+print(rcs, [m for m in ("torch", "numba", "pymunk", "lbforaging", "rware") if m in sys.modules])
+"""
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert out.stdout.strip() == "[2, 2, 2, 2] []", out.stderr[-2000:]
+    with pytest.raises(ConfigError) as bad_error:
+        experiment_file.load_experiment(bad)
+    lines = out.stderr.splitlines()
+    assert lines[0] == f"smaclite-train sweep: error: {bad_error.value}"
+    assert lines[1].startswith(f"smaclite-train sweep: error: {tmp_path / 'none.yaml'}: cannot read file")
+    assert lines[2] == "smaclite-train sweep: error: --seeds must be positive"
+    assert lines[3].startswith("smaclite-train sweep: error: --set lrr: no such setting")
 
 
 def test_a_run_in_two_groups_is_an_error(tmp_path):
-    exp = sweep.load_experiment(write_file(tmp_path, """
+    exp = experiment_file.load_experiment(write_file(tmp_path, """
         groups:
           - {name: a, scenarios: [lbf-8x8-2p-2f-coop], trainers: [qmix], variants: [sight=4]}
           - {name: b, scenarios: [lbf-8x8-2p-2f-coop], trainers: [qmix], variants: [sight=4], overrides: {lr: 0.1}}
@@ -118,7 +141,7 @@ def test_a_run_in_two_groups_is_an_error(tmp_path):
 def test_the_papers_experiment_files_expand():
     counts = {}
     for path in sorted((REPO / "experiments").glob("paper-*.yaml")):
-        exp = sweep.load_experiment(path)  # scenarios, trainers and variants checked
+        exp = experiment_file.load_experiment(path)  # scenarios, trainers and variants checked
         # every configuration resolves (the algorithms file's 100 are left to its trainers' own tests)
         planned = sweep.expand(exp, check=exp.name != "paper-algorithms")
         counts[exp.name] = len(planned)
@@ -127,11 +150,11 @@ def test_the_papers_experiment_files_expand():
             assert (dict(run.spec.sets).get("env_args.avail_actions") == "all") == run.spec.scenario.startswith("lbf-")
     assert counts == {"paper-table1": (3 * 4 + 2 * 4 + 6 * 6) * 5, "paper-sight-dilemma": (4 + 3 + 4 + 8) * 5,
                       "paper-algorithms": (3 * 4 + 2 * 4) * 5 * 5, "paper-ablation": (2 + 6 + 4 + 4) * 5}
-    runs = sweep.expand(sweep.load_experiment(REPO / "experiments" / "paper-table1.yaml"))
+    runs = sweep.expand(experiment_file.load_experiment(REPO / "experiments" / "paper-table1.yaml"))
     by_name = {r.name: r.spec for r in runs}
     assert by_name["rware-tiny-2ag/qmix+sight=3+dsr/seed4"].t_max == 20050000
     assert dict(by_name["MMM2/qmix+sight=21/seed0"].sets)["test_interval"] == 100000
-    ablation = sweep.expand(sweep.load_experiment(REPO / "experiments" / "paper-ablation.yaml"))
+    ablation = sweep.expand(experiment_file.load_experiment(REPO / "experiments" / "paper-ablation.yaml"))
     from smaclite_dsr.experiments.runner import build_config
     cfg = build_config(next(r.spec for r in ablation if "ucb_c=0.5" in r.name))
     assert cfg.sight.ucb_c == 0.5 and cfg.sight.ranges == (2, 4, 6, 8, 10)

@@ -3,8 +3,9 @@
 Each command has its arguments (`add_arguments(parser)`, the module's docstring as its `-h` text) and its
 run (`run(args) -> int`). A command whose run needs torch or the simulators keeps them in two modules:
 its arguments (`<command>_args`, light), which answer `-h` and a mistyped option, and its run, loaded
-only once the command line has parsed. The train command's arguments also build and check its config
-(`train_args.new_config`), so every mistake in a run's command line is answered before torch loads.
+only once the command line has parsed and passed the arguments module's `check`: the train command's
+builds and checks the run's config (`train_args.new_config`), the sweep's reads its experiment file.
+So a mistake in a command line, or in the file it names, is answered before torch loads.
 """
 from __future__ import annotations
 
@@ -13,7 +14,6 @@ import importlib
 import sys
 
 from smaclite_dsr.cli.errors import fail
-from smaclite_dsr.cli.train_args import new_config
 from smaclite_dsr.validate import ConfigError
 
 SUBCOMMANDS = {
@@ -42,21 +42,22 @@ def _module(name: str):
 
 
 def _parser(name: str, module: str, help_text: str) -> argparse.ArgumentParser:
-    """The command's parser, from its arguments' module."""
+    """The command's parser, from its arguments' module; its `check(args)`, where it has one, reads what
+    the command line names (a run's config, an experiment file) and stores it on `args` for the run."""
     mod = _module(module)
     parser = argparse.ArgumentParser(prog=f"smaclite-train {name}".strip(), description=(mod.__doc__ or help_text),
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     mod.add_arguments(parser)
+    parser.set_defaults(_check=getattr(mod, "check", None))
     return parser
 
 
 def main(argv: list[str] | None = None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
     if argv and argv[0] in SUBCOMMANDS:
-        args_module, run_module, help_text = SUBCOMMANDS[argv[0]]
-        parser = _parser(argv[0], args_module, help_text)
-        args = parser.parse_args(argv[1:])
-        args._run = _module(run_module).run
+        command, rest = argv[0], argv[1:]
+        args_module, run_module, help_text = SUBCOMMANDS[command]
+        parser = _parser(command, args_module, help_text)
     elif not argv or argv[0] in ("-h", "--help"):
         parser = _parser("", TRAIN_ARGS, "train a run")
         lines = [f"  {name:<10} {h}" for name, (_, _, h) in SUBCOMMANDS.items()]
@@ -66,16 +67,17 @@ def main(argv: list[str] | None = None) -> int:
         parser.print_help()
         return 0
     else:
+        command, rest, run_module = "", argv, TRAIN_MODULE
         parser = _parser("", TRAIN_ARGS, "train a run")
         if "-h" in argv or "--help" in argv:  # with a SCENARIO and a TRAINER: that run's settings and values
             _module(TRAIN_MODULE).explain(parser, argv)
-        args = parser.parse_args(argv)
-        if not args.resume:  # a new run's config, resolved before torch and the simulators load: a bad
-            try:  # name, `--set` key or value or sight flag is answered in a fraction of a second
-                args.config = new_config(args)
-            except (ConfigError, ValueError) as exc:
-                return fail(str(exc))
-        args._run = _module(TRAIN_MODULE).run
+    args = parser.parse_args(rest)
+    if args._check is not None:  # the config or file the command line names, read before torch and the
+        try:  # simulators load: a bad name, key, value or field is answered in a fraction of a second
+            args._check(args)
+        except (ConfigError, ValueError) as exc:
+            return fail(str(exc), command)
+    args._run = _module(run_module).run
     try:
         return int(args._run(args) or 0)
     except ConfigError as exc:  # a bad file, scenario name or override: the message says what and where

@@ -3,27 +3,18 @@ arguments and `-h` text: `cli.sweep_args`)."""
 from __future__ import annotations
 
 import argparse
-import dataclasses
 import sys
 from pathlib import Path
 
-from smaclite_dsr.cli.errors import fail
 from smaclite_dsr.experiments import plans, sweep
 from smaclite_dsr.experiments.report import write_sweep_report
 from smaclite_dsr.experiments.runner import run_all, summary_line
 from smaclite_dsr.experiments.runs import run_state
-from smaclite_dsr.train.config import parse_set
 
 
 def run(args: argparse.Namespace) -> int:
-    exp = sweep.load_experiment(args.file)
-    if args.seeds is not None:
-        if args.seeds < 1:
-            return fail("--seeds must be positive", "sweep")
-        exp = dataclasses.replace(exp, groups=tuple(dataclasses.replace(g, seeds=tuple(range(args.seeds)))
-                                                    for g in exp.groups))
-    sets = parse_set(args.set)
-    grid = sweep.expand(exp, scale=args.scale, sets=sets)
+    exp = args.experiment  # read and checked by `sweep_args.check`
+    grid = sweep.expand(exp, scale=args.scale, sets=args.sets)
     chosen = sweep.select(grid, args.only)
     out = Path(args.out or Path("runs") / exp.name)
     results = Path(args.results) if args.results else None

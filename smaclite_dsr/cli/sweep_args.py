@@ -27,6 +27,10 @@ from __future__ import annotations
 
 import argparse
 
+from smaclite_dsr.experiments.experiment_file import load_experiment
+from smaclite_dsr.train.config import parse_set
+from smaclite_dsr.validate import ConfigError
+
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("file", help="experiment file (YAML), e.g. experiments/paper-table1.yaml")
@@ -53,3 +57,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                              "sweep stopped part-way leaves its cells with equal seed counts")
     parser.add_argument("--list", action="store_true", help="print the grid (index, state, name, t_max) and stop")
     parser.add_argument("--no-report", action="store_true", help="do not write the report at the end")
+
+
+def check(args: argparse.Namespace) -> None:
+    """The experiment file (`args.experiment`, with --seeds applied) and the --set items (`args.sets`),
+    read and checked before the sweep loads torch: a mistake names the file and the field at once."""
+    if args.seeds is not None and args.seeds < 1:
+        raise ConfigError("--seeds must be positive")
+    exp = load_experiment(args.file)
+    args.experiment = exp if args.seeds is None else exp.with_seeds(args.seeds)
+    args.sets = parse_set(args.set)

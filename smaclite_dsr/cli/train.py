@@ -69,7 +69,7 @@ def run(args: argparse.Namespace) -> int:
         if args.resume:
             cfg, run_dir = _resume_config(args)
         else:
-            cfg, run_dir = args.config, None  # resolved by the dispatcher (`cli.train_args.new_config`)
+            cfg, run_dir = args.config, None  # resolved before torch loaded (`cli.train_args.check`)
     except (ConfigError, ValueError) as exc:
         return fail(str(exc))
     if not args.resume:

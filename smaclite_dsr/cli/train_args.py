@@ -81,6 +81,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                      + "\n".join(f"  {k:<{width}}  {doc}" for k, doc in keys.items()))
 
 
+def check(args: argparse.Namespace) -> None:
+    """A new run's config (`args.config`), resolved before torch and the simulators load; a resumed run
+    is checked against its folder by the run."""
+    if not args.resume:
+        args.config = new_config(args)
+
+
 def new_config(args: argparse.Namespace):
     """A new run's config from its command line (all layers, checked), before its sight set meets the env."""
     if not args.scenario or not args.trainer:
