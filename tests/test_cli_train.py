@@ -76,8 +76,9 @@ print(rcs, [m for m in ("torch", "numba", "lbforaging", "rware") if m in sys.mod
 
 
 def test_help_and_a_bad_setting_are_answered_before_torch_loads():
-    """`-h`, an unknown `--set` key, a bad value, a bad sight flag and no TRAINER are all answered from the
-    config alone (`cli.train_args`), with the run's own messages, and nothing heavy has been imported; nor
+    """`-h`, an unknown `--set` key, a bad value, a bad sight flag, no TRAINER, and a `--resume` with a flag
+    it cannot change or of no run folder are all answered from the config alone (`cli.train_args`), with
+    the run's own messages, and nothing heavy has been imported; nor
     by each subcommand's `-h` or a missing option of `compare` (their arguments live apart from their
     runs, and a report reads records: `experiments.plans`, not the sweep's runner)."""
     code = """
@@ -92,13 +93,14 @@ for command in ("report", "sweep", "compare", "eval", "demo"):
 with contextlib.suppress(SystemExit):
     main(["compare", "3m", "--t-max", "100"])
 rcs = [main(["3m", "qmix", "--set", "lrr=1"]), main(["3m", "qmix", "--set", "lr=-1"]),
-       main(["3m", "qmix", "--dsr", "2,x"]), main(["3m", "mappo", "--set", "critic_type=v"]), main(["3m"])]
+       main(["3m", "qmix", "--dsr", "2,x"]), main(["3m", "mappo", "--set", "critic_type=v"]), main(["3m"]),
+       main(["--resume", "nowhere/seed0", "--seed", "3"]), main(["--resume", "nowhere/seed0"])]
 print(rcs, "subcommands (smaclite-train SUBCOMMAND -h for each)" in out.getvalue(),
       [c for c in ("report", "sweep", "compare", "eval", "demo") if f"usage: smaclite-train {c}" not in out.getvalue()],
       [m for m in ("torch", "numba", "pymunk", "lbforaging", "rware") if m in sys.modules])
 """
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
-    assert out.stdout.strip() == "[2, 2, 2, 2, 2] True [] []", out.stderr[-2000:]
+    assert out.stdout.strip() == "[2, 2, 2, 2, 2, 2, 2] True [] []", out.stderr[-2000:]
     lines = out.stderr.splitlines()
     assert lines[0].startswith("usage: smaclite-train compare")  # argparse's usage, then its error
     missing = lines.index("smaclite-train compare: error: the following arguments are required: --methods")
@@ -109,6 +111,9 @@ print(rcs, "subcommands (smaclite-train SUBCOMMAND -h for each)" in out.getvalue
     assert lines[3] == ("smaclite-train: error: --set critic_type: field 'critic_type': expected one of "
                         "['ac_critic', 'cv_critic'], got 'v'")
     assert lines[4].startswith("smaclite-train: error: give a SCENARIO and a TRAINER")
+    assert lines[5] == ("smaclite-train: error: --resume continues a run with its own config.yaml; drop --seed "
+                        "(only --t-max, --device, --threads and --no-progress may change)")
+    assert lines[6] == "smaclite-train: error: nowhere/seed0: not a run folder (no config.yaml)"
 
 def _snapshot(run_dir):
     return {str(p.relative_to(run_dir)): (p.stat().st_mtime_ns, p.read_bytes())

@@ -65,14 +65,12 @@ def _algo_label(algo) -> str:
 
 
 def run(args: argparse.Namespace) -> int:
-    try:
-        if args.resume:
-            cfg, run_dir = _resume_config(args)
-        else:
-            cfg, run_dir = args.config, None  # resolved before torch loaded (`cli.train_args.check`)
-    except (ConfigError, ValueError) as exc:
-        return fail(str(exc))
-    if not args.resume:
+    cfg, run_dir = args.config, None  # read before torch loaded (`cli.train_args.check`)
+    if args.resume:
+        run_dir = Path(args.resume)
+        if not checkpoint.has_resume(run_dir):
+            return fail(f"{run_dir}: no checkpoint to resume from (checkpoints/resume_<step>.pt)")
+    else:
         try:
             cfg = resolve_sight(cfg)
         except (ConfigError, ValueError) as exc:
@@ -131,22 +129,3 @@ def _after_write_error(run_dir: Path) -> str:
     return f"no checkpoint was written yet; once that is fixed, run the command again{again}"
 
 
-def _resume_config(args: argparse.Namespace):
-    changed = [flag for flag, value in (("SCENARIO", args.scenario), ("--sight", args.sight), ("--dsr", args.dsr),
-                                        ("--schedule", args.schedule), ("--ucb-c", args.ucb_c),
-                                        ("--ucb-window", args.ucb_window), ("--seed", args.seed),
-                                        ("--dsr-per-type", args.dsr_per_type), ("--dsr-joint", args.dsr_joint or None),
-                                        ("--controller", args.controller), ("--sight-cost", args.sight_cost),
-                                        ("--cost-lambda", args.cost_lambda),
-                                        ("--variant", args.variant), ("--set", args.set or None))
-               if value is not None]
-    if changed:
-        raise ConfigError(f"--resume continues a run with its own config.yaml; drop {', '.join(changed)} "
-                          "(only --t-max, --device, --threads and --no-progress may change)")
-    run_dir = Path(args.resume)
-    cfg = config_mod.load_run_config(run_dir)
-    if not checkpoint.has_resume(run_dir):
-        raise ConfigError(f"{run_dir}: no checkpoint to resume from (checkpoints/resume_<step>.pt)")
-    changes = {k: v for k, v in (("t_max", args.t_max), ("device", args.device), ("torch_threads", args.threads))
-               if v is not None}
-    return config_mod.replace(cfg, **changes), run_dir

@@ -23,6 +23,7 @@ A run estimated to take over an hour says so once its early speed is measured.
 from __future__ import annotations
 
 import argparse
+from pathlib import Path
 
 from smaclite_dsr.paths import known_trainers
 from smaclite_dsr.scenario import known_scenarios
@@ -82,10 +83,28 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def check(args: argparse.Namespace) -> None:
-    """A new run's config (`args.config`), resolved before torch and the simulators load; a resumed run
-    is checked against its folder by the run."""
-    if not args.resume:
-        args.config = new_config(args)
+    """The run's config (`args.config`), before torch and the simulators load: a new run's resolved from
+    its command line, a resumed run's read from its folder."""
+    args.config = resumed_config(args) if args.resume else new_config(args)
+
+
+def resumed_config(args: argparse.Namespace):
+    """The config of the run in `--resume RUN_DIR`, with the flags `--resume` may change applied."""
+    changed = [flag for flag, value in (("SCENARIO", args.scenario), ("--sight", args.sight), ("--dsr", args.dsr),
+                                        ("--schedule", args.schedule), ("--ucb-c", args.ucb_c),
+                                        ("--ucb-window", args.ucb_window), ("--seed", args.seed),
+                                        ("--dsr-per-type", args.dsr_per_type), ("--dsr-joint", args.dsr_joint or None),
+                                        ("--controller", args.controller), ("--sight-cost", args.sight_cost),
+                                        ("--cost-lambda", args.cost_lambda),
+                                        ("--variant", args.variant), ("--set", args.set or None))
+               if value is not None]
+    if changed:
+        raise ConfigError(f"--resume continues a run with its own config.yaml; drop {', '.join(changed)} "
+                          "(only --t-max, --device, --threads and --no-progress may change)")
+    cfg = config_mod.load_run_config(Path(args.resume))
+    changes = {k: v for k, v in (("t_max", args.t_max), ("device", args.device), ("torch_threads", args.threads))
+               if v is not None}
+    return config_mod.replace(cfg, **changes)
 
 
 def new_config(args: argparse.Namespace):
