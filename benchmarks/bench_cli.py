@@ -14,7 +14,12 @@ import argparse
 import statistics
 import subprocess
 import sys
+import tempfile
 import time
+from pathlib import Path
+
+BAD_EXPERIMENT = Path(tempfile.gettempdir()) / "bench_cli_bad_experiment.yaml"
+"""An experiment file with a misspelt modifier, written at the start (what `sweep` is to refuse)."""
 
 COMMANDS = {
     "python -c pass": ["-c", "pass"],
@@ -30,6 +35,8 @@ COMMANDS = {
     "sweep -h": ["-m", "smaclite_dsr.cli", "sweep", "-h"],
     "compare -h": ["-m", "smaclite_dsr.cli", "compare", "-h"],
     "eval -h": ["-m", "smaclite_dsr.cli", "eval", "-h"],
+    "sweep: bad experiment file": ["-m", "smaclite_dsr.cli", "sweep", str(BAD_EXPERIMENT)],
+    "--resume with a changed flag": ["-m", "smaclite_dsr.cli", "--resume", "runs/none/seed0", "--seed", "1"],
 }
 
 
@@ -37,6 +44,7 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--repeats", type=int, default=5)
     args = parser.parse_args()
+    BAD_EXPERIMENT.write_text("groups: [{scenarios: [3m], trainers: [qmix], variants: [sight=9+dsx]}]\n")
     times: dict[str, list[float]] = {name: [] for name in COMMANDS}
     for _ in range(args.repeats):
         for name, argv in COMMANDS.items():
