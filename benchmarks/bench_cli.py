@@ -52,11 +52,11 @@ def main() -> None:
             subprocess.run([sys.executable, *argv], capture_output=True, check=False)
             times[name].append(time.perf_counter() - t0)
     torch_s = statistics.median(times["python -c 'import torch'"])
-    print(f"{'command':<26} {'median s':>9} {'/ import torch':>15}   (one process at a time, 1 core, "
+    print(f"{'command':<30} {'median s':>9} {'/ import torch':>15}   (one process at a time, 1 core, "
           f"{args.repeats} repeats)")
     for name, values in times.items():
         median = statistics.median(values)
-        print(f"{name:<26} {median:>9.2f} {median / torch_s:>15.2f}")
+        print(f"{name:<30} {median:>9.2f} {median / torch_s:>15.2f}")
 
 
 if __name__ == "__main__":
