@@ -18,7 +18,8 @@
 #   smaclite-train report docs/results/table1-flagship/runs --out docs/results/table1-flagship
 #
 # --order seed runs seed 0 of both cells first, so a stopped study leaves equal seed counts per cell.
-# Scheduled next if time is left (not yet in this file): the -6s row (d = 6 against DSR over {2, 4, 6}).
+# Done: all 10 runs, 2.1-2.55 h each here, two at a time (results: docs/results/table1-flagship/).
+# Next if time is left (not in this file, not started): the -6s row (d = 6 against DSR over {2, 4, 6}).
 #
 # Section 2, the dilemma on that task with the fast learner (group `dilemma`): MAPPO as the CPU study
 # (trainers/mappo.yaml with standardise_rewards: true, 50 test episodes, the package's valid-action LBF
