@@ -184,5 +184,5 @@ def test_readme_command_line_block_parses():
         if "-h" in argv:
             continue  # prints the settings and exits
         name = argv[0] if argv[0] in cli.SUBCOMMANDS else ""
-        module, _, help_text = cli.SUBCOMMANDS[name] if name else (cli.TRAIN_ARGS, cli.TRAIN_MODULE, "train a run")
+        module, _, help_text = cli.SUBCOMMANDS[name] if name else cli.TRAIN
         cli._parser(name, module, help_text).parse_args(argv[1:] if name else argv)

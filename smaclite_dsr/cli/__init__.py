@@ -28,10 +28,9 @@ SUBCOMMANDS = {
 """name -> (its arguments' module, its run's module, one-line help), modules of `smaclite_dsr.cli`;
 `train` is the default when the first argument is a scenario."""
 
-TRAIN_ARGS = "train_args"
-"""The train command's arguments and config (no torch, no simulator)."""
-TRAIN_MODULE = "train"
-"""The train command's run (torch and the simulators), loaded once its command line has passed."""
+TRAIN = ("train_args", "train", "train a run")
+"""The train command, in SUBCOMMANDS' form: its arguments and config (no torch, no simulator), and its
+run (torch and the simulators), loaded once its command line has passed."""
 
 
 def _module(name: str):
@@ -59,7 +58,8 @@ def main(argv: list[str] | None = None) -> int:
         args_module, run_module, help_text = SUBCOMMANDS[command]
         parser = _parser(command, args_module, help_text)
     elif not argv or argv[0] in ("-h", "--help"):
-        parser = _parser("", TRAIN_ARGS, "train a run")
+        args_module, _, help_text = TRAIN
+        parser = _parser("", args_module, help_text)
         lines = [f"  {name:<10} {h}" for name, (_, _, h) in SUBCOMMANDS.items()]
         parser.epilog = ("subcommands (smaclite-train SUBCOMMAND -h for each):\n" + "\n".join(lines) +
                          "\n\nsmaclite-train SCENARIO TRAINER -h lists every setting of --set with its value "
@@ -67,10 +67,10 @@ def main(argv: list[str] | None = None) -> int:
         parser.print_help()
         return 0
     else:
-        command, rest, run_module = "", argv, TRAIN_MODULE
-        parser = _parser("", TRAIN_ARGS, "train a run")
+        command, rest, (args_module, run_module, help_text) = "", argv, TRAIN
+        parser = _parser("", args_module, help_text)
         if "-h" in argv or "--help" in argv:  # with a SCENARIO and a TRAINER: that run's settings and values
-            _module(TRAIN_MODULE).explain(parser, argv)
+            _module(run_module).explain(parser, argv)
     args = parser.parse_args(rest)
     if args._check is not None:  # the config or file the command line names, read before torch and the
         try:  # simulators load: a bad name, key, value or field is answered in a fraction of a second
@@ -81,7 +81,7 @@ def main(argv: list[str] | None = None) -> int:
     try:
         return int(args._run(args) or 0)
     except ConfigError as exc:  # a bad file, scenario name or override: the message says what and where
-        return fail(str(exc), argv[0] if argv[0] in SUBCOMMANDS else "")
+        return fail(str(exc), command)
     except KeyboardInterrupt:
         print("interrupted", file=sys.stderr)
         return 130
