@@ -8,7 +8,7 @@
 # 0.798 ± 0.050 (w/), mean ± std over 5 seeds.
 #
 # One run is about 85-95 minutes of one core on a fast host (the 2-core machines here differ up to 3x),
-# so the 10 runs take 8 hours or more with --workers 2 and span several 3-hour sessions. Run folders live
+# so the 10 runs take 8 hours or more with --workers 2 and the sweep is stopped and continued. Run folders live
 # outside the work tree; each finished run's compact record (config, metrics, sight choices per log
 # interval; tens of KB) is copied to the committed results folder, so a new machine reruns only what
 # has no record there, and a kept machine continues its runs in progress from their checkpoints:
