@@ -12,13 +12,21 @@ from smaclite_dsr.cli import main
 from smaclite_dsr.experiments.methods import paper_set, parse_method
 from smaclite_dsr.experiments.records import discover
 from smaclite_dsr.experiments.report import OWNED, write_report
-from smaclite_dsr.experiments.runner import execute, run_all
+from smaclite_dsr.experiments.runner import build_config, execute, run_all
 from smaclite_dsr.experiments.runs import RunSpec, live_status, run_state
 from smaclite_dsr.experiments.settings import group
 from smaclite_dsr.experiments.tables import table_rows
 
 TINY = (("hidden_dim", 8), ("batch_size", 2), ("buffer_size", 8), ("test_episodes", 4), ("test_interval", 200),
         ("save_interval", 200), ("log_interval", 200), ("test_parallel_envs", 2))
+
+
+def test_timeout_terminal_switch_reaches_the_run_config():
+    """`+timeout_terminal` is the run's timeout_as_terminal (EPyMARL's rule), on top of its other modifiers."""
+    assert parse_method("qmix+sight=8+timeout_terminal").sets == {"timeout_as_terminal": True}
+    cfg = build_config(RunSpec("lbf-8x8-2p-2f-coop", "qmix+sight=8+timeout_terminal", 0, 1000, ()))
+    assert cfg.timeout_as_terminal is True and cfg.sight.ranges == (8.0,)
+    assert build_config(RunSpec("lbf-8x8-2p-2f-coop", "qmix+sight=8", 0, 1000, ())).timeout_as_terminal is False
 
 
 def test_parse_methods():

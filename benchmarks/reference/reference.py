@@ -12,7 +12,7 @@ package never imports it; this script runs it as a user of both would.
             --set env_args.avail_actions=all --out ~/smaclite-runs/learner-fidelity
         trains the reference on lbforaging's own id for that scenario with the mapped config, and writes
         the run's record (config.yaml, metrics.jsonl, done.json) to
-        OUT/<scenario>/pymarlzooplus-<trainer>/sight<d>/seed<k>, beside this package's runs, so that
+        OUT/<scenario>/pymarlzooplus-<trainer>+sight=<d>/seed<k>, beside this package's runs, so that
         `smaclite-train report OUT` compares the two
 
 The venv's pins, and why: torch==2.13.0 (the CPU build of this project; pymarlzooplus asks for any
@@ -239,7 +239,8 @@ def run(cfg, out: Path) -> Path:
     m = map_config(cfg)
     print_mapping(m)
     d = int(cfg.sight.ranges[0])
-    run_dir = out / Path(cfg.scenario).stem / f"pymarlzooplus-{cfg.trainer}" / f"sight{d}" / f"seed{cfg.seed}"
+    # beside the sweep's <scenario>/<trainer>+sight=<d>/seed<k>, as one more method of the report
+    run_dir = out / Path(cfg.scenario).stem / f"pymarlzooplus-{cfg.trainer}+sight={d}" / f"seed{cfg.seed}"
     work = run_dir / "reference"
     work.mkdir(parents=True, exist_ok=True)
     # env_args inside algo_args: sacred refuses a key on its command line (`with env_args.sight=8`) that

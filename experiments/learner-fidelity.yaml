@@ -1,0 +1,38 @@
+# Our learners against a reference implementation on identical tasks, hyperparameters and budgets
+# (issue 35, section 3). The reference is pymarlzooplus 1.1.0 (EPyMARL's q_learner, ppo_learner and
+# gymma) in its own venv, run by benchmarks/reference/reference.py on lbforaging's own id of the same
+# task; its runs are written beside this sweep's as the method `pymarlzooplus-<trainer>+sight=<d>`.
+# Before any learning run, tests/test_reference.py showed the two learners' arithmetic equal (losses,
+# gradients and weights after two updates on the same batch, to 1e-5) and tests/test_lbf.py the two
+# envs equal (the same observations, rewards and ends under the same seeds and actions).
+#
+# Group `qmix-lbf8`, the lead of the issue: QMIX as trainers/qmix.yaml's LBF column on
+# lbf-8x8-2p-2f-coop at d = 8 (the whole field, lbforaging's Foraging-8x8-2p-2f-coop-v3), every action
+# reported available (env_args.avail_actions: all, as EPyMARL's gymma), 1,000,000 env steps, a test
+# point (100 episodes) every 50k, 3 seeds a cell. Two cells of ours, because the one rule found to
+# differ is what a timeout is: EPyMARL's gymma reports no truncation, so there a timeout is a
+# terminal (no bootstrap), where this package bootstraps through it by default. `+timeout_terminal`
+# is ours under the reference's rule; `qmix+sight=8` ours as the package trains by default.
+# Nothing is tuned: the budget and settings are the issue's.
+#
+#   smaclite-train sweep experiments/learner-fidelity.yaml --only qmix-lbf8 --order seed --workers 2 \
+#       --out ~/smaclite-runs/learner-fidelity --results docs/results/learner-fidelity/runs
+#   for s in 0 1 2; do python benchmarks/reference/reference.py run lbf-8x8-2p-2f-coop qmix --seed $s \
+#       --t-max 1000000 --set env_args.avail_actions=all --set timeout_as_terminal=true \
+#       --out ~/smaclite-runs/learner-fidelity; done     # then copy each run's record to runs/
+#   smaclite-train report docs/results/learner-fidelity/runs --out docs/results/learner-fidelity
+#
+# One reference run of 1M steps is about 1.5 hours of one core here, one of ours about 45 minutes.
+# Not yet in this file (decided by one-seed pilots of ours, seed 100, before their study): QMIX on
+# Table 1's 10x10-4p-2f-10s at the smallest budget up to 2M at which the pilot passes a test return of
+# 0.8, and a MAPPO task that learns within about 1M steps.
+name: learner-fidelity
+description: QMIX against pymarlzooplus's (EPyMARL's) on identical LBF tasks, settings and budgets
+seeds: 3
+groups:
+  - name: qmix-lbf8
+    scenarios: [lbf-8x8-2p-2f-coop]
+    trainers: [qmix]
+    variants: [sight=8+timeout_terminal, sight=8]
+    t_max: 1000000
+    overrides: {env_args.avail_actions: all, test_interval: 50000, test_episodes: 100}
