@@ -4,7 +4,7 @@ package never imports it; this script runs it as a user of both would.
 
     python benchmarks/reference/reference.py setup
         makes the venv (default ~/.cache/smaclite-dsr/reference-venv, or $SMACLITE_REFERENCE_VENV):
-        about 4 minutes and 1.5 GB here
+        about 10 minutes (1 of CPU, the rest downloads) and 1.5 GB here
     python benchmarks/reference/reference.py keys lbf-8x8-2p-2f-coop qmix [--set KEY=VALUE ...]
         prints every setting of this package's run and the reference key it maps to, and those it
         cannot map
