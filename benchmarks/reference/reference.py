@@ -14,6 +14,9 @@ package never imports it; this script runs it as a user of both would.
         the run's record (config.yaml, metrics.jsonl, done.json) to
         OUT/<scenario>/pymarlzooplus-<trainer>+sight=<d>/seed<k>, beside this package's runs, so that
         `smaclite-train report OUT` compares the two
+    python benchmarks/reference/reference.py record lbf-8x8-2p-2f-coop qmix --seed 0 --t-max 1000000 ...
+        the record of such a run in progress or stopped (its test points so far; the reference saves
+        no replay buffer, so a stopped run cannot continue exactly and is rerun)
 
 The venv's pins, and why: torch==2.13.0 (the CPU build of this project; pymarlzooplus asks for any
 torch); numpy<2 (pymarlzooplus's own pin); setuptools<81 (sacred imports pkg_resources); lbforaging
@@ -232,15 +235,33 @@ def record_from_sacred(info_path: Path, run_dir: Path, cfg, mapping: Mapping) ->
         (run_dir / "done.json").write_text(json.dumps({"t_max": cfg.t_max, "result": lines[-1]}, indent=1))
 
 
+def run_dir_of(cfg, out: Path) -> Path:
+    """Beside the sweep's <scenario>/<trainer>+sight=<d>/seed<k>, as one more method of the report."""
+    d = int(cfg.sight.ranges[0])
+    return out / Path(cfg.scenario).stem / f"pymarlzooplus-{cfg.trainer}+sight={d}" / f"seed{cfg.seed}"
+
+
+def newest_info(run_dir: Path) -> Path:
+    infos = sorted((run_dir / "reference").glob("results/sacred/*/*/*/info.json"), key=lambda p: p.stat().st_mtime)
+    if not infos:
+        raise SystemExit(f"no sacred info.json under {run_dir / 'reference'} (see stdout.log there)")
+    return infos[-1]
+
+
+def record(cfg, run_dir: Path) -> None:
+    """The record of a reference run in progress or stopped (sacred writes info.json as it goes): its
+    test points so far, without done.json until it reaches t_max."""
+    record_from_sacred(newest_info(run_dir), run_dir, cfg, map_config(cfg))
+    print(f"record written: {run_dir}")
+
+
 def run(cfg, out: Path) -> Path:
     python = reference_python()
     if python is None:
         raise SystemExit(f"no reference venv at {venv_dir()}: run `python {Path(__file__).name} setup` first")
     m = map_config(cfg)
     print_mapping(m)
-    d = int(cfg.sight.ranges[0])
-    # beside the sweep's <scenario>/<trainer>+sight=<d>/seed<k>, as one more method of the report
-    run_dir = out / Path(cfg.scenario).stem / f"pymarlzooplus-{cfg.trainer}+sight={d}" / f"seed{cfg.seed}"
+    run_dir = run_dir_of(cfg, out)
     work = run_dir / "reference"
     work.mkdir(parents=True, exist_ok=True)
     # env_args inside algo_args: sacred refuses a key on its command line (`with env_args.sight=8`) that
@@ -252,10 +273,7 @@ def run(cfg, out: Path) -> Path:
     with open(work / "stdout.log", "w") as log:
         subprocess.run([str(python), str(HERE / "pymarl_side.py"), "train", str(work / "params.json")],
                        stdout=log, stderr=subprocess.STDOUT, check=True, env={**os.environ, "OMP_NUM_THREADS": "1"})
-    infos = sorted(work.glob("results/sacred/*/*/*/info.json"), key=lambda p: p.stat().st_mtime)
-    if not infos:
-        raise SystemExit(f"the reference wrote no sacred info.json under {work} (see stdout.log there)")
-    record_from_sacred(infos[-1], run_dir, cfg, m)
+    record_from_sacred(newest_info(run_dir), run_dir, cfg, m)
     seconds = time.time() - start
     (run_dir / "timing.json").write_text(json.dumps({"seconds": seconds, "steps_per_s": cfg.t_max / seconds}))
     print(f"reference run done in {seconds:.0f} s ({cfg.t_max / seconds:.0f} env steps/s): {run_dir}")
@@ -266,7 +284,7 @@ def main(argv: list[str] | None = None) -> None:
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     sub = p.add_subparsers(dest="command", required=True)
     sub.add_parser("setup", help="make the reference venv")
-    for name in ("keys", "run"):
+    for name in ("keys", "run", "record"):
         q = sub.add_parser(name)
         q.add_argument("scenario")
         q.add_argument("trainer")
@@ -275,6 +293,8 @@ def main(argv: list[str] | None = None) -> None:
         q.add_argument("--sight", type=float, default=None, help="the fixed sight range d (default: the scenario's)")
         q.add_argument("--set", action="append", default=[], metavar="KEY=VALUE")
         q.add_argument("--out", type=Path, default=Path("runs"))
+        if name == "record":
+            q.add_argument("--run-dir", type=Path, default=None, help="the run's folder (default: as `run` names it)")
     args = p.parse_args(argv)
     if args.command == "setup":
         return setup()
@@ -288,6 +308,8 @@ def main(argv: list[str] | None = None) -> None:
         cfg = resolve_sight(cfg)
     if args.command == "keys":
         print_mapping(map_config(cfg))
+    elif args.command == "record":
+        record(cfg, (args.run_dir or run_dir_of(cfg, args.out)).expanduser())
     else:
         run(cfg, args.out.expanduser())
 
