@@ -32,6 +32,7 @@ from smaclite_dsr.envs.combat.features import (
 from smaclite_dsr.envs.combat.kernel_cache import compile_with_notice
 from smaclite_dsr.envs.combat.rosters import DynamicRoster, FixedRoster
 from smaclite_dsr.envs.combat.rules import REWARD_SCALE_RATE, StepOutcome, battle_outcome, issue_orders
+from smaclite_dsr.envs.combat.unit_view import UnitView
 from smaclite_dsr.envs.render import render_combat
 from smaclite_dsr.scenario.combat_map import MAX_MAP_SIZE, CombatScenario
 from smaclite_dsr.scenario.dynamic import DynamicTeamScenario
@@ -52,7 +53,7 @@ class CombatVecEnv(VecEnv):
     """
 
     OPTIONS = ("state", "attack_requires_sight", "split")
-    FINAL_FIELDS = VecEnv.FINAL_FIELDS + ("entities", "obs_mask", "entity_mask")
+    FINAL_FIELDS = VecEnv.FINAL_FIELDS + ("entities", "obs_mask", "entity_mask", "health")
 
     def __init__(self, scenario: CombatScenario | DynamicTeamScenario, n_envs: int = 1, sight_range: Any = 9.0,
                  seed: int | None = None, autoreset: bool = True, state: str = "concat_obs",
@@ -192,6 +193,17 @@ class CombatVecEnv(VecEnv):
     def get_entity_mask(self) -> np.ndarray:
         """(n_envs, n_entities) int8: 1 where the slot holds no unit this episode (padding)."""
         return (~self._present).astype(np.int8)
+
+    def unit_view(self) -> UnitView:
+        """The unit state that scripted policies read (`smaclite_dsr.envs.policies`), a copy."""
+        self._check_open()
+        return UnitView.of_world(self.world, self.n_agents, self.get_avail_actions())
+
+    def get_health(self) -> np.ndarray:
+        """(n_envs, n_agents + n_enemies) hp + shield of every unit, agents first; an ended episode's
+        info carries it as `final_health` (what damage dealt and taken are counted from)."""
+        self._check_open()
+        return self.world.hp + self.world.shield
 
     def agent_type_ids(self) -> np.ndarray:
         """(n_envs, n_agents) int64: each agent slot's index in `unit_type_names`; -1 for an empty slot
