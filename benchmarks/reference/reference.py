@@ -14,6 +14,9 @@ package never imports it; this script runs it as a user of both would.
         the run's record (config.yaml, metrics.jsonl, done.json) to
         OUT/<scenario>/pymarlzooplus-<trainer>+sight=<d>/seed<k>, beside this package's runs, so that
         `smaclite-train report OUT` compares the two
+    python benchmarks/reference/reference.py bench lbf-8x8-2p-2f-coop qmix --steps 20000 \\
+            --set env_args.avail_actions=all --set timeout_as_terminal=true --out /tmp/ref-bench
+        env steps per second of ours and the reference on the same config, started together, one core each
     python benchmarks/reference/reference.py record lbf-8x8-2p-2f-coop qmix --seed 0 --t-max 1000000 ...
         the record of such a run in progress or stopped (its test points so far; the reference saves
         no replay buffer, so a stopped run cannot continue exactly and is rerun)
@@ -280,11 +283,60 @@ def run(cfg, out: Path) -> Path:
     return run_dir
 
 
+def bench(cfg, steps: int, out: Path) -> None:
+    """Env steps per second of this package's run and the reference's on the same config for `steps`
+    steps (updates and test points included), started together and each pinned to its own core, so
+    that both see the same machine."""
+    python = reference_python()
+    if python is None:
+        raise SystemExit(f"no reference venv at {venv_dir()}: run `python {Path(__file__).name} setup` first")
+    import dataclasses
+    import shutil
+
+    cfg = dataclasses.replace(cfg, t_max=steps)
+    m = map_config(cfg)
+    out = out / f"bench-{time.strftime('%Y%m%d-%H%M%S')}"
+    work = out / "reference"
+    work.mkdir(parents=True)
+    params = {"config": m.base, "env-config": "gymma", "algo_args": {**m.algo, "env_args": m.env},
+              "results_dir": str(work)}
+    (work / "params.json").write_text(json.dumps(params))
+    sets = [f"{k}={v}" for k, v in (("test_interval", cfg.test_interval), ("test_episodes", cfg.test_episodes),
+                                     ("timeout_as_terminal", str(cfg.timeout_as_terminal).lower()))]
+    sets += [f"env_args.{k}={v}" for k, v in cfg.env_args.items()]
+    ours = [shutil.which("smaclite-train") or "smaclite-train", cfg.scenario, cfg.trainer, "--seed", str(cfg.seed),
+            "--t-max", str(steps), "--sight", f"{cfg.sight.ranges[0]:g}", "--out", str(out / "ours"), "--no-progress"]
+    for item in sets:
+        ours += ["--set", item]
+    theirs = [str(python), str(HERE / "pymarl_side.py"), "train", str(work / "params.json")]
+    env = {**os.environ, "OMP_NUM_THREADS": "1"}
+    cores = sorted(os.sched_getaffinity(0))
+    pin = (lambda c, cmd: ["taskset", "-c", str(c), *cmd]) if shutil.which("taskset") and len(cores) >= 2 else \
+        (lambda c, cmd: cmd)
+    start = time.time()
+    procs = {}
+    for name, cmd, core in (("ours", ours, cores[0]), ("reference", theirs, cores[-1])):
+        log = open(out / f"{name}.log", "w")
+        proc = subprocess.Popen(pin(core, cmd), stdout=log, stderr=subprocess.STDOUT, env=env)
+        procs[name] = (proc, log, time.time())
+    seconds = {}
+    for name, (proc, log, t0) in procs.items():
+        if proc.wait() != 0:
+            raise SystemExit(f"{name} failed: see {out / (name + '.log')}")
+        seconds[name] = time.time() - t0
+        log.close()
+    print(f"{cfg.scenario} {cfg.trainer}, {steps:,} env steps each, started together, one core each "
+          f"({'pinned' if len(cores) >= 2 else 'not pinned'}); wall {time.time() - start:.0f} s")
+    for name, t in seconds.items():
+        print(f"  {name:10s} {t:7.1f} s  {steps / t:7.1f} env steps/s")
+    print(f"  ours / reference: {seconds['reference'] / seconds['ours']:.2f}x")
+
+
 def main(argv: list[str] | None = None) -> None:
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     sub = p.add_subparsers(dest="command", required=True)
     sub.add_parser("setup", help="make the reference venv")
-    for name in ("keys", "run", "record"):
+    for name in ("keys", "run", "record", "bench"):
         q = sub.add_parser(name)
         q.add_argument("scenario")
         q.add_argument("trainer")
@@ -293,6 +345,8 @@ def main(argv: list[str] | None = None) -> None:
         q.add_argument("--sight", type=float, default=None, help="the fixed sight range d (default: the scenario's)")
         q.add_argument("--set", action="append", default=[], metavar="KEY=VALUE")
         q.add_argument("--out", type=Path, default=Path("runs"))
+        if name == "bench":
+            q.add_argument("--steps", type=int, default=20000, help="env steps of each run")
         if name == "record":
             q.add_argument("--run-dir", type=Path, default=None, help="the run's folder (default: as `run` names it)")
     args = p.parse_args(argv)
@@ -308,6 +362,8 @@ def main(argv: list[str] | None = None) -> None:
         cfg = resolve_sight(cfg)
     if args.command == "keys":
         print_mapping(map_config(cfg))
+    elif args.command == "bench":
+        bench(cfg, args.steps, args.out.expanduser())
     elif args.command == "record":
         record(cfg, (args.run_dir or run_dir_of(cfg, args.out)).expanduser())
     else:
