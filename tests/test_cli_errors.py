@@ -15,7 +15,7 @@ CASES = [  # argv ({t}: a folder that must stay unwritten), the start of the err
     ("replay 3m --out {t}/r.txt", "smaclite-train replay: error: "),
     ("replay nosuch --out {t}/r.gif", "smaclite-train replay: error: unknown scenario 'nosuch'"),
     ("compare 3m --methods ; --t-max 100 --out {t}", "smaclite-train compare: error: --methods: give at least one"),
-    ("compare 3m --methods qmix --t-max 0 --out {t}", "smaclite-train compare: error: --seeds and --t-max must be"),
+    ("compare 3m --methods qmix --t-max 0 --out {t}", "smaclite-train compare: error: --t-max: expected"),
     ("sweep experiments/cpu-dilemma.yaml --seeds 0 --out {t}", "smaclite-train sweep: error: --seeds must be"),
     ("sweep {t}/none.yaml --out {t}", "smaclite-train sweep: error: "),
     ("eval {t}/norun", "smaclite-train eval: error: "),

@@ -17,6 +17,11 @@ from __future__ import annotations
 import argparse
 import re
 
+from smaclite_dsr.cli.sweep_args import check_workers
+from smaclite_dsr.experiments.experiment_file import check_seed_count
+from smaclite_dsr.train.config import MAX_T_MAX
+from smaclite_dsr.validate import ConfigError
+
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("scenario", help="scenario name or YAML path")
@@ -29,6 +34,14 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--set", action="extend", nargs="+", default=[], metavar="KEY=VALUE",
                         help="override settings of every run (as smaclite-train --set)")
     parser.add_argument("--report-only", action="store_true", help="write the report from existing runs")
+
+
+def check(args: argparse.Namespace) -> None:
+    """The counts, before the run loads torch: a seed count or budget out of bounds is answered at once."""
+    check_seed_count(args.seeds, "--seeds")
+    if not 1 <= args.t_max <= MAX_T_MAX:
+        raise ConfigError(f"--t-max: expected an integer in 1..{MAX_T_MAX:,} (10^12 env steps), got {args.t_max}")
+    check_workers(args.workers)
 
 
 def split_methods(text: str) -> list[str]:

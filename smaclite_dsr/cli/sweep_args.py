@@ -59,11 +59,21 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--no-report", action="store_true", help="do not write the report at the end")
 
 
+MAX_WORKERS = 1024
+"""The most local worker processes (each a training run): beyond the cores, they only compete."""
+
+
+def check_workers(workers: int | None) -> None:
+    if workers is not None and not 1 <= workers <= MAX_WORKERS:
+        raise ConfigError(f"--workers: expected a number of processes in 1..{MAX_WORKERS:,}, got {workers}")
+
+
 def check(args: argparse.Namespace) -> None:
     """The experiment file (`args.experiment`, with --seeds applied) and the --set items (`args.sets`),
     read and checked before the sweep loads torch: a mistake names the file and the field at once."""
     if args.seeds is not None and args.seeds < 1:
         raise ConfigError("--seeds must be positive")
+    check_workers(args.workers)
     exp = load_experiment(args.file)
     args.experiment = exp if args.seeds is None else exp.with_seeds(args.seeds)
     args.sets = parse_set(args.set)

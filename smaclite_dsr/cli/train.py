@@ -13,11 +13,12 @@ from pathlib import Path
 import yaml
 
 from smaclite_dsr.cli.errors import fail
+from smaclite_dsr.cli.train_args import check_run_folder
 from smaclite_dsr.envs.combat import kernel_cache
 from smaclite_dsr.scenario import load_scenario, scenario_label
 from smaclite_dsr.train import checkpoint, files
 from smaclite_dsr.train import config as config_mod
-from smaclite_dsr.train.loop import finished_step, resolve_sight, run_dir_for, train
+from smaclite_dsr.train.loop import finished_step, resolve_sight, train
 from smaclite_dsr.train.run_lock import RunLockedError, check_free
 from smaclite_dsr.validate import ConfigError
 
@@ -75,7 +76,7 @@ def run(args: argparse.Namespace) -> int:
             cfg = resolve_sight(cfg)
         except (ConfigError, ValueError) as exc:
             return fail(str(exc))
-        run_dir = run_dir_for(cfg, args.out, args.variant)
+        run_dir = check_run_folder(cfg, args.out, args.variant)
         try:
             check_free(run_dir)  # a live writer is named, whatever else the folder holds
         except RunLockedError as exc:

@@ -25,7 +25,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from smaclite_dsr.paths import known_trainers
+from smaclite_dsr.paths import check_new_path, folder_name_problem, known_trainers
 from smaclite_dsr.scenario import known_scenarios
 from smaclite_dsr.sight import CONTROLLERS
 from smaclite_dsr.sight.cost import COSTS
@@ -84,8 +84,25 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def check(args: argparse.Namespace) -> None:
     """The run's config (`args.config`), before torch and the simulators load: a new run's resolved from
-    its command line, a resumed run's read from its folder."""
+    its command line, a resumed run's read from its folder; a new run's folder must be one it can make."""
+    if args.variant is not None and (problem := folder_name_problem(args.variant)) is not None:
+        raise ConfigError(f"--variant {args.variant[:60]!r}{'...' if len(args.variant) > 60 else ''}: {problem}; "
+                          "a variant is one folder name, e.g. --variant dsr-wide")
     args.config = resumed_config(args) if args.resume else new_config(args)
+    if not args.resume:
+        check_run_folder(args.config, args.out, args.variant)
+
+
+def check_run_folder(cfg, out: str, variant: str | None) -> Path:
+    """OUT/<scenario>/<trainer>/<variant>/seed<k>, refused when it cannot be made (a name over the OS's
+    limit, OUT under a file); the variant is the sight setting's where the command line gives the set
+    (a bare fixed range is named once the scenario's default is known, `cli.train.run`)."""
+    name = variant or (None if cfg.sight.ranges else "sight0")
+    try:
+        return check_new_path(config_mod.run_dir_for(cfg, out, name), "the run folder", folder=True)
+    except ValueError as exc:
+        hint = "" if variant else " (named for the sight setting: give a shorter one with --variant NAME)"
+        raise ConfigError(f"{exc}{hint}") from None
 
 
 def resumed_config(args: argparse.Namespace):
@@ -104,7 +121,12 @@ def resumed_config(args: argparse.Namespace):
     cfg = config_mod.load_run_config(Path(args.resume))
     changes = {k: v for k, v in (("t_max", args.t_max), ("device", args.device), ("torch_threads", args.threads))
                if v is not None}
-    return config_mod.replace(cfg, **changes)
+    if args.threads is not None and args.threads < 1:
+        raise ConfigError(f"--threads: expected a positive integer, got {args.threads}")
+    if args.t_max is not None and not 1 <= args.t_max <= config_mod.MAX_T_MAX:
+        raise ConfigError(f"--t-max: expected an integer in 1..{config_mod.MAX_T_MAX:,} (10^12 env steps), "
+                          f"got {args.t_max}")
+    return config_mod.check_threads(config_mod.replace(cfg, **changes), "--threads")
 
 
 def new_config(args: argparse.Namespace):

@@ -19,6 +19,7 @@ from typing import Iterable
 import numpy as np
 from PIL import Image, ImageDraw, ImageFont
 
+from smaclite_dsr.paths import check_new_path
 from smaclite_dsr.sim.clock import LOOPS_PER_STEP
 
 MAX_SCALE, MIN_SCALE = 20, 6
@@ -249,6 +250,7 @@ def check_replay_path(path: str | Path) -> None:
     suffix = Path(path).suffix.lower()
     if suffix not in (".gif", ".mp4"):
         raise ValueError(f"{path}: a replay is a .gif or an .mp4 file, got suffix {suffix or '(none)'!r}")
+    check_new_path(path, "--out")
     if suffix == ".mp4":
         try:
             import imageio_ffmpeg  # noqa: F401

@@ -33,8 +33,12 @@ from typing import Any, Sequence
 from smaclite_dsr.experiments.methods import parse_method
 from smaclite_dsr.paths import trainer_path
 from smaclite_dsr.scenario import load_scenario
-from smaclite_dsr.train.config import parse_set
+from smaclite_dsr.train.config import MAX_T_MAX, parse_set
 from smaclite_dsr.validate import ConfigError, Fields, load_yaml
+
+MAX_RUNS = 10_000
+"""The most runs a sweep's grid may hold (and so the most seeds of a group): more than any study trains,
+and what `sweep --list` prints in a second or two."""
 
 
 @dataclass(frozen=True)
@@ -63,6 +67,11 @@ class Experiment:
 
     def with_seeds(self, n: int) -> Experiment:
         """Every group with seeds 0..n-1 instead of the file's (`sweep --seeds`)."""
+        check_seed_count(n, "--seeds")
+        cells = sum(len(g.scenarios) * len(g.trainers) * len(g.variants) for g in self.groups)
+        if cells * n > MAX_RUNS:
+            raise ConfigError(f"--seeds {n}: {cells} cells x {n:,} seeds is {cells * n:,} runs, over the bound of "
+                              f"{MAX_RUNS:,} runs in a sweep")
         return dataclasses.replace(self, groups=tuple(dataclasses.replace(g, seeds=tuple(range(n)))
                                                       for g in self.groups))
 
@@ -71,10 +80,18 @@ def method_name(trainer: str, variant: str) -> str:
     return trainer if variant in ("", "default") else f"{trainer}+{variant}"
 
 
+def check_seed_count(n: int, where: str) -> None:
+    """A number of seeds (`--seeds N`): 1..MAX_RUNS, refused before any range is made of it."""
+    if not 1 <= n <= MAX_RUNS:
+        raise ConfigError(f"{where}: expected a number of seeds in 1..{MAX_RUNS:,} (the runs a sweep may hold), "
+                          f"got {n:,}")
+
+
 def _seeds(f: Fields, name: str, default: Any) -> tuple[int, ...]:
     value = f.raw(name, default)
     if isinstance(value, int) and not isinstance(value, bool):
-        f.check(value >= 1, name, "a positive number of seeds or a list of seeds", value)
+        f.check(1 <= value <= MAX_RUNS, name, f"a number of seeds in 1..{MAX_RUNS:,} (the runs a sweep may hold) "
+                                             "or a list of seeds", value)
         return tuple(range(value))
     ok = isinstance(value, list) and value and all(isinstance(v, int) and not isinstance(v, bool) and v >= 0
                                                    for v in value) and len(set(value)) == len(value)
@@ -121,7 +138,7 @@ def load_experiment(path: str | Path) -> Experiment:
     common = _overrides(f, "overrides")
     t_max_all = f.raw("t_max", None)
     if t_max_all is not None:
-        f.int("t_max", min=1)
+        f.int("t_max", min=1, max=MAX_T_MAX)
     groups = []
     for i, g in enumerate(f.items("groups")):
         gname = g.str("name", f"group{i}")
@@ -131,13 +148,17 @@ def load_experiment(path: str | Path) -> Experiment:
         g_seeds = _seeds(g, "seeds", list(seeds)) if g.has("seeds") else seeds
         t_max = g.raw("t_max", t_max_all)
         if t_max is not None:
-            t_max = g.int("t_max", min=1) if g.has("t_max") else int(t_max_all)
+            t_max = g.int("t_max", min=1, max=MAX_T_MAX) if g.has("t_max") else int(t_max_all)
         over = {**common, **_overrides(g, "overrides")}
         g.done()
         _check_names(g, scenarios, trainers, variants)
         groups.append(Group(gname, scenarios, trainers, variants, g_seeds, t_max, tuple(sorted(over.items())),
                             f"{source}: groups[{i}]"))
     f.done()
+    runs = sum(len(g.scenarios) * len(g.trainers) * len(g.variants) * len(g.seeds) for g in groups)
+    if runs > MAX_RUNS:
+        raise ConfigError(f"{source}: field 'groups': the grid holds {runs:,} runs (scenarios x trainers x variants "
+                          f"x seeds, summed over the groups), over the bound of {MAX_RUNS:,} runs in a sweep")
     names = [g.name for g in groups]
     dup = [n for n in names if names.count(n) > 1]
     if dup:

@@ -34,6 +34,11 @@ class SightController(Protocol):
     def load_state_dict(self, state: dict[str, Any]) -> None: ...
 
 
+MAX_RANGES = 1024
+"""The most ranges a sight-range set may hold: every integer range up to the largest combat sight range
+(1,024). A bandit over more arms cannot try each even once in a run's window of episodes."""
+
+
 def check_ranges(ranges: Sequence[float], where: str = "", *, named: float | None = None,
                  servable: float | None = None, scenario: str = "this environment") -> tuple[float, ...]:
     """The one check of a set of sight ranges, whoever gives it (a flag, a method string, a config's
@@ -49,6 +54,8 @@ def check_ranges(ranges: Sequence[float], where: str = "", *, named: float | Non
         raise ValueError(f"{lead}sight ranges must be numbers, got {list(ranges)!r}") from None
     if not values:
         raise ValueError(f"{lead}a sight-range set needs at least one range")
+    if len(values) > MAX_RANGES:
+        raise ValueError(f"{lead}a sight-range set holds at most {MAX_RANGES:,} ranges, got {len(values):,}")
     if any(not np.isfinite(d) or d <= 0 for d in values):
         raise ValueError(f"{lead}sight ranges must be positive and finite, got {list(ranges)}")
     if len(set(values)) != len(values):

@@ -32,7 +32,7 @@ from typing import Any, Iterable, Mapping, Sequence
 import numpy as np
 
 from smaclite_dsr.sight import registry
-from smaclite_dsr.sight.base import check_ranges
+from smaclite_dsr.sight.base import MAX_RANGES, check_ranges
 from smaclite_dsr.sight.cost import COSTS
 
 MODES = ("fixed", "dsr", "schedule")
@@ -54,24 +54,31 @@ def known_setting(key: str) -> bool:
 
 
 # ----- ranges and groups ----------------------------------------------------------------------------
-def _interval(part: str) -> list[float]:
-    """'1:21' -> 1, 2, ..., 21; '1:21:0.5' -> 1, 1.5, ..., 21 (the end included when on the grid)."""
+def _interval(part: str, room: int = MAX_RANGES) -> list[float]:
+    """'1:21' -> 1, 2, ..., 21; '1:21:0.5' -> 1, 1.5, ..., 21 (the end included when on the grid). The
+    count is checked against `room` (what the set may still hold) before anything is expanded."""
     bits = [float(b) for b in part.split(":")]
     if len(bits) not in (2, 3) or (len(bits) == 3 and not bits[2] > 0) or not bits[1] >= bits[0] \
             or not all(map(math.isfinite, bits)):
         raise ValueError(f"an interval is A:B or A:B:STEP with A <= B and STEP > 0, got {part!r}")
     lo, hi, step = bits[0], bits[1], bits[2] if len(bits) == 3 else 1.0
-    n = int(np.floor((hi - lo) / step + 1e-9)) + 1
-    return [round(lo + k * step, 10) for k in range(n)]
+    n = (hi - lo) / step + 1e-9
+    if not n < room:  # (a float: 1:1e300 or a step of 1e-300 is refused without an int of 300 digits)
+        before = f" after the {MAX_RANGES - room:,} before it" if room < MAX_RANGES else ""
+        raise ValueError(f"a sight-range set holds at most {MAX_RANGES:,} ranges; {part} has "
+                         f"{'more than 10^18' if n > 1e18 else f'{int(n) + 1:,}'}{before}")
+    return [round(lo + k * step, 10) for k in range(int(np.floor(n)) + 1)]
 
 
 def parse_ranges(text: Any, where: str = "ranges") -> tuple[float, ...]:
     """'3,6,9' -> (3.0, 6.0, 9.0); '1:21:0.5' -> the grid 1, 1.5, ..., 21; errors name `where`."""
     try:
         values = []
-        for part in str(text).split(","):
-            if part.strip():
-                values += _interval(part) if ":" in part else [float(part)]
+        parts = str(text).split(",")
+        for i, part in enumerate(parts):
+            if not part.strip():
+                raise ValueError(f"range {i + 1} of {len(parts)} is empty" if len(parts) > 1 else "no ranges")
+            values += _interval(part, MAX_RANGES - len(values)) if ":" in part else [float(part)]
         return check_ranges(values)
     except ValueError as exc:
         raise ValueError(f"{where}: expected {SET_HELP}, got {text!r} ({exc})") from None

@@ -17,6 +17,7 @@ from __future__ import annotations
 import ast
 import dataclasses
 import inspect
+import os
 import textwrap
 import types
 import typing
@@ -28,7 +29,7 @@ import yaml
 
 from smaclite_dsr.learners.registry import LEARNERS
 from smaclite_dsr.paths import trainer_path
-from smaclite_dsr.scenario import load_scenario
+from smaclite_dsr.scenario import load_scenario, scenario_label
 from smaclite_dsr.sight import CONTROLLERS, SightSpec
 from smaclite_dsr.train import files
 from smaclite_dsr.validate import _REQUIRED, ConfigError, Fields, load_yaml, parse_yaml
@@ -37,6 +38,9 @@ ENV_KINDS = ("combat", "dynamic_team", "lbf", "rware")
 """Keys allowed under a trainer file's `env_overrides`."""
 MAX_SEED = 2 ** 64 - 1
 """The largest run seed (torch.manual_seed takes unsigned 64-bit integers)."""
+MAX_T_MAX = 10 ** 12
+"""The largest training budget in env steps: about 4 months at 100,000 env steps/s, above this package's
+fastest measured simulation (a larger one is a typo, e.g. 1e30, not a budget)."""
 RUNNERS = ("episode", "parallel")
 """How the training envs' episodes are scheduled (`runner`)."""
 
@@ -222,6 +226,8 @@ def _check(cfg: TrainConfig, source: str) -> None:
                  "save_interval", "torch_threads"):
         if getattr(cfg, name) < 1:
             fail(name, "a positive integer")
+    if cfg.t_max > MAX_T_MAX:
+        fail("t_max", f"a budget of at most {MAX_T_MAX:,} env steps (10^12, about 4 months at 100k steps/s)")
     if cfg.keep_checkpoints < 0:
         fail("keep_checkpoints", "an integer >= 0 (0 keeps every model file)")
     if not 0 <= cfg.seed <= MAX_SEED:
@@ -235,6 +241,26 @@ def _check(cfg: TrainConfig, source: str) -> None:
                                    "percent of its time: benchmarks/bench_overlap.py)")
     for name, expected in cfg.algo.check():
         fail(name, expected)
+
+
+def check_threads(cfg: TrainConfig, source: str) -> TrainConfig:
+    """Refuse more torch threads than this machine gives the process, for a run about to start here (a
+    run's config.yaml from a larger machine still reads: `eval` and `report` take it as it is)."""
+    cores = usable_cores()
+    if cfg.torch_threads > cores:
+        raise ConfigError(f"{source}: field 'torch_threads': expected an integer in 1..{cores} (the CPU cores this "
+                          f"process may use: more threads only compete, and OpenBLAS crashes creating tens of "
+                          f"thousands), got {cfg.torch_threads}", "torch_threads")
+    return cfg
+
+
+def usable_cores() -> int:
+    """The CPU cores this process may run on (its affinity mask where the OS has one), the bound of
+    `torch_threads`."""
+    try:
+        return len(os.sched_getaffinity(0))
+    except (AttributeError, OSError):
+        return os.cpu_count() or 1
 
 
 # ----- the layers ------------------------------------------------------------------------------------
@@ -333,12 +359,17 @@ def resolve_config(scenario: str, trainer: str, set_items: Mapping[str, Any] | N
             origin[key] = flags_source
     source = " + ".join(x for x in layers if x)
     try:
-        return parse_config(data, source)
+        return check_threads(parse_config(data, source), source)
     except ConfigError as exc:
         top = (exc.field or "").split(".")[0].split("[")[0]
         if top in origin and str(exc).startswith(f"{source}: "):
             raise ConfigError(f"{origin[top]}: {str(exc)[len(source) + 2:]}", exc.field) from None
         raise
+
+
+def run_dir_for(cfg: TrainConfig, out: str | Path = "runs", variant: str | None = None) -> Path:
+    """runs/<scenario>/<trainer>/<variant>/seed<k>."""
+    return Path(out) / scenario_label(cfg.scenario) / cfg.trainer / (variant or cfg.sight.variant()) / f"seed{cfg.seed}"
 
 
 def load_run_config(run_dir: str | Path) -> TrainConfig:

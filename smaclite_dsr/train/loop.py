@@ -88,11 +88,6 @@ def resolve_sight(cfg: TrainConfig) -> TrainConfig:
     return dataclasses.replace(cfg, sight=spec)
 
 
-def run_dir_for(cfg: TrainConfig, out: str | Path = "runs", variant: str | None = None) -> Path:
-    """runs/<scenario>/<trainer>/<variant>/seed<k>."""
-    return Path(out) / scenario_label(cfg.scenario) / cfg.trainer / (variant or cfg.sight.variant()) / f"seed{cfg.seed}"
-
-
 @dataclass
 class Counters:
     t_env: int = 0
