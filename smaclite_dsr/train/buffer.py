@@ -15,6 +15,7 @@ import numpy as np
 import torch
 
 from smaclite_dsr.learners.batch import EpisodeBatch
+from smaclite_dsr.train.config import available_memory, byte_size
 
 StepFields = dict[str, tuple[tuple[int, ...], Any]]
 """name -> (shape of one env's value at one step, numpy dtype)."""
@@ -72,8 +73,21 @@ class EpisodeRecorder:
 class ReplayBuffer:
     _TRANSITIONS = ("actions", "reward", "terminated")
 
+    @staticmethod
+    def episode_bytes(episode_limit: int, fields: StepFields, n_agents: int, n_actions: int) -> int:
+        """The memory one slot (one episode) of the buffer takes."""
+        t1 = episode_limit + 1
+        steps = sum(int(np.prod(shape, dtype=np.int64)) * np.dtype(dtype).itemsize for shape, dtype in fields.values())
+        return t1 * (steps + n_agents * n_actions) + episode_limit * (n_agents * 8 + 4 + 4) + 8
+
     def __init__(self, capacity: int, episode_limit: int, fields: StepFields, n_agents: int, n_actions: int,
                  derived_state: bool = False):
+        per_episode = self.episode_bytes(episode_limit, fields, n_agents, n_actions)
+        available = available_memory()
+        if available is not None and capacity * per_episode > available:  # numpy would fail, or overcommit
+            raise ValueError(f"buffer_size {capacity:,}: the replay buffer would take "
+                             f"{byte_size(capacity * per_episode)} ({byte_size(per_episode)} an episode), over the "
+                             f"{byte_size(available)} of memory available; at most {available // per_episode:,} fit")
         t1 = episode_limit + 1
         self.capacity = capacity
         self.derived_state = derived_state

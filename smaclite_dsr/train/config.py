@@ -254,6 +254,47 @@ def check_threads(cfg: TrainConfig, source: str) -> TrainConfig:
     return cfg
 
 
+def available_memory() -> int | None:
+    """Bytes of memory available to a new allocation without swapping (Linux's MemAvailable; else the
+    free physical pages), or None where the OS says neither."""
+    try:
+        with open("/proc/meminfo") as fh:
+            for line in fh:
+                if line.startswith("MemAvailable:"):
+                    return int(line.split()[1]) * 1024
+    except (OSError, ValueError, IndexError):
+        pass
+    try:
+        return os.sysconf("SC_AVPHYS_PAGES") * os.sysconf("SC_PAGE_SIZE")
+    except (AttributeError, OSError, ValueError):
+        return None
+
+
+def byte_size(n: float) -> str:
+    for unit in ("bytes", "KiB", "MiB", "GiB", "TiB", "PiB"):
+        if n < 1024 or unit == "PiB":
+            return f"{n:,.0f} {unit}" if unit == "bytes" else f"{n:,.1f} {unit}"
+        n /= 1024
+    return f"{n:.1f} PiB"
+
+
+def check_buffer_memory(cfg: TrainConfig, source: str, n_agents: int, episode_limit: Any) -> TrainConfig:
+    """Refuse, before torch loads, a replay buffer that cannot fit: each of its `buffer_size` episodes
+    holds at least an int64 action and one available-action flag per agent and step (the buffer itself
+    checks its exact size when it is made)."""
+    capacity = getattr(cfg.algo, "buffer_size", 0)
+    if not isinstance(episode_limit, int) or isinstance(episode_limit, bool) or episode_limit < 1:
+        return cfg  # (a bad env_args.episode_limit is the env's to refuse, by name)
+    floor = episode_limit * n_agents * 9
+    available = available_memory()
+    if available is not None and capacity * floor > available:
+        raise ConfigError(f"{source}: field 'buffer_size': {capacity:,} episodes would take over "
+                          f"{byte_size(capacity * floor)} (at least {byte_size(floor)} an episode), over the "
+                          f"{byte_size(available)} of memory available; at most {available // floor:,} fit",
+                          "buffer_size")
+    return cfg
+
+
 def usable_cores() -> int:
     """The CPU cores this process may run on (its affinity mask where the OS has one), the bound of
     `torch_threads`."""
@@ -326,7 +367,8 @@ def resolve_config(scenario: str, trainer: str, set_items: Mapping[str, Any] | N
                    flags: Mapping[str, Any] | None = None, flags_source: str = "command line") -> TrainConfig:
     """Layer defaults < trainer file < its env-kind override < --set < flags, then validate. A bad
     value is blamed on the layer that gave it (`flags_source` names where the flags came from)."""
-    kind = load_scenario(scenario).kind  # the first name first: a misspelt scenario is named before the trainer
+    scen = load_scenario(scenario)  # the first name first: a misspelt scenario is named before the trainer
+    kind = scen.kind
     path = trainer_path(trainer)
     data = load_yaml(path)
     overrides = data.pop("env_overrides", {}) or {}
@@ -359,7 +401,8 @@ def resolve_config(scenario: str, trainer: str, set_items: Mapping[str, Any] | N
             origin[key] = flags_source
     source = " + ".join(x for x in layers if x)
     try:
-        return check_threads(parse_config(data, source), source)
+        cfg = check_threads(parse_config(data, source), source)
+        return check_buffer_memory(cfg, source, scen.n_agents, cfg.env_args.get("episode_limit", scen.episode_limit))
     except ConfigError as exc:
         top = (exc.field or "").split(".")[0].split("[")[0]
         if top in origin and str(exc).startswith(f"{source}: "):

@@ -86,3 +86,30 @@ def append_line(path: Path, line: str) -> None:
 def remove(path: Path) -> None:
     with writing(path):
         path.unlink(missing_ok=True)
+
+
+def first_missing(path: str | Path) -> Path | None:
+    """The outermost folder of `path` that does not exist yet (what making it would create first), or
+    None when it exists."""
+    path = Path(path)
+    missing = None
+    for p in (path, *path.parents):
+        if p.exists():
+            break
+        missing = p
+    return missing
+
+
+def remove_empty_folders(path: str | Path, top: Path | None) -> None:
+    """Remove `path` and its parents up to `top` while they are empty: what a start that failed before
+    writing anything made (a folder that holds anything is left as it is)."""
+    if top is None:
+        return
+    path = Path(path)
+    for p in (path, *path.parents):
+        try:
+            p.rmdir()
+        except OSError:  # not empty, already gone, or a disk that refuses: leave it and what is above
+            return
+        if p == top:
+            return

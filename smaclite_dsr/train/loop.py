@@ -25,6 +25,7 @@ segment)); env episodes from (seed, segment); test points from (seed, test index
 """
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import math
 import time
@@ -125,13 +126,18 @@ class Run:
         if cfg.device.startswith("cuda") and not torch.cuda.is_available():
             raise ValueError(f"device {cfg.device!r} asked for, but torch sees no CUDA device")
         self.device = torch.device(cfg.device)
+        made = files.first_missing(self.run_dir)
         self.lock = RunLock(self.run_dir).acquire()  # one writer per run folder
         try:
             self._setup(resume, tensorboard)
         except BaseException:
             if getattr(self, "collector", None) is not None:
                 self.collector.close()
+            if getattr(self, "logger", None) is not None:
+                with contextlib.suppress(OSError):  # the start's own error is the one to report
+                    self.logger.close()
             self.lock.release()
+            files.remove_empty_folders(self.run_dir, made)  # a failed start leaves no empty run folder
             raise
 
     def _setup(self, resume: bool, tensorboard: bool) -> None:
