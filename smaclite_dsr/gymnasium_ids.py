@@ -57,6 +57,10 @@ def shipped_scenarios() -> dict[str, ScenarioFacts]:
 
 
 def register_id(env_id: str, entry_point: str, kwargs: dict, max_episode_steps: int | None) -> None:
+    """Register an id; one with a time limit also tells its env that limit (`registered_limit`), so that an
+    `episode_limit` make-kwarg above it, which gymnasium's TimeLimit would cut short, is refused."""
+    if max_episode_steps is not None:
+        kwargs = {**kwargs, "registered_limit": max_episode_steps}
     if env_id not in gymnasium.registry:
         gymnasium.register(id=env_id, entry_point=entry_point, kwargs=kwargs, max_episode_steps=max_episode_steps,
                            disable_env_checker=False)

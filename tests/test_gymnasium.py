@@ -28,7 +28,8 @@ def test_every_shipped_scenario_is_registered_with_its_episode_limit():
     for name in known_scenarios():
         spec = gymnasium.spec(f"smaclite_dsr/{name}-v0")
         scen = load_scenario(name)
-        assert spec.kwargs == {"scenario": name} and spec.max_episode_steps == scen.episode_limit
+        assert spec.kwargs == {"scenario": name, "registered_limit": scen.episode_limit}
+        assert spec.max_episode_steps == scen.episode_limit
         assert shipped_scenarios()[name].kind == scen.kind
     assert gymnasium.spec("smaclite_dsr/scenario-v0").max_episode_steps is None
 
@@ -49,9 +50,11 @@ def test_ids_name_the_papers_sight_ranges_and_dsr_sets(name):
     limit = load_scenario(name).episode_limit
     for d in grid:
         spec = gymnasium.spec(f"smaclite_dsr/{name}-{d}s-v0")
-        assert spec.kwargs == {"scenario": name, "sight_range": d} and spec.max_episode_steps == limit
+        assert spec.kwargs == {"scenario": name, "sight_range": d, "registered_limit": limit}
+        assert spec.max_episode_steps == limit
     spec = gymnasium.spec(f"smaclite_dsr/{name}-dsr{grid[-1]}-v0")
-    assert spec.kwargs == {"scenario": name, "ranges": grid} and spec.max_episode_steps == limit
+    assert spec.kwargs == {"scenario": name, "ranges": grid, "registered_limit": limit}
+    assert spec.max_episode_steps == limit
     fixed = gymnasium.make(f"smaclite_dsr/{name}-{grid[-1]}s-v0").unwrapped
     plain = gymnasium.make(f"smaclite_dsr/{name}-v0").unwrapped
     assert fixed.sight_range == grid[-1] and fixed.observation_space == plain.observation_space
@@ -95,18 +98,22 @@ def test_make_from_a_yaml_path_and_scenario_overrides(tmp_path):
         env.unwrapped.step([1, 1, 1])
 
 
-def test_a_longer_episode_limit_needs_max_episode_steps_too():
+def test_an_episode_limit_above_the_ids_is_refused_and_scenario_v0_honours_it():
     # LBF's registered limit is 50; players who never move eat nothing, so only a limit ends the episode
     def length(env):
         env.reset(seed=0)
-        for t in range(1, 100):
+        for t in range(1, 300):
             _, _, terminated, truncated, info = env.step([0, 0])
             if terminated or truncated:
-                return t, info.get("episode_limit", False)
+                return t, truncated, info.get("episode_limit", False)
 
-    assert length(gymnasium.make("smaclite_dsr/lbf-8x8-2p-2f-coop-v0", episode_limit=60)) == (50, False)
-    assert length(gymnasium.make("smaclite_dsr/lbf-8x8-2p-2f-coop-v0", episode_limit=60,
-                                 max_episode_steps=60)) == (60, True)
+    with pytest.raises(ValueError, match=r"episode_limit=200 is above this id's time limit of 50 steps .*"
+                                         r"'smaclite_dsr/scenario-v0' with scenario='lbf-8x8-2p-2f-coop', "
+                                         r"episode_limit=200"):
+        gymnasium.make("smaclite_dsr/lbf-8x8-2p-2f-coop-v0", episode_limit=200)
+    assert length(gymnasium.make("smaclite_dsr/lbf-8x8-2p-2f-coop-v0", episode_limit=30)) == (30, True, True)
+    assert length(gymnasium.make("smaclite_dsr/scenario-v0", scenario="lbf-8x8-2p-2f-coop",
+                                 episode_limit=200)) == (200, True, True)
 
 
 @pytest.mark.parametrize("name", ["lbf-8x8-2p-2f-coop", "rware-tiny-2ag"])

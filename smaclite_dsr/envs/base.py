@@ -103,6 +103,27 @@ def check_seed(seed: Any, who: str = "seed") -> int | None:
     return int(seed)
 
 
+def reset_options(options: Any) -> Any:
+    """The sight range a gymnasium or PettingZoo `reset(options=...)` asks for: options are None or a
+    dict whose one key is 'sight_range'."""
+    if options is None:
+        return None
+    if not isinstance(options, dict):
+        raise ValueError(f"options must be None or a dict (e.g. {{'sight_range': 6}}), got {options!r} "
+                         f"({type(options).__name__})")
+    unknown = sorted(set(options) - {"sight_range"}, key=str)
+    if unknown:
+        raise ValueError(f"unknown reset option(s) {unknown}; the one option is 'sight_range'")
+    return options.get("sight_range")
+
+
+def check_flag(value: Any, who: str) -> bool:
+    """A true/false option: a bool (numpy's too), never a string ('no' would read as true) or a number."""
+    if not isinstance(value, (bool, np.bool_)):
+        raise ValueError(f"{who} must be True or False, got {value!r} ({type(value).__name__})")
+    return bool(value)
+
+
 class VecEnv(ABC):
     """N environments of one scenario stepped together, with SMAC's API and a leading env axis.
 
@@ -127,7 +148,7 @@ class VecEnv(ABC):
 
     def __init__(self, n_envs: int, sight_range: Any, autoreset: bool):
         self.n_envs = check_n_envs(n_envs)
-        self.autoreset = autoreset
+        self.autoreset = check_flag(autoreset, "autoreset")
         self._closed = False
         self._sight = sight_matrix(sight_range, self.n_envs, self.n_agents, self.max_sight_range)
         """(n_envs, n_agents): each agent's current sight range."""
@@ -347,6 +368,7 @@ class VecEnv(ABC):
         self._set_sight(d, env_ids, per_agent=True)
 
     def _set_sight(self, d: Any, env_ids: Sequence[int] | np.ndarray | None, per_agent: bool) -> None:
+        self._check_open()
         ids = np.arange(self.n_envs) if env_ids is None else self._check_env_ids(env_ids)
         self._sight[ids] = sight_matrix(d, len(ids), self.n_agents, self.max_sight_range, per_agent)
         fresh = ids[self._ep_length[ids] == 0]
@@ -411,8 +433,15 @@ class SingleEnv:
     def get_obs(self) -> np.ndarray:
         return self.vec.get_obs()[0]
 
+    def _agent(self, agent_id: Any) -> int:
+        """An agent index in 0..n_agents-1 (a negative one would silently address an agent from the end)."""
+        if isinstance(agent_id, (bool, np.bool_)) or not isinstance(agent_id, (int, np.integer)) \
+                or not 0 <= agent_id < self.n_agents:
+            raise ValueError(f"agent_id must be an integer in 0..{self.n_agents - 1}, got {agent_id!r}")
+        return int(agent_id)
+
     def get_obs_agent(self, agent_id: int) -> np.ndarray:
-        return self.get_obs()[agent_id]
+        return self.get_obs()[self._agent(agent_id)]
 
     def get_state(self) -> np.ndarray:
         return self.vec.get_state()[0]
@@ -421,7 +450,7 @@ class SingleEnv:
         return self.vec.get_avail_actions()[0]
 
     def get_avail_agent_actions(self, agent_id: int) -> np.ndarray:
-        return self.get_avail_actions()[agent_id]
+        return self.get_avail_actions()[self._agent(agent_id)]
 
     def get_obs_size(self) -> int:
         return self.vec.obs_dim
@@ -452,6 +481,7 @@ class SingleEnv:
         self.vec.set_agent_sight_ranges(d)
 
     def render(self) -> np.ndarray:
+        self.vec._check_open()
         return self.vec.render(0)
 
     def close(self) -> None:

@@ -9,7 +9,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Callable
 
-from smaclite_dsr.envs.base import SingleEnv, VecEnv, check_n_envs, check_seed
+from smaclite_dsr.envs.base import SingleEnv, VecEnv, check_flag, check_n_envs, check_seed
 from smaclite_dsr.envs.pettingzoo import PettingZooEnv
 from smaclite_dsr.scenario import load_scenario
 
@@ -54,7 +54,7 @@ def make_vec_env(scenario: str | Path | Any, n_envs: int, sight_range: Any = Non
     `sight_range` is one d or one per env (default: the scenario's); `seed` makes the episodes
     reproducible; other keywords are env options (e.g. `state="global"`) or scenario field overrides
     (e.g. `episode_limit=50`)."""
-    n_envs, seed = check_n_envs(n_envs), check_seed(seed)
+    n_envs, seed, autoreset = check_n_envs(n_envs), check_seed(seed), check_flag(autoreset, "autoreset")
     scen, kind, options = _split(scenario, kwargs)
     d = scen.sight_range if sight_range is None else sight_range
     return kind.factory(scen, n_envs=n_envs, sight_range=d, seed=seed, autoreset=autoreset, **options)

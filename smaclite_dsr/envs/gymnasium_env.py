@@ -10,8 +10,9 @@ Every shipped scenario is `smaclite_dsr/<name>-v0`, registered with its episode 
 `8m_vs_9m-dsr21-v0`); `smaclite_dsr/scenario-v0` takes the scenario as a make-kwarg
 (`scenario="path/to/map.yaml"`). `smaclite_dsr.gymnasium_ids` registers them all without importing
 this module. Other make-kwargs go to `make_env`: `sight_range`, `seed`, env options (`state`,
-`attack_requires_sight`, `split`, ...) and scenario field overrides (`episode_limit=50`; above the
-registered limit, give `max_episode_steps` too, or gymnasium's TimeLimit cuts the episode there).
+`attack_requires_sight`, `split`, ...) and scenario field overrides (`episode_limit=50`; one above an
+id's registered limit is refused, as gymnasium's TimeLimit would cut the episodes there: make
+`smaclite_dsr/scenario-v0`, which has none, with `scenario=<name>, episode_limit=N`).
 
 The contract (the one gymma relies on): `action_space` is a `Tuple` of `Discrete`, `observation_space`
 a `Tuple` of `Box`, one per agent; `reset(seed=, options=)` returns (tuple of per-agent observations,
@@ -46,7 +47,7 @@ import gymnasium
 import numpy as np
 from gymnasium import spaces
 
-from smaclite_dsr.envs.base import SingleEnv, check_seed
+from smaclite_dsr.envs.base import SingleEnv, check_seed, reset_options
 from smaclite_dsr.envs.factory import make_env
 
 OBS_BOUND = np.float32(1e6)
@@ -59,7 +60,8 @@ class GymnasiumEnv(gymnasium.Env):
     metadata = {"render_modes": ["rgb_array"], "render_fps": 8}
 
     def __init__(self, scenario: str | Path | None = None, sight_range: Any = None, seed: int | None = None,
-                 render_mode: str | None = None, action_mask_in_info: bool = False, **kwargs: Any):
+                 render_mode: str | None = None, action_mask_in_info: bool = False,
+                 registered_limit: int | None = None, **kwargs: Any):
         if scenario is None:
             raise TypeError("smaclite_dsr/scenario-v0 needs the scenario as a make-kwarg: "
                             "gymnasium.make('smaclite_dsr/scenario-v0', scenario='path/to/map.yaml')")
@@ -76,6 +78,13 @@ class GymnasiumEnv(gymnasium.Env):
         self.obs_dim = vec.obs_dim
         self.state_dim = vec.state_dim
         self.episode_limit = vec.episode_limit
+        if registered_limit is not None and self.episode_limit > registered_limit:
+            self.env.close()
+            raise ValueError(f"episode_limit={self.episode_limit} is above this id's time limit of {registered_limit} "
+                             "steps (its max_episode_steps), where gymnasium's TimeLimit would cut every episode "
+                             "without the episode_limit flag; for longer episodes make 'smaclite_dsr/scenario-v0' "
+                             f"with scenario={str(scenario)!r}, episode_limit={self.episode_limit} (no registered "
+                             "limit)")
         self.observation_space = spaces.Tuple(
             [spaces.Box(-OBS_BOUND, OBS_BOUND, (vec.obs_dim,), np.float32) for _ in range(vec.n_agents)])
         self.action_space = spaces.Tuple([spaces.Discrete(vec.n_actions) for _ in range(vec.n_agents)])
@@ -89,10 +98,7 @@ class GymnasiumEnv(gymnasium.Env):
             seed = self._pending_seed
         self._pending_seed = None
         super().reset(seed=check_seed(seed))  # the package's ValueError, not gymnasium's own error
-        unknown = sorted(set(options or {}) - {"sight_range"})
-        if unknown:
-            raise ValueError(f"unknown reset option(s) {unknown}; the one option is 'sight_range'")
-        self.env.reset(seed=seed, sight_range=(options or {}).get("sight_range"))
+        self.env.reset(seed=seed, sight_range=reset_options(options))
         self._over = False
         info = {"action_mask": self.get_avail_actions().copy()} if self.action_mask_in_info else {}
         return self._observations(), info
@@ -110,6 +116,7 @@ class GymnasiumEnv(gymnasium.Env):
         return self._observations(), float(reward), done and not timeout, done and timeout, out
 
     def render(self):
+        self.env.vec._check_open()  # a closed env says so, whatever the render mode
         if self.render_mode is None:
             return None
         return self.env.render()
@@ -148,11 +155,18 @@ class GymnasiumEnv(gymnasium.Env):
     def _playable(self, actions) -> np.ndarray:
         """The agents' actions with each unavailable one replaced by the agent's lowest available action."""
         try:
-            given = [int(a) for a in actions]  # Python ints: a huge action is shown as given, not wrapped
-        except (TypeError, ValueError):
+            given = list(actions)
+        except TypeError:
             raise ValueError(f"expected {self.n_agents} integer actions (one per agent), got {actions!r}") from None
         if len(given) != self.n_agents:
             raise ValueError(f"expected {self.n_agents} actions (one per agent), got {len(given)}")
+        for agent, a in enumerate(given):  # as the SMAC-style env: 1.5 is not action 1, nor True action 1
+            if isinstance(a, np.ndarray) and a.ndim == 0:
+                a = a[()]
+            if isinstance(a, (bool, np.bool_)) or not isinstance(a, (int, np.integer)):
+                raise ValueError(f"agent {agent}: expected an integer action in 0..{self.n_actions - 1}, got "
+                                 f"{a!r} ({type(a).__name__})")
+        given = [int(a) for a in given]  # Python ints: a huge action is shown as given, not wrapped
         for agent, a in enumerate(given):
             if not 0 <= a < self.n_actions:
                 raise ValueError(f"agent {agent}: action {a} is out of range 0..{self.n_actions - 1}")

@@ -13,7 +13,7 @@ import numpy as np
 from gymnasium import spaces
 from pettingzoo import ParallelEnv
 
-from smaclite_dsr.envs.base import SingleEnv
+from smaclite_dsr.envs.base import SingleEnv, reset_options
 
 
 class PettingZooEnv(ParallelEnv):
@@ -50,8 +50,7 @@ class PettingZooEnv(ParallelEnv):
                 for i, a in enumerate(self.possible_agents)}
 
     def reset(self, seed: int | None = None, options: dict | None = None):
-        sight = (options or {}).get("sight_range")
-        self.env.reset(seed=seed, sight_range=sight)
+        self.env.reset(seed=seed, sight_range=reset_options(options))
         self.agents = list(self.possible_agents)
         return self._observations(), {a: {} for a in self.agents}
 
@@ -96,6 +95,7 @@ class PettingZooEnv(ParallelEnv):
         return self.env.get_state()
 
     def render(self):
+        self.env.vec._check_open()  # a closed env says so, whatever the render mode
         if self.render_mode is None:
             return None
         return self.env.render()

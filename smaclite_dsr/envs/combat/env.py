@@ -19,7 +19,7 @@ from typing import Any
 
 import numpy as np
 
-from smaclite_dsr.envs.base import VecEnv, check_n_envs, check_seed
+from smaclite_dsr.envs.base import VecEnv, check_flag, check_n_envs, check_seed
 from smaclite_dsr.envs.combat.entity_features import EntityLayout, compute_entities, compute_obs_mask
 from smaclite_dsr.envs.combat.features import (
     N_FIXED_ACTIONS,
@@ -66,7 +66,7 @@ class CombatVecEnv(VecEnv):
         self.name = scenario.name
         self.state_kind = state
         self.split = split
-        self.attack_requires_sight = bool(attack_requires_sight)
+        self.attack_requires_sight = check_flag(attack_requires_sight, "attack_requires_sight")
         self.table = t = UnitTable.of(list(scenario.units.values()))
         self.unit_type_names = t.names
         self.roster = (DynamicRoster(scenario, t, n_envs, split) if scenario.kind == "dynamic_team"
