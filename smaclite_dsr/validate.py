@@ -8,6 +8,8 @@ Every YAML file of the package (scenarios, unit tables, trainers, experiments) i
 from __future__ import annotations
 
 import math
+import os
+import stat
 from pathlib import Path
 from typing import Any, Callable, Iterable
 
@@ -50,20 +52,53 @@ _BaseLoader = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
 """libyaml's parser where PyYAML was built with it (about 10x faster), else the pure-Python one."""
 
 
+_TAGS = "tag:yaml.org,2002:"
+_MERGE = _TAGS + "merge"
+
+
 class _UniqueKeyLoader(_BaseLoader):
     """PyYAML's safe loader, except that a key given twice in one mapping is an error (PyYAML keeps
-    the last silently; YAML 1.2 requires keys to be unique)."""
+    the last silently; YAML 1.2 requires keys to be unique). The merge key `<<` (YAML 1.1) works: the
+    keys it brings in may be given again beside it, which is what merging is for. The node whose value
+    could not be built is kept (`failed`), so an error can name its field and line."""
+
+    failed = None
+    expected: str | None = None
+    """What the failed node should have been, where its tag does not say (a merge's value, a key)."""
+
+    def _fail(self, node, expected: str, problem: str):
+        self.failed, self.expected = node, expected
+        raise yaml.constructor.ConstructorError(None, None, problem, node.start_mark)
+
+    def construct_object(self, node, deep=False):
+        try:
+            return super().construct_object(node, deep=deep)
+        except Exception:
+            if self.failed is None:  # the innermost node: its parents re-raise through here too
+                self.failed = node
+            raise
 
     def construct_mapping(self, node, deep=False):
+        if not isinstance(node, yaml.MappingNode):
+            self._fail(node, EXPECTED.get(node.tag.removeprefix(_TAGS), "a mapping"), f"found a {node.id}")
         seen: dict[Any, Any] = {}
-        for key_node, _ in node.value:
+        for key_node, value_node in node.value:
+            if key_node.tag == _MERGE:
+                if _MERGE in seen:  # PyYAML would keep the last one's keys only
+                    raise ConfigError(f"merge key '<<' given twice in one mapping, on line "
+                                      f"{key_node.start_mark.line + 1} (first on line {seen[_MERGE].line + 1}); "
+                                      "merge several with <<: [*a, *b]")
+                seen[_MERGE] = key_node.start_mark
+                merged = value_node.value if isinstance(value_node, yaml.SequenceNode) else [value_node]
+                if not all(isinstance(m, yaml.MappingNode) for m in merged):
+                    self._fail(value_node, EXPECTED["merge"], "a merge key's value is not a mapping")
+                continue
             key = self.construct_object(key_node, deep=deep)
             try:
                 hash(key)
             except TypeError:
-                raise yaml.constructor.ConstructorError(
-                    "while constructing a mapping", node.start_mark, f"found an unhashable key {key!r}",
-                    key_node.start_mark) from None
+                self._fail(key_node, "a key that is a scalar (text or a number), not a list or mapping",
+                           f"found the key {key!r}")
             if key in seen:
                 raise ConfigError(f"duplicate key {key!r} on line {key_node.start_mark.line + 1} (first given "
                                   f"on line {seen[key].line + 1})")
@@ -131,29 +166,113 @@ def check_yaml_bounds(text: str) -> None:
                 open_[-1][2] = max(open_[-1][2], height + 1)
 
 
+EXPECTED = {"map": "a mapping ({key: value, ...})", "seq": "a sequence ([a, b, ...])", "bool": "true or false",
+            "int": "an integer (of at most 4,300 digits)", "float": "a number", "null": "null (or ~)",
+            "timestamp": "a date (2001-12-14) or a timestamp (2001-12-14 21:59:43)", "binary": "base64 text",
+            "set": "a set ({a, b}: a mapping without values)", "omap": "a sequence of one-key mappings",
+            "pairs": "a sequence of one-key mappings", "str": "a scalar (text)", "merge": "a mapping or a list of "
+            "mappings to merge (<<: *anchor)"}
+"""What a value of each YAML tag must look like, for the errors of values YAML cannot build."""
+
+
+def _find(root: Any, target: Any = None, mark: Any = None) -> tuple[str, Any] | None:
+    """The dotted field name ('allies[0].count') of a composed node: `target` itself, or the node that
+    starts at `mark`; without recursion (a tree may be 64 deep)."""
+    stack = [(root, "")]
+    while stack:
+        node, where = stack.pop()
+        if node is target or (mark is not None and node.start_mark.index == mark.index):
+            return where, node
+        if isinstance(node, yaml.MappingNode):
+            for k, v in node.value:
+                key = k.value if isinstance(k, yaml.ScalarNode) else f"<{k.id}>"
+                stack.append((v, f"{where}.{key}" if where else str(key)))
+                stack.append((k, f"{where}.{key}" if where else str(key)))
+        elif isinstance(node, yaml.SequenceNode):
+            stack += [(v, f"{where}[{i}]") for i, v in enumerate(node.value)]
+    return None
+
+
+def _construct_error(root: Any, loader: Any, exc: Exception) -> ConfigError:
+    """A value YAML could not build, as 'field F (line L): expected E, got TEXT (cause)'."""
+    mark = getattr(exc, "problem_mark", None)
+    found = _find(root, target=loader.failed) if loader.failed is not None else None
+    found = found or (_find(root, mark=mark) if mark is not None else None)
+    cause = getattr(exc, "problem", None) or f"{type(exc).__name__}: {exc}"
+    cause = " ".join(str(cause).split())[:160]
+    tail = "" if loader.expected is not None else f" ({cause})"
+    if found is None:
+        line = f" (line {mark.line + 1})" if mark is not None else ""
+        return ConfigError(f"a value YAML cannot build{line}: {cause}")
+    where, node = found
+    field = f"field '{where}'" if where else "the document"
+    head = f"{field} (line {node.start_mark.line + 1})"
+    tag = node.tag.removeprefix(_TAGS)
+    if loader.expected is None and tag not in EXPECTED:
+        return ConfigError(f"{head}: unknown tag {'!!' + tag if tag != node.tag else node.tag}; a YAML file here "
+                           "takes YAML's own types (!!str, !!int, !!float, !!bool, !!null, !!map, !!seq, ...), never "
+                           "a Python object", where or None)
+    expected = loader.expected or f"!!{tag}: {EXPECTED[tag]}"
+    if isinstance(node, yaml.ScalarNode):
+        got = repr(node.value) if len(node.value) <= 50 else f"{node.value[:40]!r}... ({len(node.value):,} characters)"
+    else:
+        got = f"a {node.id}"
+    return ConfigError(f"{head}: expected {expected}, got {got}{tail}", where or None)
+
+
 def parse_yaml(text: str) -> Any:
     """YAML text -> data, within the bounds of `check_yaml_bounds`, rejecting duplicate keys (errors
-    are `yaml.YAMLError` or `ConfigError`)."""
+    are `yaml.YAMLError` or `ConfigError`; a value YAML cannot build names its field and line)."""
     check_yaml_bounds(text)
+    loader = _UniqueKeyLoader(text)
     try:
-        return yaml.load(text, Loader=_UniqueKeyLoader)  # noqa: S506 - a SafeLoader subclass
-    except (yaml.YAMLError, ConfigError):
-        raise
-    except Exception as exc:  # noqa: BLE001 - PyYAML's constructors on values they do not expect: an int of
-        # 5,000 digits (Python refuses it), a date 2001-13-45, `!!timestamp x` (an AttributeError inside PyYAML)
-        raise ConfigError(f"a value YAML cannot construct ({type(exc).__name__}: {exc})") from None
+        root = loader.get_single_node()  # composing: a syntax error is a YAMLError with its line
+        if root is None:
+            return None
+        try:
+            return loader.construct_document(root)
+        except ConfigError:
+            raise
+        except Exception as exc:  # noqa: BLE001 - PyYAML's constructors on values they do not expect: an int
+            # of 5,000 digits (Python refuses it), a date 2001-13-45, `!!bool maybe` (a KeyError inside PyYAML)
+            raise _construct_error(root, loader, exc) from None
+    finally:
+        loader.dispose()
+
+
+def file_kind(path: str | Path) -> str | None:
+    """What `path` is when it exists but is not a regular file ('a folder', 'a FIFO (named pipe)', 'a
+    character device', ...), or None (a regular file, a link to one, or nothing there)."""
+    try:
+        mode = os.stat(path).st_mode
+    except (OSError, ValueError):
+        return None
+    for test, name in ((stat.S_ISDIR, "a folder"), (stat.S_ISFIFO, "a FIFO (named pipe)"),
+                       (stat.S_ISCHR, "a character device"), (stat.S_ISBLK, "a block device"),
+                       (stat.S_ISSOCK, "a socket")):
+        if test(mode):
+            return name
+    return None if stat.S_ISREG(mode) else "not a regular file"
 
 
 def load_yaml(path: str | Path) -> dict:
     """Read a YAML mapping, turning parse errors, duplicate keys and bounds crossed into `ConfigError`s
-    that name the file."""
+    that name the file. Only a regular file is opened (a FIFO would block, /dev/zero never end), and no
+    more than the bound is read, whatever its size claims."""
     path = Path(path)
+    kind = file_kind(path)
+    if kind is not None:
+        raise ConfigError(f"{path}: {kind}, not a YAML file")
     try:
         size = path.stat().st_size
         if size > MAX_YAML_BYTES:  # refused before it is read
             raise ConfigError(f"{path}: {size:,} bytes, over the bound of {MAX_YAML_BYTES:,} bytes (1 MiB) "
                               "for a YAML file")
-        text = path.read_text()
+        with open(path, "rb") as fh:
+            data = fh.read(MAX_YAML_BYTES + 1)
+        if len(data) > MAX_YAML_BYTES:  # a file that grew, or one whose size the OS does not know
+            raise ConfigError(f"{path}: over the bound of {MAX_YAML_BYTES:,} bytes (1 MiB) for a YAML file")
+        text = data.decode("utf-8")
     except OSError as exc:
         raise ConfigError(f"{path}: cannot read file ({exc.strerror})") from None
     except UnicodeDecodeError:

@@ -220,8 +220,9 @@ def _bomb(levels, fan=10):
      r"nested deeper than 64 levels \(the bound, aliases expanded\), at line 64"),
     ("recursive", "name: r\nx: &x [1, *x]\n", r"alias \*x at line 2 refers to a node that contains it"),
     ("digits", "name: d\nepisode_limit: " + "9" * 5000 + "\n",
-     r"a value YAML cannot construct \(ValueError: Exceeds the limit"),
-    ("timestamp", "name: t\nepisode_limit: !!timestamp x\n", r"a value YAML cannot construct \(AttributeError: "),
+     r"field 'episode_limit' \(line 2\): expected !!int: an integer \(of at most 4,300 digits\)"),
+    ("timestamp", "name: t\nepisode_limit: !!timestamp x\n",
+     r"field 'episode_limit' \(line 2\): expected !!timestamp: a date"),
     ("huge", "name: h\ndescription: " + "x" * 5_000_000 + "\n", r"5,000,022 bytes, over the bound of 1,048,576 "
                                                                r"bytes \(1 MiB\)"),
 ])

@@ -6,7 +6,7 @@ from pathlib import Path
 from typing import Any, Callable
 
 from smaclite_dsr.paths import scenario_dir
-from smaclite_dsr.validate import ConfigError, apply_overrides, load_yaml
+from smaclite_dsr.validate import ConfigError, apply_overrides, file_kind, load_yaml
 
 PARSERS: dict[str, Callable[[dict, str], Any]] = {}
 """kind -> parser(data, source); each kind's module registers itself here."""
@@ -24,6 +24,9 @@ def scenario_path(name_or_path: str | Path) -> Path:
     """The file of a scenario name, or the path itself; an unknown name lists the known ones."""
     p = Path(name_or_path)
     if p.suffix in (".yaml", ".yml") or p.exists():
+        kind = file_kind(p)
+        if kind is not None:
+            raise ConfigError(f"{p}: {kind}, not a scenario file (a YAML file)")
         if not p.is_file():
             raise ConfigError(f"{p}: no such scenario file")
         return p
