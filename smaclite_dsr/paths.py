@@ -7,7 +7,7 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
-from smaclite_dsr.validate import ConfigError
+from smaclite_dsr.validate import ConfigError, file_kind
 
 _PACKAGE = Path(__file__).resolve().parent
 
@@ -37,6 +37,8 @@ def known_trainers() -> list[str]:
 def trainer_path(name_or_path: str | Path) -> Path:
     p = Path(name_or_path)
     if p.suffix in (".yaml", ".yml"):
+        if (kind := file_kind(p)) is not None:
+            raise ConfigError(f"{p}: {kind}, not a trainer file (a YAML file)")
         if not p.is_file():
             raise ConfigError(f"{p}: no such trainer file")
         return p

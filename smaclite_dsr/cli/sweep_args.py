@@ -27,7 +27,7 @@ from __future__ import annotations
 
 import argparse
 
-from smaclite_dsr.experiments.experiment_file import load_experiment
+from smaclite_dsr.experiments.experiment_file import check_seed_count, load_experiment
 from smaclite_dsr.train.config import parse_set
 from smaclite_dsr.validate import ConfigError
 
@@ -73,6 +73,8 @@ def check(args: argparse.Namespace) -> None:
     read and checked before the sweep loads torch: a mistake names the file and the field at once."""
     if args.seeds is not None and args.seeds < 1:
         raise ConfigError("--seeds must be positive")
+    if args.seeds is not None:
+        check_seed_count(args.seeds, "--seeds")
     check_workers(args.workers)
     exp = load_experiment(args.file)
     args.experiment = exp if args.seeds is None else exp.with_seeds(args.seeds)

@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import ast
 import dataclasses
+import functools
 import inspect
 import os
 import textwrap
@@ -157,8 +158,10 @@ def read_dataclass(cls: type, fields: Fields, skip: tuple[str, ...] = ()) -> Any
     return values
 
 
+@functools.lru_cache(maxsize=None)
 def field_docs(cls: type) -> dict[str, str]:
-    """The one-line docstrings under a dataclass's fields (CleanRL style), for `--help`."""
+    """The one-line docstrings under a dataclass's fields (CleanRL style), for `--help` (read once per class:
+    `inspect.getsource` takes milliseconds, and an experiment file checks each of its settings). Read only."""
     tree = ast.parse(textwrap.dedent(inspect.getsource(cls)))
     body = tree.body[0].body  # type: ignore[attr-defined]
     docs = {}
