@@ -25,15 +25,26 @@ and separately the cases that took over 2 s (wall time of the case in the worker
 warm-up excluded) and the largest growth of resident memory during a case (the peak VmHWM, reset
 before each case, less the resident size before it).
 
+Then the command lines (CLI_CASES): counts that crashed or hung `smaclite-train` (--threads 100000, --dsr
+1:100000000, a sweep of 10^9 seeds), names over the OS's limits or leaving --out, a buffer larger than
+memory, paths through a file, a FIFO, a folder or /dev/zero as a YAML file. Each runs as its own process
+(`python -m smaclite_dsr.cli ...`) under --cli-timeout, and must be refused with one error line, exit
+status 2, nothing written under its OUT; outcomes: clear error, accepted (it ran: a failure here), unclear
+(a traceback or several lines), crashed (killed by a signal), hung (no answer in time), and separately
+those over 2 s of wall time (a fresh process: Python's start and the package's imports included).
+
 Usage: nice -n 5 python benchmarks/fuzz_scenarios.py [--cases 4000] [--seed 0] [--workers 1]
-       [--timeout 20] [--keep DIR]   (--keep writes the files of the cases that were not clear or fast)
+       [--timeout 20] [--keep DIR] [--cli-timeout 30] [--no-cli | --cli-only]
+       (--keep writes the files of the cases that were not clear or fast)
 """
 from __future__ import annotations
 
 import argparse
 import multiprocessing as mp
+import os
 import queue
 import random
+import subprocess
 import sys
 import tempfile
 import time
@@ -320,6 +331,108 @@ class Worker:
                 self.proc.kill()
 
 
+# ----- command lines -----------------------------------------------------------------------------------
+def _buffer_case() -> str:
+    """A buffer_size whose floor (60 steps x 3 agents x 9 bytes an episode on 3m) fits the memory available
+    and whose real size (about 25 KiB an episode) does not: refused where the buffer is made."""
+    sys.path.insert(0, str(ROOT))
+    from smaclite_dsr.train.config import available_memory
+
+    return f"3m qmix --t-max 100 --no-progress --set buffer_size={available_memory() // (60 * 3 * 9) // 2}"
+
+
+CLI_CASES = [  # {out}: a folder that must stay unwritten; {f}: the fixtures (a file, a FIFO, a folder)
+    "3m qmix --t-max 300 --threads 100000", "3m qmix --threads 100000", "3m qmix --t-max " + "1" + "0" * 30,
+    "3m qmix --dsr 1:100000000", "3m qmix --schedule 1:1000000:0.0001", "3m qmix --dsr 1:1e300",
+    "3m qmix --dsr 1:1024", "3m qmix --dsr 2,,4", "3m qmix --dsr 3,", "3m qmix --dsr-per-type marine=1:100000000",
+    "3m qmix --variant " + "v" * 5000, "3m qmix --variant ../../../escape", "3m qmix --variant a/b",
+    "3m qmix --variant ..", "3m qmix --variant .hidden", "3m qmix --set buffer_size=1000000000000",
+    "3m qmix --set torch_threads=100000", "3m qmix --set t_max=" + "9" * 40, "3m qmix --out {f}/afile/runs",
+    "lbf-8x8-2p-2f-coop qmix --t-max 100 --no-progress --set test_generalisation=true", "BUFFER",
+    "replay 3m --out {f}/afile/x.gif", "replay 3m --out {f}/dir.gif",
+    "sweep {f}/seeds.yaml --list", "sweep {f}/grid.yaml --list", "sweep experiments/cpu-dilemma.yaml --seeds "
+    "1000000000 --list", "sweep experiments/cpu-dilemma.yaml --workers -1", "sweep {f}/fifo.yaml --list",
+    "compare 3m --methods qmix --seeds 1000000000 --t-max 100", "compare 3m --methods qmix --t-max 100 --workers 0",
+    "compare 3m --methods qmix+dsr=1:100000000 --t-max 100",
+    "/dev/zero qmix", "{f}/fifo.yaml qmix", "{f} qmix", "3m {f}/fifo.yaml", "3m /dev/zero",
+    "{f}/merge.yaml qmix --set lr=-1", "{f}/map.yaml qmix", "{f}/maybe.yaml qmix",
+]
+"""Every one is to be refused in one line (the merge file loads: its case fails on lr, read after the scenario)."""
+
+
+def _cli_fixtures(folder: Path) -> None:
+    (folder / "afile").write_text("a file\n")
+    (folder / "dir.gif").mkdir()
+    os.mkfifo(folder / "fifo.yaml")
+    (folder / "seeds.yaml").write_text("name: s\nseeds: 1000000000\ngroups:\n  - {scenarios: [3m], trainers: [qmix]}\n")
+    (folder / "grid.yaml").write_text("name: g\nseeds: 10000\ngroups:\n  - {scenarios: [3m, 5m_vs_6m], "
+                                      "trainers: [qmix]}\n")
+    base = (ROOT / "scenarios" / "3m.yaml").read_text()
+    (folder / "merge.yaml").write_text(base.replace(
+        "allies:\n  - at: [9, 16]\n    units: {marine: 3}\nenemies:\n  - at: [23, 16]\n    units: {marine: 3}\n",
+        "allies:\n  - &side {at: [9, 16], units: {marine: 3}}\nenemies:\n  - <<: *side\n    at: [23, 16]\n"))
+    (folder / "map.yaml").write_text(base.replace("sight_range: 9", "sight_range: !!map [1, 2]"))
+    (folder / "maybe.yaml").write_text(base.replace("sight_range: 9", "sight_range: !!bool maybe"))
+
+
+def run_cli_cases(timeout: float) -> int:
+    """Run CLI_CASES as processes; print the outcome counts and every case that was not a clear error."""
+    folder = Path(tempfile.mkdtemp(prefix="smaclite-fuzz-cli-"))
+    fixtures = folder / "f"
+    fixtures.mkdir()
+    _cli_fixtures(fixtures)
+    outcomes: Counter = Counter()
+    bad, slow, times = [], [], []
+    env = {**os.environ, "PYTHONPATH": str(ROOT) + os.pathsep + os.environ.get("PYTHONPATH", "")}
+    start_all = time.perf_counter()
+    for i, case in enumerate(CLI_CASES):
+        out = folder / f"out{i}"
+        text = _buffer_case() if case == "BUFFER" else case
+        argv = [a.format(f=fixtures) for a in text.split(" ")]
+        if "--out" not in argv:
+            argv += ["--out", str(out)]
+        start = time.perf_counter()
+        try:
+            proc = subprocess.run([sys.executable, "-m", "smaclite_dsr.cli", *argv], capture_output=True, text=True,
+                                  timeout=timeout, cwd=ROOT, env=env)
+            seconds = time.perf_counter() - start
+            lines = proc.stderr.strip().splitlines()
+            if proc.returncode < 0:
+                outcome, detail = "crashed", f"signal {-proc.returncode}"
+            elif "Traceback (most recent call last)" in proc.stderr:
+                outcome, detail = "traceback", lines[-1][:200] if lines else ""
+            elif proc.returncode == 2 and len(lines) == 1 and lines[0].startswith("smaclite-train"):
+                outcome, detail = "clear error", lines[0][:200]
+            elif proc.returncode == 0:
+                outcome, detail = "accepted", (lines or [""])[-1][:200]
+            else:
+                outcome, detail = "unclear", f"exit {proc.returncode}: " + " | ".join(lines)[-200:]
+        except subprocess.TimeoutExpired:
+            seconds, outcome, detail = timeout, "hung", f"no answer in {timeout:g} s"
+        if outcome == "clear error" and out.exists():
+            outcome, detail = "wrote files", f"{out} exists: {sorted(p.name for p in out.rglob('*'))[:5]}"
+        outcomes[outcome] += 1
+        times.append(seconds)
+        shown = text if len(text) <= 70 else f"{text[:60]}...({len(text)} chars)"
+        if outcome != "clear error":
+            bad.append((shown, outcome, detail))
+        if seconds > LIMIT_S:
+            slow.append((shown, seconds))
+        print(f"  {seconds:5.2f} s  {outcome:<11}  {shown}\n{'':22}{detail[:150]}", file=sys.stderr, flush=True)
+    subprocess.run(["rm", "-rf", str(folder)], check=False)
+    print(f"{len(CLI_CASES)} command lines, each a process (timeout {timeout:g} s), "
+          f"{time.perf_counter() - start_all:.0f} s wall, on {len(os.sched_getaffinity(0))} cores")
+    for outcome in ("clear error", "accepted", "unclear", "traceback", "crashed", "hung", "wrote files"):
+        print(f"  {outcome:<17} {outcomes[outcome]:>6,}")
+    print(f"  {'over 2 s':<17} {len(slow):>6,}  (slowest {max(times):.2f} s, median "
+          f"{sorted(times)[len(times) // 2]:.2f} s)")
+    for shown, outcome, detail in bad:
+        print(f"  {shown}: {outcome}: {detail}")
+    for shown, seconds in slow:
+        print(f"  {shown}: {seconds:.2f} s")
+    return 0 if not bad else 1
+
+
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--cases", type=int, default=4000)
@@ -327,7 +440,19 @@ def main() -> int:
     parser.add_argument("--workers", type=int, default=1, help="one (the default) on a shared machine")
     parser.add_argument("--timeout", type=float, default=20.0, help="seconds before a case counts as hung")
     parser.add_argument("--keep", metavar="DIR", help="copy the files of the bad cases here")
+    parser.add_argument("--cli-timeout", type=float, default=30.0,
+                        help="seconds before a command line counts as hung (a fresh process loads the package)")
+    which = parser.add_mutually_exclusive_group()
+    which.add_argument("--no-cli", action="store_true", help="the scenario files only")
+    which.add_argument("--cli-only", action="store_true", help="the command lines only")
     args = parser.parse_args()
+    if args.cli_only:
+        return run_cli_cases(args.cli_timeout)
+    status = run_scenario_cases(args)
+    return max(status, 0 if args.no_cli else run_cli_cases(args.cli_timeout))
+
+
+def run_scenario_cases(args: argparse.Namespace) -> int:
     rng = random.Random(args.seed)
     folder = Path(tempfile.mkdtemp(prefix="smaclite-fuzz-scenarios-"))
     cases = []
