@@ -34,7 +34,7 @@ status 2, nothing written under its OUT; outcomes: clear error, accepted (it ran
 those over 2 s of wall time (a fresh process: Python's start and the package's imports included).
 
 Usage: nice -n 5 python benchmarks/fuzz_scenarios.py [--cases 4000] [--seed 0] [--workers 1]
-       [--timeout 20] [--keep DIR] [--cli-timeout 30] [--no-cli | --cli-only]
+       [--timeout 20] [--keep DIR] [--cli-timeout 60] [--no-cli | --cli-only]
        (--keep writes the files of the cases that were not clear or fast)
 """
 from __future__ import annotations
@@ -375,6 +375,13 @@ def _cli_fixtures(folder: Path) -> None:
     (folder / "maybe.yaml").write_text(base.replace("sight_range: 9", "sight_range: !!bool maybe"))
 
 
+def _run_header(line: str) -> bool:
+    """The lines a training run prints as it starts (its folder and setting, the one-time kernel compile),
+    before a refusal that needs the env's sizes (a buffer too large for memory)."""
+    return line.startswith(("run ", "compiling the simulator's", "kernels compiled")) or (
+        line.startswith("  ") and " | " in line)
+
+
 def run_cli_cases(timeout: float) -> int:
     """Run CLI_CASES as processes; print the outcome counts and every case that was not a clear error."""
     folder = Path(tempfile.mkdtemp(prefix="smaclite-fuzz-cli-"))
@@ -385,6 +392,12 @@ def run_cli_cases(timeout: float) -> int:
     bad, slow, times = [], [], []
     env = {**os.environ, "PYTHONPATH": str(ROOT) + os.pathsep + os.environ.get("PYTHONPATH", "")}
     start_all = time.perf_counter()
+    base = []
+    for _ in range(3):  # what any answer costs here: a fresh process, the package's imports, `-h`
+        t0 = time.perf_counter()
+        subprocess.run([sys.executable, "-m", "smaclite_dsr.cli", "-h"], capture_output=True, cwd=ROOT, env=env)
+        base.append(time.perf_counter() - t0)
+    base_s = sorted(base)[1]
     for i, case in enumerate(CLI_CASES):
         out = folder / f"out{i}"
         text = _buffer_case() if case == "BUFFER" else case
@@ -396,7 +409,7 @@ def run_cli_cases(timeout: float) -> int:
             proc = subprocess.run([sys.executable, "-m", "smaclite_dsr.cli", *argv], capture_output=True, text=True,
                                   timeout=timeout, cwd=ROOT, env=env)
             seconds = time.perf_counter() - start
-            lines = proc.stderr.strip().splitlines()
+            lines = [ln for ln in proc.stderr.strip().splitlines() if not _run_header(ln)]
             if proc.returncode < 0:
                 outcome, detail = "crashed", f"signal {-proc.returncode}"
             elif "Traceback (most recent call last)" in proc.stderr:
@@ -425,7 +438,7 @@ def run_cli_cases(timeout: float) -> int:
     for outcome in ("clear error", "accepted", "unclear", "traceback", "crashed", "hung", "wrote files"):
         print(f"  {outcome:<17} {outcomes[outcome]:>6,}")
     print(f"  {'over 2 s':<17} {len(slow):>6,}  (slowest {max(times):.2f} s, median "
-          f"{sorted(times)[len(times) // 2]:.2f} s)")
+          f"{sorted(times)[len(times) // 2]:.2f} s; `smaclite-train -h` took {base_s:.2f} s here, median of 3)")
     for shown, outcome, detail in bad:
         print(f"  {shown}: {outcome}: {detail}")
     for shown, seconds in slow:
@@ -440,7 +453,7 @@ def main() -> int:
     parser.add_argument("--workers", type=int, default=1, help="one (the default) on a shared machine")
     parser.add_argument("--timeout", type=float, default=20.0, help="seconds before a case counts as hung")
     parser.add_argument("--keep", metavar="DIR", help="copy the files of the bad cases here")
-    parser.add_argument("--cli-timeout", type=float, default=30.0,
+    parser.add_argument("--cli-timeout", type=float, default=60.0,
                         help="seconds before a command line counts as hung (a fresh process loads the package)")
     which = parser.add_mutually_exclusive_group()
     which.add_argument("--no-cli", action="store_true", help="the scenario files only")

@@ -107,3 +107,17 @@ def check_new_path(path: str | Path, what: str = "path", folder: bool = False) -
     if size >= path_max:
         raise ValueError(f"{what}: a path of {size:,} bytes, over this filesystem's limit of {path_max} (PATH_MAX)")
     return path
+
+
+def check_replay_path(path: str | Path) -> None:
+    """Fail before an episode is played: the path must be a .gif, or an .mp4 with imageio-ffmpeg installed."""
+    suffix = Path(path).suffix.lower()
+    if suffix not in (".gif", ".mp4"):
+        raise ValueError(f"{path}: a replay is a .gif or an .mp4 file, got suffix {suffix or '(none)'!r}")
+    check_new_path(path, "--out")
+    if suffix == ".mp4":
+        try:
+            import imageio_ffmpeg  # noqa: F401
+        except ImportError:
+            raise RuntimeError(f"writing {path} needs imageio-ffmpeg: pip install 'smaclite-dsr[video]' "
+                               "(or write a .gif)") from None

@@ -100,15 +100,21 @@ def test_a_buffer_too_large_for_memory_is_refused_where_it_is_made_and_leaves_no
     err = capsys.readouterr().err.strip().splitlines()[-1]
     assert err.startswith(f"smaclite-train: error: buffer_size {size:,}: the replay buffer would take ") and \
         "of memory available; at most" in err, err
-    assert not out.exists()  # the folders the start made are gone with it
+    assert not out.exists()  # the folders the start made (the lock's, under OUT) are gone with it
+    (out / "3m").mkdir(parents=True)  # a folder that was there before stays
+    assert main(["3m", "qmix", "--t-max", "100", "--no-progress", "--out", str(out),
+                 "--set", f"buffer_size={size}"]) == 2
+    assert [p.name for p in out.rglob("*")] == ["3m"]
 
 
-def test_a_start_that_fails_in_its_setup_leaves_no_folder(tmp_path, capsys):
+def test_test_generalisation_on_a_fixed_map_is_refused_before_anything_is_made(tmp_path, capsys):
     out = tmp_path / "runs"
     out.mkdir()
+    start = time.perf_counter()
     assert main(["lbf-8x8-2p-2f-coop", "qmix", "--t-max", "100", "--no-progress", "--out", str(out),
                  "--set", "test_generalisation=true"]) == 2
-    assert "not a dynamic-team map" in capsys.readouterr().err
+    assert time.perf_counter() - start < 2.0
+    assert "lbf-8x8-2p-2f-coop is a lbf map; only dynamic-team maps have test_sizes" in capsys.readouterr().err
     assert list(out.iterdir()) == []  # OUT was there before: it stays, empty, and nothing under it
 
 

@@ -106,6 +106,13 @@ def test_mp4_without_imageio_ffmpeg_says_what_to_install(monkeypatch, tmp_path):
         render.check_replay_path(tmp_path / "x.avi")
 
 
+def test_replay_arguments_name_every_scripted_policy():
+    from smaclite_dsr.cli.replay_args import POLICY_NAMES
+    from smaclite_dsr.envs.policies import POLICIES
+
+    assert POLICY_NAMES == tuple(sorted(POLICIES))
+
+
 def test_gif_keeps_the_named_colours(tmp_path):
     env, frames, damage, *_ = _episode("3m", 9, 0)
     path = render.write_replay(frames, tmp_path / "replay.gif")

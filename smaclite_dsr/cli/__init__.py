@@ -19,7 +19,7 @@ from smaclite_dsr.validate import ConfigError
 SUBCOMMANDS = {
     "demo": ("demo_args", "demo", "the main job on a small default: DSR against fixed ranges (~3 min)"),
     "scenarios": ("scenarios", "scenarios", "list the scenarios with their sizes"),
-    "replay": ("replay", "replay", "write a replay (GIF, or MP4) of an episode under a scripted policy"),
+    "replay": ("replay_args", "replay", "write a replay (GIF, or MP4) of an episode under a scripted policy"),
     "eval": ("evaluate_args", "evaluate", "run test episodes from a run's latest checkpoint"),
     "compare": ("compare_args", "compare", "compare methods over seeds on one scenario, with a report"),
     "sweep": ("sweep_args", "sweep", "run an experiment file's grid (local pool or Ray), resumably"),

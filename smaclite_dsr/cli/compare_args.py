@@ -19,6 +19,7 @@ import re
 
 from smaclite_dsr.cli.sweep_args import check_workers
 from smaclite_dsr.experiments.experiment_file import check_seed_count
+from smaclite_dsr.experiments.methods import parse_method
 from smaclite_dsr.train.config import MAX_T_MAX
 from smaclite_dsr.validate import ConfigError
 
@@ -42,6 +43,8 @@ def check(args: argparse.Namespace) -> None:
     if not 1 <= args.t_max <= MAX_T_MAX:
         raise ConfigError(f"--t-max: expected an integer in 1..{MAX_T_MAX:,} (10^12 env steps), got {args.t_max}")
     check_workers(args.workers)
+    for method in split_methods(args.methods):  # the modifiers (a set's size too); the run checks the rest
+        parse_method(method)
 
 
 def split_methods(text: str) -> list[str]:

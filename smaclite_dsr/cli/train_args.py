@@ -26,7 +26,7 @@ import argparse
 from pathlib import Path
 
 from smaclite_dsr.paths import check_new_path, folder_name_problem, known_trainers
-from smaclite_dsr.scenario import known_scenarios
+from smaclite_dsr.scenario import known_scenarios, load_scenario, scenario_label
 from smaclite_dsr.sight import CONTROLLERS
 from smaclite_dsr.sight.cost import COSTS
 from smaclite_dsr.sight.grammar import CLI_SPELLING, as_items, cli_modifiers, parse_sight
@@ -141,4 +141,9 @@ def new_config(args: argparse.Namespace):
                         spelling=CLI_SPELLING)
     flags = {"seed": args.seed, "t_max": args.t_max, "device": args.device, "torch_threads": args.threads,
              **{f"sight.{key}": value for key, value in as_items(sight).items()}}  # over --set sight.KEY
-    return config_mod.resolve_config(args.scenario, args.trainer, set_items, flags)
+    cfg = config_mod.resolve_config(args.scenario, args.trainer, set_items, flags)
+    kind = load_scenario(cfg.scenario).kind
+    if cfg.test_generalisation and kind != "dynamic_team":
+        raise ConfigError(f"test_generalisation: {scenario_label(cfg.scenario)} is a {kind} map; only dynamic-team "
+                          "maps have test_sizes to generalise to")
+    return cfg

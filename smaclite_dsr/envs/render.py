@@ -19,7 +19,7 @@ from typing import Iterable
 import numpy as np
 from PIL import Image, ImageDraw, ImageFont
 
-from smaclite_dsr.paths import check_new_path
+from smaclite_dsr.paths import check_replay_path
 from smaclite_dsr.sim.clock import LOOPS_PER_STEP
 
 MAX_SCALE, MIN_SCALE = 20, 6
@@ -243,20 +243,6 @@ def write_mp4(frames: Iterable[np.ndarray], path: str | Path, fps: int = 8) -> P
         writer.send(np.ascontiguousarray(f))
     writer.close()
     return path
-
-
-def check_replay_path(path: str | Path) -> None:
-    """Fail before an episode is played: the path must be a .gif, or an .mp4 with imageio-ffmpeg installed."""
-    suffix = Path(path).suffix.lower()
-    if suffix not in (".gif", ".mp4"):
-        raise ValueError(f"{path}: a replay is a .gif or an .mp4 file, got suffix {suffix or '(none)'!r}")
-    check_new_path(path, "--out")
-    if suffix == ".mp4":
-        try:
-            import imageio_ffmpeg  # noqa: F401
-        except ImportError:
-            raise RuntimeError(f"writing {path} needs imageio-ffmpeg: pip install 'smaclite-dsr[video]' "
-                               "(or write a .gif)") from None
 
 
 def write_replay(frames: Iterable[np.ndarray], path: str | Path, fps: int = 8) -> Path:
