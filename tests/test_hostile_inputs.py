@@ -163,9 +163,10 @@ def test_reset_options_and_agent_indices_are_checked():
     for reset in (pz.reset, gym_env.reset):
         with pytest.raises(ValueError, match=r"options must be None or a dict .*got 'x' \(str\)"):
             reset(options="x")
-        with pytest.raises(ValueError, match=r"unknown reset option\(s\) \['d'\]"):
-            reset(options={"d": 3})
         reset(options={"sight_range": 3})
+    with pytest.raises(ValueError, match=r"unknown reset option\(s\) \['d'\]"):
+        gym_env.reset(options={"d": 3})
+    pz.reset(options={"d": 3})  # PettingZoo's own API test resets with options of its own
     env = smaclite_dsr.make_env("3m", seed=0)
     env.reset()
     for bad in (5, 3, -1, True, 1.0):

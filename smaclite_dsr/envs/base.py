@@ -103,16 +103,17 @@ def check_seed(seed: Any, who: str = "seed") -> int | None:
     return int(seed)
 
 
-def reset_options(options: Any) -> Any:
+def reset_options(options: Any, strict: bool = True) -> Any:
     """The sight range a gymnasium or PettingZoo `reset(options=...)` asks for: options are None or a
-    dict whose one key is 'sight_range'."""
+    dict whose one key is 'sight_range'; without `strict` other keys are let pass (PettingZoo's API test
+    resets with options of its own)."""
     if options is None:
         return None
     if not isinstance(options, dict):
         raise ValueError(f"options must be None or a dict (e.g. {{'sight_range': 6}}), got {options!r} "
                          f"({type(options).__name__})")
     unknown = sorted(set(options) - {"sight_range"}, key=str)
-    if unknown:
+    if unknown and strict:
         raise ValueError(f"unknown reset option(s) {unknown}; the one option is 'sight_range'")
     return options.get("sight_range")
 

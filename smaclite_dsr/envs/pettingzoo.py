@@ -50,7 +50,7 @@ class PettingZooEnv(ParallelEnv):
                 for i, a in enumerate(self.possible_agents)}
 
     def reset(self, seed: int | None = None, options: dict | None = None):
-        self.env.reset(seed=seed, sight_range=reset_options(options))
+        self.env.reset(seed=seed, sight_range=reset_options(options, strict=False))
         self.agents = list(self.possible_agents)
         return self._observations(), {a: {} for a in self.agents}
 
