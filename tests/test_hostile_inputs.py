@@ -42,7 +42,7 @@ CASES = [  # argv ({t}: the folder that must stay unwritten, {f}: a folder of fi
     ("3m qmix --variant .hidden --out {t}", "--variant '.hidden': a name starting with '.'"),
     ("3m qmix --set buffer_size=1000000000000 --out {t}",
      "--set buffer_size: field 'buffer_size': 1,000,000,000,000 episodes would take over"),
-    ("3m qmix --out {f}/afile/runs", "the run folder {f}/afile/runs/3m/qmix/sight0/seed0: {f}/afile is a file"),
+    ("3m qmix --out {f}/afile/runs", "the run folder {f}/afile/runs/3m/qmix: {f}/afile is a file, not a folder"),
     ("replay 3m --out {f}/afile/x.gif", "--out {f}/afile/x.gif: {f}/afile is a file, not a folder"),
     ("replay 3m --out {f}/dir.gif", "--out {f}/dir.gif: a folder, not a file"),
     ("sweep {f}/seeds.yaml --list --out {t}", "field 'seeds': expected a number of seeds in 1..10,000"),

@@ -96,7 +96,7 @@ def test_grid_expands_in_order_with_indices_scaling_and_selection(tmp_path):
      r"exp.yaml: field 'groups\[0\].trainers\[0\]'.*unknown trainer 'qmox'"),
     ("groups: [{scenarios: [lbf-8x8-2p-2f-coop], trainers: [qmix], overrides: {learning_rate: 1}}]",
      r"exp.yaml: field 'groups\[0\].overrides.learning_rate': no such setting"),
-    ("seeds: 0\ngroups: []", r"exp.yaml: field 'seeds': expected a positive number of seeds"),
+    ("seeds: 0\ngroups: []", r"exp.yaml: field 'seeds': expected a number of seeds in 1..10,000"),
     ("groups: [{scenarios: [lbf-8x8-2p-2f-coop], trainers: [qmix], t_max: -5}]",
      r"exp.yaml: field 'groups\[0\].t_max': expected a positive integer"),
 ])

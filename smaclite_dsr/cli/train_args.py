@@ -97,12 +97,16 @@ def check_run_folder(cfg, out: str, variant: str | None) -> Path:
     """OUT/<scenario>/<trainer>/<variant>/seed<k>, refused when it cannot be made (a name over the OS's
     limit, OUT under a file); the variant is the sight setting's where the command line gives the set
     (a bare fixed range is named once the scenario's default is known, `cli.train.run`)."""
-    name = variant or (None if cfg.sight.ranges else "sight0")
+    run_dir = config_mod.run_dir_for(cfg, out, variant or (None if cfg.sight.ranges else "sight0"))
     try:
-        return check_new_path(config_mod.run_dir_for(cfg, out, name), "the run folder", folder=True)
+        if variant or cfg.sight.ranges:
+            return check_new_path(run_dir, "the run folder", folder=True)
+        check_new_path(run_dir.parent.parent, "the run folder", folder=True)  # its variant: once d is known
+        return run_dir
     except ValueError as exc:
-        hint = "" if variant else " (named for the sight setting: give a shorter one with --variant NAME)"
-        raise ConfigError(f"{exc}{hint}") from None
+        long_name = "NAME_MAX" in str(exc) and not variant
+        raise ConfigError(f"{exc}{' (named for the sight setting: give a shorter one with --variant NAME)' * long_name}"
+                          ) from None
 
 
 def resumed_config(args: argparse.Namespace):
