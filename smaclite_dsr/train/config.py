@@ -16,7 +16,9 @@ from __future__ import annotations
 
 import ast
 import dataclasses
+import functools
 import inspect
+import os
 import textwrap
 import types
 import typing
@@ -28,7 +30,7 @@ import yaml
 
 from smaclite_dsr.learners.registry import LEARNERS
 from smaclite_dsr.paths import trainer_path
-from smaclite_dsr.scenario import load_scenario
+from smaclite_dsr.scenario import load_scenario, scenario_label
 from smaclite_dsr.sight import CONTROLLERS, SightSpec
 from smaclite_dsr.train import files
 from smaclite_dsr.validate import _REQUIRED, ConfigError, Fields, load_yaml, parse_yaml
@@ -37,6 +39,9 @@ ENV_KINDS = ("combat", "dynamic_team", "lbf", "rware")
 """Keys allowed under a trainer file's `env_overrides`."""
 MAX_SEED = 2 ** 64 - 1
 """The largest run seed (torch.manual_seed takes unsigned 64-bit integers)."""
+MAX_T_MAX = 10 ** 12
+"""The largest training budget in env steps: about 4 months at 100,000 env steps/s, above this package's
+fastest measured simulation (a larger one is a typo, e.g. 1e30, not a budget)."""
 RUNNERS = ("episode", "parallel")
 """How the training envs' episodes are scheduled (`runner`)."""
 
@@ -153,8 +158,10 @@ def read_dataclass(cls: type, fields: Fields, skip: tuple[str, ...] = ()) -> Any
     return values
 
 
+@functools.lru_cache(maxsize=None)
 def field_docs(cls: type) -> dict[str, str]:
-    """The one-line docstrings under a dataclass's fields (CleanRL style), for `--help`."""
+    """The one-line docstrings under a dataclass's fields (CleanRL style), for `--help` (read once per class:
+    `inspect.getsource` takes milliseconds, and an experiment file checks each of its settings). Read only."""
     tree = ast.parse(textwrap.dedent(inspect.getsource(cls)))
     body = tree.body[0].body  # type: ignore[attr-defined]
     docs = {}
@@ -222,6 +229,8 @@ def _check(cfg: TrainConfig, source: str) -> None:
                  "save_interval", "torch_threads"):
         if getattr(cfg, name) < 1:
             fail(name, "a positive integer")
+    if cfg.t_max > MAX_T_MAX:
+        fail("t_max", f"a budget of at most {MAX_T_MAX:,} env steps (10^12, about 4 months at 100k steps/s)")
     if cfg.keep_checkpoints < 0:
         fail("keep_checkpoints", "an integer >= 0 (0 keeps every model file)")
     if not 0 <= cfg.seed <= MAX_SEED:
@@ -235,6 +244,67 @@ def _check(cfg: TrainConfig, source: str) -> None:
                                    "percent of its time: benchmarks/bench_overlap.py)")
     for name, expected in cfg.algo.check():
         fail(name, expected)
+
+
+def check_threads(cfg: TrainConfig, source: str) -> TrainConfig:
+    """Refuse more torch threads than this machine gives the process, for a run about to start here (a
+    run's config.yaml from a larger machine still reads: `eval` and `report` take it as it is)."""
+    cores = usable_cores()
+    if cfg.torch_threads > cores:
+        raise ConfigError(f"{source}: field 'torch_threads': expected an integer in 1..{cores} (the CPU cores this "
+                          f"process may use: more threads only compete, and OpenBLAS crashes creating tens of "
+                          f"thousands), got {cfg.torch_threads}", "torch_threads")
+    return cfg
+
+
+def available_memory() -> int | None:
+    """Bytes of memory available to a new allocation without swapping (Linux's MemAvailable; else the
+    free physical pages), or None where the OS says neither."""
+    try:
+        with open("/proc/meminfo") as fh:
+            for line in fh:
+                if line.startswith("MemAvailable:"):
+                    return int(line.split()[1]) * 1024
+    except (OSError, ValueError, IndexError):
+        pass
+    try:
+        return os.sysconf("SC_AVPHYS_PAGES") * os.sysconf("SC_PAGE_SIZE")
+    except (AttributeError, OSError, ValueError):
+        return None
+
+
+def byte_size(n: float) -> str:
+    for unit in ("bytes", "KiB", "MiB", "GiB", "TiB", "PiB"):
+        if n < 1024 or unit == "PiB":
+            return f"{n:,.0f} {unit}" if unit == "bytes" else f"{n:,.1f} {unit}"
+        n /= 1024
+    return f"{n:.1f} PiB"
+
+
+def check_buffer_memory(cfg: TrainConfig, source: str, n_agents: int, episode_limit: Any) -> TrainConfig:
+    """Refuse, before torch loads, a replay buffer that cannot fit: each of its `buffer_size` episodes
+    holds at least an int64 action and one available-action flag per agent and step (the buffer itself
+    checks its exact size when it is made)."""
+    capacity = getattr(cfg.algo, "buffer_size", 0)
+    if not isinstance(episode_limit, int) or isinstance(episode_limit, bool) or episode_limit < 1:
+        return cfg  # (a bad env_args.episode_limit is the env's to refuse, by name)
+    floor = episode_limit * n_agents * 9
+    available = available_memory()
+    if available is not None and capacity * floor > available:
+        raise ConfigError(f"{source}: field 'buffer_size': {capacity:,} episodes would take over "
+                          f"{byte_size(capacity * floor)} (at least {byte_size(floor)} an episode), over the "
+                          f"{byte_size(available)} of memory available; at most {available // floor:,} fit",
+                          "buffer_size")
+    return cfg
+
+
+def usable_cores() -> int:
+    """The CPU cores this process may run on (its affinity mask where the OS has one), the bound of
+    `torch_threads`."""
+    try:
+        return len(os.sched_getaffinity(0))
+    except (AttributeError, OSError):
+        return os.cpu_count() or 1
 
 
 # ----- the layers ------------------------------------------------------------------------------------
@@ -300,7 +370,8 @@ def resolve_config(scenario: str, trainer: str, set_items: Mapping[str, Any] | N
                    flags: Mapping[str, Any] | None = None, flags_source: str = "command line") -> TrainConfig:
     """Layer defaults < trainer file < its env-kind override < --set < flags, then validate. A bad
     value is blamed on the layer that gave it (`flags_source` names where the flags came from)."""
-    kind = load_scenario(scenario).kind  # the first name first: a misspelt scenario is named before the trainer
+    scen = load_scenario(scenario)  # the first name first: a misspelt scenario is named before the trainer
+    kind = scen.kind
     path = trainer_path(trainer)
     data = load_yaml(path)
     overrides = data.pop("env_overrides", {}) or {}
@@ -333,12 +404,18 @@ def resolve_config(scenario: str, trainer: str, set_items: Mapping[str, Any] | N
             origin[key] = flags_source
     source = " + ".join(x for x in layers if x)
     try:
-        return parse_config(data, source)
+        cfg = check_threads(parse_config(data, source), source)
+        return check_buffer_memory(cfg, source, scen.n_agents, cfg.env_args.get("episode_limit", scen.episode_limit))
     except ConfigError as exc:
         top = (exc.field or "").split(".")[0].split("[")[0]
         if top in origin and str(exc).startswith(f"{source}: "):
             raise ConfigError(f"{origin[top]}: {str(exc)[len(source) + 2:]}", exc.field) from None
         raise
+
+
+def run_dir_for(cfg: TrainConfig, out: str | Path = "runs", variant: str | None = None) -> Path:
+    """runs/<scenario>/<trainer>/<variant>/seed<k>."""
+    return Path(out) / scenario_label(cfg.scenario) / cfg.trainer / (variant or cfg.sight.variant()) / f"seed{cfg.seed}"
 
 
 def load_run_config(run_dir: str | Path) -> TrainConfig:
