@@ -13,6 +13,14 @@ from smaclite_dsr.sight.base import check_ranges
 from smaclite_dsr.sight.registry import DEFAULT_UCB_C, DEFAULT_UCB_WINDOW
 
 
+def dsr_controller(ranges: Sequence[float], return_scale: float, ucb_c: float = DEFAULT_UCB_C,
+                   ucb_window: int = DEFAULT_UCB_WINDOW) -> SlidingWindowUCB:
+    """The controller of an env that runs DSR itself (this env, and the TorchRL env of the BenchMARL
+    tasks in `smaclite_dsr.benchmarl_task`): SW-UCB over `ranges` on returns divided by the scenario's
+    `return_scale`, with the package's DSR constants."""
+    return SlidingWindowUCB(check_ranges(ranges), c=ucb_c, window=ucb_window, return_scale=return_scale)
+
+
 class SightChoosingEnv(GymnasiumEnv):
     """A `GymnasiumEnv` that chooses its own sight range at every reset: DSR's sliding-window UCB
     (equation (3) of the paper) over `ranges`, told the return of each of this env's finished episodes
@@ -32,7 +40,7 @@ class SightChoosingEnv(GymnasiumEnv):
                             "not `sight_range`")
         ranges = check_ranges(ranges)
         super().__init__(scenario, sight_range=max(ranges), **kwargs)
-        self.controller = SlidingWindowUCB(ranges, c=ucb_c, window=ucb_window, return_scale=self.env.vec.return_scale)
+        self.controller = dsr_controller(ranges, self.env.vec.return_scale, ucb_c, ucb_window)
         self._d = float(max(ranges))
         self._return = 0.0
         self._steps = 0

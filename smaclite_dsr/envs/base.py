@@ -207,6 +207,17 @@ class VecEnv(ABC):
         self._needs_reset = False
         return self.get_obs(), self.get_state()
 
+    def reset_envs(self, env_ids: Sequence[int] | np.ndarray) -> None:
+        """Start new episodes in `env_ids` only (a partial reset, for frameworks that reset envs
+        themselves, as TorchRL does); the others go on. Their generators go on too: no reseeding."""
+        self._check_open()
+        if self._needs_reset:
+            raise RuntimeError("call reset() before reset_envs()")
+        ids = self._check_env_ids(env_ids)
+        if ids.size:
+            self._reset_envs(ids)
+            self._begin_episodes(ids)
+
     def _begin_episodes(self, ids: np.ndarray) -> None:
         self._ep_return[ids] = 0.0
         self._ep_length[ids] = 0

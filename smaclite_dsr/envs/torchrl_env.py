@@ -1,0 +1,265 @@
+"""A TorchRL env over a `VecEnv`: the scenario's N envs as one `EnvBase` of batch size [N], stepped in one
+call, so TorchRL's collectors and BenchMARL get the batched simulator rather than N envs stepped one at
+a time. Needs the `torchrl` extra (`pip install torch==2.13.0 -e ".[torchrl]"`); the package itself
+never imports this module.
+
+TorchRL's multi-agent convention, as its PettingZoo and SMACv2 wrappers lay it out (one group,
+"agents", of the scenario's `n_agents`; shapes below after the batch dimension [N]):
+
+    ("agents", "observation")   (n_agents, obs_dim) float32   Z(s, n_i, d) under each env's current d
+    ("agents", "action_mask")   (n_agents, n_actions) bool    the actions available at the next step
+    ("agents", "action")        (n_agents,) int64             categorical actions
+    ("agents", "reward")        (n_agents, 1) float32         the team reward, for every agent
+    ("agents", "done" | "terminated" | "truncated")  (n_agents, 1) bool, and the same at the root (1,)
+    "state"                     (state_dim,) float32          the env's centralised state
+    ("info", "battle_won" | "episode_limit")  bool            set on the step that ends an episode
+    ("info", "sight_range")     float32                       the episode's d (its agents' largest)
+
+Reaching the episode limit is a truncation (`truncated`, `info.episode_limit`), not a termination, so
+TorchRL's value estimators bootstrap through it. Dead or padded combat agents stay in the group with
+only the no-op available (as in SMAC).
+
+Resets. The `VecEnv` resets a finished env inside `step` (its `final_obs` is what this env returns as
+the step's observation); TorchRL then asks for a partial reset (`_reset` with a mask), which serves
+that new episode's first observation. An env that has not been stepped since its episode began is
+served as it is, any other masked env starts a new episode, so for the same seed and actions the
+episodes are those of `VecEnv` itself (`tests/test_torchrl.py`). `set_seed(s)` reseeds and restarts
+every env, as `VecEnv.reset(seed=s)` does.
+
+Sight. `set_sight_range(d, env_ids)` sets each env's d (from its next episode on, when called at an
+episode boundary); a reset tensordict may carry `sight_range` ([N] or [N, 1]) for the envs it resets.
+With `sight_controller` (a `smaclite_dsr.sight` controller, e.g. DSR's `SlidingWindowUCB`, built with
+the scenario's `return_scale`), the env chooses each episode's d itself: `select(t_env)` at every
+episode start, `update(d, return)` at every episode end, an episode cut by a reset included (the
+`-dsr` gymnasium ids' behaviour, `smaclite_dsr.sight_choosing_env`).
+"""
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any, Sequence
+
+import numpy as np
+import torch
+from tensordict import TensorDict, TensorDictBase
+from torchrl.data import Bounded, Categorical, Composite, Unbounded
+from torchrl.envs import EnvBase
+
+from smaclite_dsr.envs.base import VecEnv, check_seed
+from smaclite_dsr.envs.factory import make_vec_env
+
+GROUP = "agents"
+"""The one agent group (TorchRL's default group name for agents that share a team)."""
+OBS_BOUND = 1e6
+"""Observation bounds, as the gymnasium and PettingZoo adapters declare them."""
+
+
+class TorchRLEnv(EnvBase):
+    """N envs of one scenario as a TorchRL `EnvBase` of batch size [N] (see the module docstring).
+
+    `scenario` is a scenario name, YAML path or loaded scenario (then `n_envs`, `sight_range`, `seed`
+    and keyword options go to `make_vec_env`), or a `VecEnv` built with `autoreset=True`.
+    """
+
+    def __init__(self, scenario: str | Path | Any | VecEnv, n_envs: int = 1, sight_range: Any = None,
+                 seed: int | None = None, device: Any = "cpu", sight_controller: Any = None, **kwargs: Any):
+        if isinstance(scenario, VecEnv):
+            if kwargs or sight_range is not None or seed is not None:
+                raise TypeError("a VecEnv is used as built: give n_envs, sight_range, seed and options to "
+                                "make_vec_env, or pass the scenario's name instead")
+            if not scenario.autoreset:
+                raise ValueError("TorchRLEnv needs a VecEnv with autoreset=True (it serves the new episode "
+                                 "of a finished env at TorchRL's partial reset)")
+            vec = scenario
+        else:
+            vec = make_vec_env(scenario, n_envs, sight_range=sight_range, seed=seed, autoreset=True, **kwargs)
+        if sight_controller is not None and not all(callable(getattr(sight_controller, m, None))
+                                                    for m in ("select", "update")):
+            raise TypeError(f"sight_controller must have select(t_env) and update(d, episode_return) (a "
+                            f"smaclite_dsr.sight controller), got {sight_controller!r}")
+        super().__init__(device=device, batch_size=torch.Size([vec.n_envs]))
+        self.vec = vec
+        self.sight_controller = sight_controller
+        self.n_agents, self.n_actions = vec.n_agents, vec.n_actions
+        self.episode_limit = vec.episode_limit
+        self.group_map = {GROUP: [f"agent_{i}" for i in range(vec.n_agents)]}
+        self._make_specs()
+        n = vec.n_envs
+        self._at_start = np.zeros(n, dtype=bool)
+        """Envs whose current episode has begun and not yet been stepped (served as they are by _reset)."""
+        self._started = False
+        self._ep_return = np.zeros(n)
+        self._told = np.zeros(n, dtype=bool)
+        """Envs whose episode plays the controller's d (not one given by a reset or set_sight_range)."""
+        self._t_env = 0
+        self._won = np.zeros(n, dtype=bool)
+        self._timeout = np.zeros(n, dtype=bool)
+
+    # ----- specs -----------------------------------------------------------------------------------
+    def _make_specs(self) -> None:
+        n, a, vec, dev = self.vec.n_envs, self.n_agents, self.vec, self.device
+        flag = lambda *shape: Categorical(2, shape=torch.Size((n, *shape)), dtype=torch.bool, device=dev)  # noqa: E731
+        self.full_action_spec = Composite({GROUP: Composite(
+            {"action": Categorical(self.n_actions, shape=(n, a), dtype=torch.int64, device=dev)},
+            shape=(n, a))}, shape=(n,), device=dev)
+        self.full_observation_spec = Composite({
+            GROUP: Composite({
+                "observation": Bounded(-OBS_BOUND, OBS_BOUND, shape=(n, a, vec.obs_dim), dtype=torch.float32,
+                                       device=dev),
+                "action_mask": flag(a, self.n_actions),
+            }, shape=(n, a)),
+            "state": Bounded(-OBS_BOUND, OBS_BOUND, shape=(n, vec.state_dim), dtype=torch.float32, device=dev),
+            "info": Composite({
+                "battle_won": flag(), "episode_limit": flag(),
+                "sight_range": Bounded(0.0, vec.max_sight_range, shape=(n,), dtype=torch.float32, device=dev),
+            }, shape=(n,)),
+        }, shape=(n,), device=dev)
+        self.full_reward_spec = Composite({GROUP: Composite(
+            {"reward": Unbounded(shape=(n, a, 1), dtype=torch.float32, device=dev)}, shape=(n, a))},
+            shape=(n,), device=dev)
+        self.full_done_spec = Composite({
+            "done": flag(1), "terminated": flag(1), "truncated": flag(1),
+            GROUP: Composite({"done": flag(a, 1), "terminated": flag(a, 1), "truncated": flag(a, 1)}, shape=(n, a)),
+        }, shape=(n,), device=dev)
+        self._mask_spec = self.full_action_spec[GROUP, "action"]
+
+    # ----- TorchRL's hooks -------------------------------------------------------------------------
+    def _set_seed(self, seed: int | None) -> None:
+        """Reseed and restart every env, as `VecEnv.reset(seed=seed)` does (the next reset serves them)."""
+        self._report(np.arange(self.vec.n_envs))
+        self.vec.reset(seed=check_seed(seed))
+        self._started = True
+        self._begun(np.arange(self.vec.n_envs))
+
+    def _reset(self, tensordict: TensorDictBase | None = None, **kwargs: Any) -> TensorDictBase:
+        n = self.vec.n_envs
+        mask = self._reset_mask(tensordict)
+        if not self._started:  # the first reset: every env starts, from the constructor's seed
+            self.vec.reset()
+            self._started = True
+            self._begun(np.arange(n))
+        else:
+            stale = np.flatnonzero(mask & ~self._at_start)
+            if stale.size:
+                self._report(stale)
+                self.vec.reset_envs(stale)
+                self._begun(stale)
+        if tensordict is not None and "sight_range" in tensordict.keys():
+            ids = np.flatnonzero(mask)
+            d = tensordict.get("sight_range").detach().cpu().numpy().reshape(n)[ids]
+            self.vec.set_sight_range(d, ids)
+            self._told[ids] = False
+        self._won[:] = self._timeout[:] = False
+        zeros = torch.zeros((n, 1), dtype=torch.bool)
+        return self._output(zeros, zeros, torch.zeros((n, 1), dtype=torch.float32), reset=True)
+
+    def _step(self, tensordict: TensorDictBase) -> TensorDictBase:
+        actions = tensordict.get((GROUP, "action"))
+        if actions.dtype not in (torch.int64, torch.int32) or actions.shape[-1:] != (self.n_agents,):
+            actions = actions.argmax(-1) if actions.shape[-1:] == (self.n_actions,) else actions.long()
+        acts = actions.detach().cpu().numpy().astype(np.int64, copy=False)
+        rewards, terminated, infos = self.vec.step(acts)
+        self._t_env += self.vec.n_envs
+        self._ep_return += rewards
+        self._at_start[:] = False
+        done_ids = np.flatnonzero(terminated)
+        self._won[:] = self._timeout[:] = False
+        final = None
+        if done_ids.size:
+            final = {}
+            for i in done_ids:
+                info = infos[i]
+                self._won[i] = bool(info.get("battle_won", False))
+                self._timeout[i] = bool(info.get("episode_limit", False))
+                final[i] = info
+                if self.sight_controller is not None and self._told[i]:
+                    ep = info["episode"]
+                    self.sight_controller.update(ep["sight_range"], ep["return"])
+            self._begun(done_ids)  # the VecEnv began their next episodes in this step
+        term = torch.from_numpy((terminated & ~self._timeout)[:, None].copy())
+        trunc = torch.from_numpy(self._timeout[:, None].copy())
+        reward = torch.from_numpy(rewards.astype(np.float32)[:, None])
+        return self._output(term, trunc, reward, final=final)
+
+    # ----- helpers ---------------------------------------------------------------------------------
+    def _reset_mask(self, tensordict: TensorDictBase | None) -> np.ndarray:
+        n = self.vec.n_envs
+        if tensordict is not None:
+            for key in ("_reset", (GROUP, "_reset")):
+                if key in tensordict.keys(True):
+                    m = tensordict.get(key).detach().cpu().numpy().reshape(n, -1)
+                    return m.any(axis=1)
+        return np.ones(n, dtype=bool)
+
+    def _begun(self, ids: np.ndarray) -> None:
+        """Episodes began in these envs: their returns start at 0 and a controller chooses their d."""
+        self._at_start[ids] = True
+        self._ep_return[ids] = 0.0
+        if self.sight_controller is not None:
+            d = [self.sight_controller.select(self._t_env) for _ in ids]
+            self.vec.set_sight_range(d, ids)
+            self._told[ids] = True
+
+    def _report(self, ids: np.ndarray) -> None:
+        """Tell the controller the returns of episodes cut by a reset (those with at least one step)."""
+        if self.sight_controller is None or not self._started:
+            return
+        d = self.vec.sight_range
+        for i in ids:
+            if self._told[i] and not self._at_start[i]:
+                self.sight_controller.update(float(d[i]), float(self._ep_return[i]))
+
+    def _output(self, term: torch.Tensor, trunc: torch.Tensor, reward: torch.Tensor, reset: bool = False,
+                final: dict | None = None) -> TensorDictBase:
+        vec, n, a = self.vec, self.vec.n_envs, self.n_agents
+        obs, state, avail = vec.get_obs(), vec.get_state(), vec.get_avail_actions()
+        sight = vec.sight_range.astype(np.float32)
+        if final:  # a finished env's step shows its episode's last observation; its reset shows the next
+            obs, state, avail, sight = obs.copy(), state.copy(), avail.copy(), sight.copy()
+            for i, info in final.items():
+                obs[i], state[i], avail[i] = info["final_obs"], info["final_state"], info["final_avail_actions"]
+                sight[i] = info["episode"]["sight_range"]
+        mask = torch.from_numpy(avail.astype(bool))
+        self._mask_spec.update_mask(mask.to(self.device))
+        done = term | trunc
+        group = {
+            "observation": torch.tensor(obs, dtype=torch.float32),
+            "action_mask": mask,
+            "done": done.unsqueeze(1).expand(n, a, 1).clone(),
+            "terminated": term.unsqueeze(1).expand(n, a, 1).clone(),
+            "truncated": trunc.unsqueeze(1).expand(n, a, 1).clone(),
+        }
+        if not reset:
+            group["reward"] = reward.unsqueeze(1).expand(n, a, 1).clone()
+        info = TensorDict({"battle_won": torch.from_numpy(self._won.copy()),
+                           "episode_limit": torch.from_numpy(self._timeout.copy()),
+                           "sight_range": torch.from_numpy(sight)}, batch_size=self.batch_size)
+        return TensorDict({
+            GROUP: TensorDict(group, batch_size=(n, a)),
+            "state": torch.tensor(state, dtype=torch.float32),
+            "info": info,
+            "done": done, "terminated": term, "truncated": trunc,
+        }, batch_size=self.batch_size, device=self.device)
+
+    # ----- the package's interface -----------------------------------------------------------------
+    def set_sight_range(self, d: Any, env_ids: Sequence[int] | np.ndarray | None = None) -> None:
+        """Set d for every env (one value or one per env) or for `env_ids`: from the next episode on, or
+        for the episode about to start when called at a boundary (see `VecEnv.set_sight_range`). With a
+        sight controller, those episodes play the given d and are not told to it."""
+        self.vec.set_sight_range(d, env_ids)
+        self._told[slice(None) if env_ids is None else np.asarray(env_ids, dtype=np.int64)] = False
+
+    @property
+    def sight_range(self) -> np.ndarray:
+        """Each env's current sight range, shape (n_envs,)."""
+        return self.vec.sight_range
+
+    def get_env_info(self) -> dict:
+        return self.vec.get_env_info()
+
+    def render(self, env_id: int = 0, mode: str = "rgb_array") -> np.ndarray:
+        return self.vec.render(env_id)
+
+    def close(self, *, raise_if_closed: bool = True) -> None:
+        if not self.vec._closed:
+            self.vec.close()
+        super().close(raise_if_closed=raise_if_closed)
