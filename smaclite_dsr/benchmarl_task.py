@@ -58,6 +58,9 @@ class TaskConfig:
     """SW-UCB's exploration constant."""
     ucb_window: int = DEFAULT_UCB_WINDOW
     """SW-UCB's window, in episodes."""
+    replace_unavailable: bool = False
+    """Replace an unavailable action by the agent's lowest available one instead of refusing it (for
+    random actions that ignore the mask: `off_policy_init_random_frames`)."""
     options: Dict[str, Any] = field(default_factory=dict)
     """Env options and scenario field overrides for `make_vec_env` (e.g. {"state": "global"})."""
 
@@ -120,7 +123,8 @@ class SmacliteClass(TaskClass):
         vec = make_vec_env(cfg.scenario, num_envs, sight_range=d, seed=seed, **cfg.options)
         if ranges is not None and self._controller is None:
             self._controller = dsr_controller(ranges, vec.return_scale, cfg.ucb_c, cfg.ucb_window)
-        return TorchRLEnv(vec, device=device, sight_controller=self._controller)
+        return TorchRLEnv(vec, device=device, sight_controller=self._controller,
+                          replace_unavailable=cfg.replace_unavailable)
 
     def get_env_fun(self, num_envs: int, continuous_actions: bool, seed: Optional[int],
                     device: Any) -> Callable[[], EnvBase]:

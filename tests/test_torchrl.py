@@ -129,6 +129,22 @@ def test_dsr_controller_chooses_and_hears_every_episode():
     assert sorted(ucb.stats()) == list(ranges) and sum(c for _, c in ucb.stats().values()) == 6
 
 
+def test_unavailable_actions_refused_or_replaced():
+    strict, lenient = TorchRLEnv("3m", n_envs=1, seed=0), TorchRLEnv("3m", n_envs=1, seed=0, replace_unavailable=True)
+    td = strict.reset()
+    lenient.reset()
+    avail = strict.vec.get_avail_actions()[0]
+    blocked = int(np.flatnonzero(avail[0] == 0)[0])  # an attack on an enemy out of range at the start
+    acts = torch.tensor([[blocked, 1, 1]])
+    with pytest.raises(ValueError, match=rf"agent 0: action {blocked} .* is not available"):
+        strict.step(td.set(("agents", "action"), acts))
+    out = lenient.step(td.clone().set(("agents", "action"), acts))
+    expected = make_vec_env("3m", 1, seed=0)
+    expected.reset()
+    expected.step(np.array([[int(np.flatnonzero(avail[0])[0]), 1, 1]]))  # the lowest available action
+    np.testing.assert_array_equal(out["next", "agents", "observation"].numpy(), expected.get_obs())
+
+
 def test_bad_arguments_are_refused():
     with pytest.raises(TypeError, match="sight_controller must have select"):
         TorchRLEnv("3m", sight_controller=object())
@@ -136,6 +152,8 @@ def test_bad_arguments_are_refused():
         TorchRLEnv(make_vec_env("3m", 1, autoreset=False))
     with pytest.raises(TypeError, match="a VecEnv is used as built"):
         TorchRLEnv(make_vec_env("3m", 1), seed=3)
+    with pytest.raises(ValueError, match="replace_unavailable must be True or False"):
+        TorchRLEnv("3m", replace_unavailable="yes")
 
 
 # ----- BenchMARL ---------------------------------------------------------------------------------------------
@@ -178,7 +196,9 @@ def _tiny_experiment(algorithm: str, member: str, task_config: dict, folder):
     cfg.on_policy_n_envs_per_worker = cfg.off_policy_n_envs_per_worker = 4
     cfg.on_policy_n_minibatch_iters, cfg.on_policy_minibatch_size = 1, 80
     cfg.off_policy_n_optimizer_steps, cfg.off_policy_train_batch_size = 2, 32
-    cfg.off_policy_memory_size, cfg.off_policy_init_random_frames = 1000, 40
+    cfg.off_policy_memory_size = 1000
+    # random frames ignore the action mask (TorchRLEnv's docstring): only with replace_unavailable
+    cfg.off_policy_init_random_frames = 80 if task_config.get("replace_unavailable") else 0
     cfg.evaluation_interval, cfg.evaluation_episodes = 160, 2
     algo = {"mappo": MappoConfig, "qmix": QmixConfig}[algorithm].get_from_yaml()
     mlp = MlpConfig.get_from_yaml()
@@ -189,7 +209,8 @@ def _tiny_experiment(algorithm: str, member: str, task_config: dict, folder):
 
 
 @pytest.mark.parametrize("algorithm", ["mappo", "qmix"])
-@pytest.mark.parametrize("member,task_config", [("MAP_3M", {"dsr": True}), ("LBF_8X8_2P_2F_COOP", {"sight_range": 4})],
+@pytest.mark.parametrize("member,task_config", [("MAP_3M", {"dsr": True, "replace_unavailable": True}),
+                                                ("LBF_8X8_2P_2F_COOP", {"sight_range": 4})],
                          ids=["3m-dsr", "lbf"])
 def test_benchmarl_experiment_runs_and_writes_its_outputs(algorithm, member, task_config, tmp_path):
     exp = _tiny_experiment(algorithm, member, task_config, tmp_path)
@@ -204,4 +225,4 @@ def test_benchmarl_experiment_runs_and_writes_its_outputs(algorithm, member, tas
     assert "smaclite_dsr" in record  # BenchMARL's results file names the environment
     if task_config.get("dsr"):
         d = np.loadtxt(scalars / "collection_info_sight_range.csv", delimiter=",", ndmin=2)[:, 1]
-        assert set(d) <= {3.0, 6.0, 9.0, 12.0, 15.0, 18.0, 21.0} or np.all((d >= 3) & (d <= 21))
+        assert np.all((d >= 3) & (d <= 21))  # the mean d of a batch's episodes, chosen from {3, ..., 21}

@@ -15,6 +15,12 @@ TorchRL's multi-agent convention, as its PettingZoo and SMACv2 wrappers lay it o
     ("info", "battle_won" | "episode_limit")  bool            set on the step that ends an episode
     ("info", "sight_range")     float32                       the episode's d (its agents' largest)
 
+Actions must be available (`action_mask`): an unavailable one is refused with the env, agent and the
+actions available, as `VecEnv` refuses it. TorchRL's `RandomPolicy` over a `TransformedEnv` (BenchMARL's
+`off_policy_init_random_frames`) samples from a copy of the action spec that does not follow the mask;
+with `replace_unavailable=True` an unavailable action is replaced by the agent's lowest available one
+(the gymnasium adapter's rule). The env's own `rand_action` follows the mask.
+
 Reaching the episode limit is a truncation (`truncated`, `info.episode_limit`), not a termination, so
 TorchRL's value estimators bootstrap through it. Dead or padded combat agents stay in the group with
 only the no-op available (as in SMAC).
@@ -61,7 +67,8 @@ class TorchRLEnv(EnvBase):
     """
 
     def __init__(self, scenario: str | Path | Any | VecEnv, n_envs: int = 1, sight_range: Any = None,
-                 seed: int | None = None, device: Any = "cpu", sight_controller: Any = None, **kwargs: Any):
+                 seed: int | None = None, device: Any = "cpu", sight_controller: Any = None,
+                 replace_unavailable: bool = False, **kwargs: Any):
         if isinstance(scenario, VecEnv):
             if kwargs or sight_range is not None or seed is not None:
                 raise TypeError("a VecEnv is used as built: give n_envs, sight_range, seed and options to "
@@ -76,7 +83,10 @@ class TorchRLEnv(EnvBase):
                                                     for m in ("select", "update")):
             raise TypeError(f"sight_controller must have select(t_env) and update(d, episode_return) (a "
                             f"smaclite_dsr.sight controller), got {sight_controller!r}")
+        if not isinstance(replace_unavailable, (bool, np.bool_)):
+            raise ValueError(f"replace_unavailable must be True or False, got {replace_unavailable!r}")
         super().__init__(device=device, batch_size=torch.Size([vec.n_envs]))
+        self.replace_unavailable = bool(replace_unavailable)
         self.vec = vec
         self.sight_controller = sight_controller
         self.n_agents, self.n_actions = vec.n_agents, vec.n_actions
@@ -157,6 +167,8 @@ class TorchRLEnv(EnvBase):
         if actions.dtype not in (torch.int64, torch.int32) or actions.shape[-1:] != (self.n_agents,):
             actions = actions.argmax(-1) if actions.shape[-1:] == (self.n_actions,) else actions.long()
         acts = actions.detach().cpu().numpy().astype(np.int64, copy=False)
+        if self.replace_unavailable:
+            acts = self._playable(acts)
         rewards, terminated, infos = self.vec.step(acts)
         self._t_env += self.vec.n_envs
         self._ep_return += rewards
@@ -181,6 +193,14 @@ class TorchRLEnv(EnvBase):
         return self._output(term, trunc, reward, final=final)
 
     # ----- helpers ---------------------------------------------------------------------------------
+    def _playable(self, acts: np.ndarray) -> np.ndarray:
+        """Each unavailable (or out-of-range) action replaced by the agent's lowest available one, the
+        gymnasium adapter's rule: the no-op where it is available, otherwise stop."""
+        avail = self.vec.get_avail_actions()
+        inside = (acts >= 0) & (acts < self.n_actions)
+        ok = inside & (np.take_along_axis(avail, np.where(inside, acts, 0)[..., None], -1)[..., 0] > 0)
+        return acts if ok.all() else np.where(ok, acts, avail.argmax(-1))
+
     def _reset_mask(self, tensordict: TensorDictBase | None) -> np.ndarray:
         n = self.vec.n_envs
         if tensordict is not None:
