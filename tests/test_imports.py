@@ -14,9 +14,14 @@ ROOT = Path(smaclite_dsr.__file__).parent
 LAYERS = ("sim", "scenario", "envs", "sight", "nets", "learners", "train", "experiments", "cli")
 """DESIGN.md's order: each layer imports only those before it (and its own modules)."""
 TOP_LEVEL = {"smaclite_dsr.validate": -1, "smaclite_dsr.paths": -1, "smaclite_dsr.gymnasium_ids": LAYERS.index("sight"),
-             "smaclite_dsr.sight_choosing_env": LAYERS.index("sight")}
+             "smaclite_dsr.sight_choosing_env": LAYERS.index("sight"),
+             "smaclite_dsr.benchmarl_task": LAYERS.index("sight")}
 """The package's own top-level modules: validate and paths below every layer; the gymnasium ids (they
-name a sight range or DSR) and the env that runs DSR itself with the sight controllers."""
+name a sight range or DSR), the env that runs DSR itself with the sight controllers, and the BenchMARL
+tasks (whose envs can run DSR)."""
+EXTRA_ADAPTERS = {"smaclite_dsr.envs.torchrl_env": {"torchrl", "tensordict"},
+                  "smaclite_dsr.benchmarl_task": {"torchrl", "tensordict", "benchmarl"}}
+"""The modules of the `torchrl` and `benchmarl` extras and the libraries they may import."""
 
 
 def _modules() -> dict[str, ast.Module]:
@@ -98,6 +103,24 @@ def test_no_own_module_imported_inside_a_function():
             if isinstance(node, ast.If):
                 inside += [f"{name} (under an if): {t}" for sub in ast.walk(node) for t in _imported(sub)]
     assert inside == []
+
+
+def test_only_the_extras_adapters_import_torchrl_or_benchmarl():
+    """The core package never imports TorchRL, tensordict or BenchMARL, nor the two modules that do (the
+    `torchrl` and `benchmarl` extras' adapters), so it runs without those extras installed."""
+    extra_libs = set().union(*EXTRA_ADAPTERS.values())
+    found = {}
+    for name, tree in MODULES.items():
+        libs = {a.name.split(".")[0] for node in ast.walk(tree) if isinstance(node, ast.Import) for a in node.names}
+        libs |= {(node.module or "").split(".")[0] for node in ast.walk(tree)
+                 if isinstance(node, ast.ImportFrom) and node.level == 0}
+        if libs & extra_libs:
+            found[name] = libs & extra_libs
+    assert found == {m: libs & EXTRA_ADAPTERS[m] for m, libs in found.items()}  # each only its own extra's
+    assert set(found) == set(EXTRA_ADAPTERS)
+    users = {name for name, deps in _graph().items() for dep in deps if dep in EXTRA_ADAPTERS and name not in
+             EXTRA_ADAPTERS}
+    assert users == set()
 
 
 def test_the_front_door_loads_no_simulator_and_no_torch():

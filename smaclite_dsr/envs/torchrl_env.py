@@ -103,6 +103,8 @@ class TorchRLEnv(EnvBase):
         self._t_env = 0
         self._won = np.zeros(n, dtype=bool)
         self._timeout = np.zeros(n, dtype=bool)
+        self._next_start: tuple[dict, dict] | None = None
+        """The first data of the episodes the last step began (for `maybe_reset`), or None."""
 
     # ----- specs -----------------------------------------------------------------------------------
     def _make_specs(self) -> None:
@@ -141,8 +143,50 @@ class TorchRLEnv(EnvBase):
         self._begun(np.arange(self.vec.n_envs))
 
     def _reset(self, tensordict: TensorDictBase | None = None, **kwargs: Any) -> TensorDictBase:
-        n = self.vec.n_envs
+        sight = None
         mask = self._reset_mask(tensordict)
+        if tensordict is not None and "sight_range" in tensordict.keys():
+            sight = tensordict.get("sight_range").detach().cpu().numpy().reshape(self.vec.n_envs)
+        return self._restart(mask, sight)
+
+    def step(self, tensordict: TensorDictBase) -> TensorDictBase:
+        """TorchRL's `step` without its generic processing of the result (reshaping rewards, completing
+        done flags, merging preset entries), which this env's data never need: they come complete and
+        shaped as the specs say (`check_env_specs`). It took about 0.2 ms of every step. A partial step
+        (`_step` entries), preset `next` entries or another batch shape take TorchRL's own path."""
+        if (tensordict.batch_size != self.batch_size or "_step" in tensordict.keys()
+                or "next" in tensordict.keys() or tensordict.device != self.device):
+            return super().step(tensordict)
+        tensordict._set_str("next", self._step(tensordict), validated=True, inplace=False, non_blocking=False)
+        return tensordict
+
+    def maybe_reset(self, tensordict: TensorDictBase) -> TensorDictBase:
+        """TorchRL's partial reset after a step (`step_and_maybe_reset`, the collectors' path), served
+        directly: the `VecEnv` began the finished envs' next episodes in the step, whose first data
+        `_step` kept, so they replace the step's entries (for every env: the others' are the same)
+        without TorchRL's generic masked merge, which took about half of the adapter's time at 32 envs.
+        A `TransformedEnv` resets through `_reset`; both give the same data (`tests/test_torchrl.py`)."""
+        done = tensordict.get("done", None)
+        if done is None or not bool(done.any()):
+            return tensordict
+        if self._next_start is None or self.device.type != "cpu":  # not straight after a step: the generic path
+            return super().maybe_reset(tensordict)
+        group, root = self._next_start
+        self._next_start = None
+        self._won[:] = self._timeout[:] = False
+        self._mask_spec.update_mask(group["action_mask"])
+        # step_mdp made fresh containers (the step's own `next` keeps its entries): replace, unchecked
+        for td, entries in ((tensordict._get_str(GROUP, None), group), (tensordict, root),
+                            (tensordict._get_str("info", None), root["info"])):
+            for key, value in entries.items():
+                if key != "info":
+                    td._set_str(key, value, validated=True, inplace=False, non_blocking=False)
+        return tensordict
+
+    def _restart(self, mask: np.ndarray, sight: np.ndarray | None) -> TensorDictBase:
+        """Begin episodes in the masked envs that need one (see the module docstring), set their d from
+        `sight` when given, and return every env's reset data."""
+        n = self.vec.n_envs
         if not self._started:  # the first reset: every env starts, from the constructor's seed
             self.vec.reset()
             self._started = True
@@ -153,14 +197,13 @@ class TorchRLEnv(EnvBase):
                 self._report(stale)
                 self.vec.reset_envs(stale)
                 self._begun(stale)
-        if tensordict is not None and "sight_range" in tensordict.keys():
+        if sight is not None:
             ids = np.flatnonzero(mask)
-            d = tensordict.get("sight_range").detach().cpu().numpy().reshape(n)[ids]
-            self.vec.set_sight_range(d, ids)
+            self.vec.set_sight_range(sight[ids], ids)
             self._told[ids] = False
         self._won[:] = self._timeout[:] = False
-        zeros = torch.zeros((n, 1), dtype=torch.bool)
-        return self._output(zeros, zeros, torch.zeros((n, 1), dtype=torch.float32), reset=True)
+        zeros = np.zeros(n, dtype=bool)
+        return self._output(zeros, zeros, None)
 
     def _step(self, tensordict: TensorDictBase) -> TensorDictBase:
         actions = tensordict.get((GROUP, "action"))
@@ -187,10 +230,7 @@ class TorchRLEnv(EnvBase):
                     ep = info["episode"]
                     self.sight_controller.update(ep["sight_range"], ep["return"])
             self._begun(done_ids)  # the VecEnv began their next episodes in this step
-        term = torch.from_numpy((terminated & ~self._timeout)[:, None].copy())
-        trunc = torch.from_numpy(self._timeout[:, None].copy())
-        reward = torch.from_numpy(rewards.astype(np.float32)[:, None])
-        return self._output(term, trunc, reward, final=final)
+        return self._output(terminated & ~self._timeout, self._timeout, rewards, final)
 
     # ----- helpers ---------------------------------------------------------------------------------
     def _playable(self, acts: np.ndarray) -> np.ndarray:
@@ -228,37 +268,55 @@ class TorchRLEnv(EnvBase):
             if self._told[i] and not self._at_start[i]:
                 self.sight_controller.update(float(d[i]), float(self._ep_return[i]))
 
-    def _output(self, term: torch.Tensor, trunc: torch.Tensor, reward: torch.Tensor, reset: bool = False,
+    def _output(self, term: np.ndarray, trunc: np.ndarray, reward: np.ndarray | None,
                 final: dict | None = None) -> TensorDictBase:
+        """Every env's data (a reset's without a reward), built unchecked: shapes and dtypes are the
+        specs' by construction (`check_env_specs` in the tests), and TensorDict's checks of each entry
+        cost more than the data. With `final` (envs that ended in this step), those envs show their
+        episode's last data, and the first data of their next episode are kept for `maybe_reset`."""
         vec, n, a = self.vec, self.vec.n_envs, self.n_agents
+        on_cpu = self.device is None or self.device.type == "cpu"
+        dev = self.device if on_cpu else None  # built on the CPU, then moved once
         obs, state, avail = vec.get_obs(), vec.get_state(), vec.get_avail_actions()
         sight = vec.sight_range.astype(np.float32)
-        if final:  # a finished env's step shows its episode's last observation; its reset shows the next
-            obs, state, avail, sight = obs.copy(), state.copy(), avail.copy(), sight.copy()
+        self._next_start = None
+        if final:  # a finished env's step shows its episode's last data; its reset shows the next episode's
+            flags, root = torch.zeros((3, n, a, 1), dtype=torch.bool), torch.zeros((5, n, 1), dtype=torch.bool)
+            self._next_start = (
+                {"observation": torch.from_numpy(obs.astype(np.float32)),
+                 "action_mask": torch.from_numpy(avail.astype(bool)),
+                 "done": flags[0], "terminated": flags[1], "truncated": flags[2]},
+                {"state": torch.from_numpy(state.astype(np.float32)), "done": root[0], "terminated": root[1],
+                 "truncated": root[2], "info": {"battle_won": root[3, :, 0], "episode_limit": root[4, :, 0],
+                                                "sight_range": torch.from_numpy(sight.copy())}})
+            obs, state, avail = obs.copy(), state.copy(), avail.copy()
             for i, info in final.items():
                 obs[i], state[i], avail[i] = info["final_obs"], info["final_state"], info["final_avail_actions"]
                 sight[i] = info["episode"]["sight_range"]
+        obs = torch.from_numpy(obs.astype(np.float32, copy=not final))  # a copy: the VecEnv keeps its arrays
+        state = torch.from_numpy(state.astype(np.float32, copy=not final))
         mask = torch.from_numpy(avail.astype(bool))
-        self._mask_spec.update_mask(mask.to(self.device))
-        done = term | trunc
-        group = {
-            "observation": torch.tensor(obs, dtype=torch.float32),
-            "action_mask": mask,
-            "done": done.unsqueeze(1).expand(n, a, 1).clone(),
-            "terminated": term.unsqueeze(1).expand(n, a, 1).clone(),
-            "truncated": trunc.unsqueeze(1).expand(n, a, 1).clone(),
-        }
-        if not reset:
-            group["reward"] = reward.unsqueeze(1).expand(n, a, 1).clone()
-        info = TensorDict({"battle_won": torch.from_numpy(self._won.copy()),
-                           "episode_limit": torch.from_numpy(self._timeout.copy()),
-                           "sight_range": torch.from_numpy(sight)}, batch_size=self.batch_size)
-        return TensorDict({
-            GROUP: TensorDict(group, batch_size=(n, a)),
-            "state": torch.tensor(state, dtype=torch.float32),
-            "info": info,
-            "done": done, "terminated": term, "truncated": trunc,
-        }, batch_size=self.batch_size, device=self.device)
+        sight = torch.from_numpy(sight)
+        self._mask_spec.update_mask(mask if on_cpu else mask.to(self.device))
+        # numpy builds the small flag and reward arrays (one torch op each costs more than the copy)
+        root = np.empty((5, n, 1), dtype=bool)  # done, terminated, truncated, battle_won, episode_limit
+        root[1, :, 0], root[2, :, 0] = term, trunc
+        root[0] = root[1] | root[2]
+        root[3, :, 0], root[4, :, 0] = self._won, self._timeout
+        flags = torch.from_numpy(np.repeat(root[:3, :, None], a, axis=2))  # (3, n, a, 1): each agent's copy
+        root = torch.from_numpy(root)
+        group = {"observation": obs, "action_mask": mask, "done": flags[0], "terminated": flags[1],
+                 "truncated": flags[2]}
+        if reward is not None:
+            group["reward"] = torch.from_numpy(np.repeat(reward.astype(np.float32)[:, None, None], a, axis=1))
+        info = {"battle_won": root[3, :, 0], "episode_limit": root[4, :, 0], "sight_range": sight}
+        out = TensorDict._new_unsafe({
+            GROUP: TensorDict._new_unsafe(group, batch_size=torch.Size((n, a)), device=dev),
+            "state": state,
+            "info": TensorDict._new_unsafe(info, batch_size=self.batch_size, device=dev),
+            "done": root[0], "terminated": root[1], "truncated": root[2],
+        }, batch_size=self.batch_size, device=dev)
+        return out if on_cpu else out.to(self.device)
 
     # ----- the package's interface -----------------------------------------------------------------
     def set_sight_range(self, d: Any, env_ids: Sequence[int] | np.ndarray | None = None) -> None:
