@@ -14,8 +14,8 @@ Needs the benchmarl extra (pip install torch==2.13.0 -e ".[benchmarl]").
    matched where the two can be: 10 envs, gamma 0.99, lr 3e-4, clip 0.2, entropy 0.001, 4 epochs over
    the whole batch per update, a GRU actor 64 wide and a critic on the state. What cannot be matched:
    the package collects 10 whole episodes per update, BenchMARL a fixed 600 frames (10 envs x 60 steps,
-   3m's episode limit); BenchMARL's critic is an MLP (its MAPPO critic takes no GRU here) and it
-   estimates advantages by GAE (lambda 0.9), the package by 5-step returns (`q_nstep`). Both are timed
+   3m's episode limit); both critics are MLPs on the state (the package's with the agent's id), but
+   BenchMARL estimates advantages by GAE (lambda 0.9), the package by 5-step returns (`q_nstep`). Both are timed
    from after their first update over the same number of env steps, testing, logging and checkpoints
    off; BenchMARL's rate is frames over its collection plus training time.
 
@@ -38,7 +38,13 @@ sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 from bench_ppo import train_speed  # noqa: E402
+from benchmarl.algorithms import MappoConfig  # noqa: E402
+from benchmarl.experiment import Experiment, ExperimentConfig  # noqa: E402
+from benchmarl.experiment.callback import Callback  # noqa: E402
+from benchmarl.models.gru import GruConfig  # noqa: E402
+from benchmarl.models.mlp import MlpConfig  # noqa: E402
 
+from smaclite_dsr.benchmarl_task import SmacliteTask  # noqa: E402
 from smaclite_dsr.envs import make_vec_env  # noqa: E402
 from smaclite_dsr.envs.torchrl_env import TorchRLEnv  # noqa: E402
 
@@ -77,25 +83,20 @@ def torchrl_rate(scenario: str, n_envs: int, steps: int, seed: int = 0) -> tuple
     return n * n_envs / wall, n * n_envs / cpu
 
 
+class Marks(Callback):
+    """(wall, CPU) times at every batch BenchMARL collects."""
+
+    def __init__(self):
+        super().__init__()
+        self.marks: list[tuple[float, float]] = []
+
+    def on_batch_collected(self, batch):
+        self.marks.append((time.perf_counter(), time.process_time()))
+
+
 def benchmarl_mappo(member: str, steps: int, threads: int) -> dict:
     """BenchMARL's MAPPO on a task: frames per second between the second and the last collected batch
     (so the first update, a warm-up, and the set-up are out), marked by a BenchMARL callback."""
-    from benchmarl.algorithms import MappoConfig
-    from benchmarl.experiment import Experiment, ExperimentConfig
-    from benchmarl.experiment.callback import Callback
-    from benchmarl.models.gru import GruConfig
-    from benchmarl.models.mlp import MlpConfig
-
-    from smaclite_dsr.benchmarl_task import SmacliteTask
-
-    class Marks(Callback):
-        def __init__(self):
-            super().__init__()
-            self.marks: list[tuple[float, float]] = []
-
-        def on_batch_collected(self, batch):
-            self.marks.append((time.perf_counter(), time.process_time()))
-
     torch.set_num_threads(threads)
     frames = 600
     iters = 2 + max(1, steps // frames)

@@ -105,15 +105,21 @@ def test_no_own_module_imported_inside_a_function():
     assert inside == []
 
 
+def _libraries(tree: ast.Module) -> set[str]:
+    """The top-level names of every library a module imports (anywhere in it)."""
+    libs = {a.name.split(".")[0] for node in ast.walk(tree) if isinstance(node, ast.Import) for a in node.names}
+    return libs | {(node.module or "").split(".")[0] for node in ast.walk(tree)
+                   if isinstance(node, ast.ImportFrom) and node.level == 0}
+
+
 def test_only_the_extras_adapters_import_torchrl_or_benchmarl():
     """The core package never imports TorchRL, tensordict or BenchMARL, nor the two modules that do (the
-    `torchrl` and `benchmarl` extras' adapters), so it runs without those extras installed."""
+    `torchrl` and `benchmarl` extras' adapters), so it runs without those extras installed; below the
+    nets layer only those two import torch."""
     extra_libs = set().union(*EXTRA_ADAPTERS.values())
     found = {}
     for name, tree in MODULES.items():
-        libs = {a.name.split(".")[0] for node in ast.walk(tree) if isinstance(node, ast.Import) for a in node.names}
-        libs |= {(node.module or "").split(".")[0] for node in ast.walk(tree)
-                 if isinstance(node, ast.ImportFrom) and node.level == 0}
+        libs = _libraries(tree)
         if libs & extra_libs:
             found[name] = libs & extra_libs
     assert found == {m: libs & EXTRA_ADAPTERS[m] for m, libs in found.items()}  # each only its own extra's
@@ -121,6 +127,9 @@ def test_only_the_extras_adapters_import_torchrl_or_benchmarl():
     users = {name for name, deps in _graph().items() for dep in deps if dep in EXTRA_ADAPTERS and name not in
              EXTRA_ADAPTERS}
     assert users == set()
+    below_nets = {n for n in MODULES if n != "smaclite_dsr" and _rank(n) < LAYERS.index("nets")}
+    torch_users = {n for n in below_nets if "torch" in _libraries(MODULES[n])}
+    assert torch_users == set(EXTRA_ADAPTERS)  # DESIGN.md: envs and sight know nothing of torch
 
 
 def test_the_front_door_loads_no_simulator_and_no_torch():

@@ -226,3 +226,21 @@ def test_benchmarl_experiment_runs_and_writes_its_outputs(algorithm, member, tas
     if task_config.get("dsr"):
         d = np.loadtxt(scalars / "collection_info_sight_range.csv", delimiter=",", ndmin=2)[:, 1]
         assert np.all((d >= 3) & (d <= 21))  # the mean d of a batch's episodes, chosen from {3, ..., 21}
+
+
+def test_the_docs_examples_run(tmp_path, monkeypatch):
+    """docs/environments.md's TorchRL and BenchMARL examples, as printed."""
+    _benchmarl()
+    from test_readme import DOCS, code_block
+
+    namespace: dict = {}
+    exec(compile(code_block(DOCS / "environments.md", "**The env**, for TorchRL users"), "docs env example", "exec"),
+         namespace)
+    assert namespace["rollout"].batch_size == (32, 150)
+    np.testing.assert_array_equal(namespace["env"].sight_range, [3.0] * 16 + [21.0] * 16)
+    monkeypatch.chdir(tmp_path)
+    exec(compile(code_block(DOCS / "environments.md", "## TorchRL and BenchMARL"), "docs BenchMARL example", "exec"),
+         namespace)
+    experiment = namespace["experiment"]
+    assert experiment.n_iters_performed == 3 and experiment.folder_name.parent == tmp_path
+    assert list(experiment.folder_name.glob("*.json"))
