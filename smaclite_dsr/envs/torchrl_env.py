@@ -207,8 +207,8 @@ class TorchRLEnv(EnvBase):
 
     def _step(self, tensordict: TensorDictBase) -> TensorDictBase:
         actions = tensordict.get((GROUP, "action"))
-        if actions.dtype not in (torch.int64, torch.int32) or actions.shape[-1:] != (self.n_agents,):
-            actions = actions.argmax(-1) if actions.shape[-1:] == (self.n_actions,) else actions.long()
+        if actions.ndim == 3:  # one-hot actions (n_envs, n_agents, n_actions), as some policies emit
+            actions = actions.argmax(-1)
         acts = actions.detach().cpu().numpy().astype(np.int64, copy=False)
         if self.replace_unavailable:
             acts = self._playable(acts)
