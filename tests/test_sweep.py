@@ -292,6 +292,64 @@ def test_ray_backend_runs_two_tiny_runs(tmp_path):
         ray.shutdown()
 
 
+def test_run_resources_are_a_ray_request_and_the_runs_threads_and_device():
+    from smaclite_dsr.experiments.ray_backend import check_fits, fitting_nodes
+    from smaclite_dsr.experiments.resources import RunResources
+    from smaclite_dsr.experiments.runner import build_config
+
+    cfg = build_config(RunSpec(LBF, "qmix", 0, 200, (("device", "cpu"),)))
+    assert RunResources().ray_options() == {"num_cpus": 1, "num_gpus": 0.0}
+    assert RunResources(4, 0.5).ray_options() == {"num_cpus": 4, "num_gpus": 0.5}  # two runs a GPU
+    assert (RunResources(3).apply(cfg).torch_threads, RunResources(3).apply(cfg).device) == (3, "cpu")
+    assert (RunResources(2, 1).apply(cfg).torch_threads, RunResources(2, 1).apply(cfg).device) == (2, "cuda")
+    for cpus, gpus, message in ((0, 0, "--cpus-per-run: expected a positive whole number of CPUs, got 0"),
+                                (1.5, 0, "--cpus-per-run: expected a positive whole number of CPUs, got 1.5"),
+                                (1, -1, "--gpus-per-run: expected 0, a fraction of one GPU or a whole number"),
+                                (1, 1.5, "--gpus-per-run: .* got 1.5")):
+        with pytest.raises(ConfigError, match=message):
+            RunResources(cpus, gpus)
+
+    def node(address, cpus, gpus=0, alive=True):
+        return {"NodeManagerAddress": address, "Alive": alive, "Resources": {"CPU": cpus, "GPU": gpus}}
+
+    nodes = [node("10.0.0.1", 0), node("10.0.0.2", 8, 1), node("10.0.0.3", 16, 4, alive=False)]
+    assert [n["NodeManagerAddress"] for n in fitting_nodes(RunResources(8, 1), nodes)] == ["10.0.0.2"]
+    check_fits(RunResources(2, 0.25), nodes, "10.0.0.1:6379")
+    with pytest.raises(ConfigError, match=re.escape(
+            "--cpus-per-run 4 --gpus-per-run 2: no node of the Ray cluster at 10.0.0.1:6379 has that much "
+            "(10.0.0.1: 0 CPU, 0 GPU; 10.0.0.2: 8 CPU, 1 GPU); ask for less, or start a node that has it")):
+        check_fits(RunResources(4, 2), nodes, "10.0.0.1:6379")  # the dead node's GPUs do not count
+
+
+def test_a_run_given_a_gpu_asks_torch_for_cuda(tmp_path):
+    """What a task given a GPU does, short of a GPU: its run picks `cuda`, which torch here refuses."""
+    import torch
+
+    from smaclite_dsr.experiments.resources import RunResources
+    from smaclite_dsr.experiments.runner import execute
+
+    if torch.cuda.is_available():
+        pytest.skip("a CUDA device is here: tests/test_cuda.py trains on it")
+    rec = execute(RunSpec(LBF, "qmix", 0, 200, tuple(TINY.items())), tmp_path, resources=RunResources(1, 1))
+    assert rec["state"] == "failed" and rec["error"] == ("ValueError: device 'cuda' asked for, but torch sees no "
+                                                         "CUDA device")
+
+
+@pytest.mark.parametrize("flags, message", [
+    (["--gpus-per-run", "1"], "--gpus-per-run 1: GPUs are a Ray resource (--backend ray); on the local pool, "
+                              "--set device=cuda trains every run on this machine's GPU"),
+    (["--set", "torch_threads=2"], "--set torch_threads: a sweep gives each run --cpus-per-run CPUs and as many "
+                                   "torch threads"),
+    (["--backend", "ray", "--retries", "-1"], "--retries: expected a whole number >= 0, got -1"),
+    (["--status-every", "0"], "--status-every: expected a positive number of seconds, got 0"),
+])
+def test_sweep_resource_flags_are_checked(tmp_path, capsys, flags, message):
+    path = write_file(tmp_path, f"groups: [{{scenarios: [{LBF}], trainers: [qmix], t_max: 200}}]")
+    assert cli_main(["sweep", str(path), "--out", str(tmp_path / "runs"), *flags]) == 2
+    assert capsys.readouterr().err.strip() == f"smaclite-train sweep: error: {message}"
+    assert not (tmp_path / "runs").exists()
+
+
 # ----- the report on runs with known numbers ----------------------------------------------------------
 def fake_run(root, scenario, method, seed, final, sight, metric, t_max=100, done=True):
     d = root / scenario / method / f"seed{seed}"

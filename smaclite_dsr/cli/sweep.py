@@ -36,7 +36,8 @@ def run(args: argparse.Namespace) -> int:
     for folder in plan_folders:
         plans.write_plan(folder, exp.plan_header(args.scale), [r.plan_entry() for r in chosen])
     records = run_all([r.spec for r in chosen], out, workers=args.workers, backend=args.backend,
-                      address=args.address, labels={r.name: f"#{r.index}" for r in chosen}, results=results)
+                      address=args.address, labels={r.name: f"#{r.index}" for r in chosen}, results=results,
+                      resources=args.resources, retries=args.retries, status_every=args.status_every)
     for folder in plan_folders:
         plans.record_results(folder, exp.name, records)
     print(f"{exp.name}: {summary_line(records)}", file=sys.stderr)

@@ -28,6 +28,8 @@ from __future__ import annotations
 import argparse
 
 from smaclite_dsr.experiments.experiment_file import load_experiment
+from smaclite_dsr.experiments.ray_backend import RETRIES
+from smaclite_dsr.experiments.resources import RunResources
 from smaclite_dsr.train.config import parse_set
 from smaclite_dsr.validate import ConfigError
 
@@ -48,13 +50,23 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--backend", choices=["local", "ray"], default="local",
                         help="local process pool (default) or a Ray cluster")
     parser.add_argument("--address", metavar="ADDR",
-                        help="Ray cluster address (e.g. auto, ray://host:10001); default: a local Ray instance")
+                        help="Ray cluster address (HEAD:6379, auto, ray://HEAD:10001); default: a local Ray instance")
+    parser.add_argument("--cpus-per-run", type=int, default=1, metavar="N",
+                        help="CPUs each run is given: a Ray task's request, and the run's torch threads (default 1)")
+    parser.add_argument("--gpus-per-run", type=float, default=0.0, metavar="G",
+                        help="GPUs each Ray task asks for (a fraction shares a GPU); above 0 the run trains on "
+                             "cuda (default 0)")
+    parser.add_argument("--retries", type=int, default=RETRIES, metavar="N",
+                        help=f"Ray: times a run whose node or worker is lost is retried, each retry continuing "
+                             f"from its last checkpoint (default {RETRIES})")
     parser.add_argument("--results", metavar="DIR",
                         help="a folder of runs' compact records (config, metrics, sight choices): a run whose record "
                              "is there counts as finished, and each run's record is copied there as it ends")
     parser.add_argument("--order", choices=["grid", "seed"], default="grid",
                         help="run order: the grid's (default), or seed by seed (seed 0 of every cell first), so a "
                              "sweep stopped part-way leaves its cells with equal seed counts")
+    parser.add_argument("--status-every", type=float, default=20.0, metavar="S",
+                        help="seconds between the lines that show each running run (per node on Ray; default 20)")
     parser.add_argument("--list", action="store_true", help="print the grid (index, state, name, t_max) and stop")
     parser.add_argument("--no-report", action="store_true", help="do not write the report at the end")
 
@@ -64,6 +76,18 @@ def check(args: argparse.Namespace) -> None:
     read and checked before the sweep loads torch: a mistake names the file and the field at once."""
     if args.seeds is not None and args.seeds < 1:
         raise ConfigError("--seeds must be positive")
+    args.resources = RunResources(args.cpus_per_run, args.gpus_per_run)
+    if args.backend == "local" and args.gpus_per_run:
+        raise ConfigError(f"--gpus-per-run {args.gpus_per_run:g}: GPUs are a Ray resource (--backend ray); on the "
+                          "local pool, --set device=cuda trains every run on this machine's GPU")
+    if not args.status_every > 0:
+        raise ConfigError(f"--status-every: expected a positive number of seconds, got {args.status_every:g}")
+    if args.retries < 0:
+        raise ConfigError(f"--retries: expected a whole number >= 0, got {args.retries}")
     exp = load_experiment(args.file)
     args.experiment = exp if args.seeds is None else exp.with_seeds(args.seeds)
     args.sets = parse_set(args.set)
+    threads = ["--set torch_threads"] if "torch_threads" in args.sets else []
+    threads += [f"{g.where}.overrides.torch_threads" for g in exp.groups if "torch_threads" in dict(g.overrides)]
+    if threads:
+        raise ConfigError(f"{threads[0]}: a sweep gives each run --cpus-per-run CPUs and as many torch threads")

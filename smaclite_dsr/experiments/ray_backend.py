@@ -1,23 +1,32 @@
 """The Ray backend of `run_all`: one training run per Ray task, every task writing its run folder
-under the shared output folder (`pip install smaclite-dsr[ray]`).
+under the shared output folder (`pip install smaclite-dsr[ray]`; docs/experiments.md, "On a cluster").
 
-    smaclite-train sweep experiments/paper-table1.yaml --backend ray --address auto --out /shared/runs
+    smaclite-train sweep experiments/paper-table1.yaml --backend ray --address HEAD:6379 --out /shared/runs
 
 - `address` None starts a local Ray instance (or uses the one this process already started);
-  `auto` or `ray://host:10001` joins a cluster. On a cluster, OUT must be a folder every node sees
-  at the same path (NFS, a mounted bucket) and the package must be installed on every node.
-- A task is `runner.execute` (1 CPU, one torch thread): it skips a finished run, continues a partial
-  one from its checkpoint and reports a failure as a record, so a node lost mid-run is retried by Ray
-  and the retry continues from the run's last checkpoint.
-- Results come back in the specs' order, like the local pool's.
+  `HOST:PORT`, `auto` or `ray://host:10001` joins a cluster. On a cluster, OUT must be a folder every
+  node sees at the same path (NFS, a mounted bucket) and the package must be installed on every node.
+- A task asks for its `RunResources` (`--cpus-per-run`, `--gpus-per-run`); a request that no node of
+  the cluster could meet is refused before anything is submitted (Ray would hold it forever).
+- A task is `runner.execute`: it skips a finished run, continues a partial one from its checkpoint and
+  reports a failure as a record. A task whose worker or node dies is retried by Ray (`retries` times)
+  on any node, and the retry continues from the run's last checkpoint; one whose retries are spent is
+  recorded as failed with Ray's reason, and its checkpoints stay for the next sweep.
+- Each task says on which node it starts (to a queue on the driver's node), so the progress lines
+  show the runs of each node, and a retry where it went.
+- Results come back in the specs' order, like the local pool's. Nothing outlives the driver: a driver
+  stopped and started again submits afresh, and finished runs are skipped, partial ones continued.
 """
 from __future__ import annotations
 
+import time
 from dataclasses import asdict
 from pathlib import Path
 from typing import Any, Callable
 
+from smaclite_dsr.experiments.resources import RunResources
 from smaclite_dsr.experiments.runs import RunSpec, SweepProgress
+from smaclite_dsr.validate import ConfigError
 
 RETRIES = 2
 """Ray retries of a task whose worker or node died (a retry continues from the run's checkpoint)."""
@@ -32,11 +41,74 @@ def _import_ray():
     return ray
 
 
+def _task(execute: Callable[..., dict[str, Any]], spec: dict, out: str, results: str | None, resources: dict,
+          queue, index: int) -> dict[str, Any]:
+    """One run on a Ray worker: say where it starts (progress only: a lost queue never fails the run),
+    then run it."""
+    import ray
+
+    try:
+        queue.put_nowait((index, ray.get_runtime_context().get_node_id()))
+    except Exception:  # noqa: BLE001
+        pass
+    return execute(spec, out, results, resources)
+
+
+def fitting_nodes(resources: RunResources, nodes: list[dict]) -> list[dict]:
+    """The alive nodes (as `ray.nodes()` lists them) whose totals can hold one task of `resources`."""
+    return [n for n in nodes if n.get("Alive") and n["Resources"].get("CPU", 0) >= resources.cpus
+            and n["Resources"].get("GPU", 0) >= resources.gpus]
+
+
+def check_fits(resources: RunResources, nodes: list[dict], address: str | None) -> None:
+    if not fitting_nodes(resources, nodes):
+        have = "; ".join(f"{n['NodeManagerAddress']}: {n['Resources'].get('CPU', 0):g} CPU, "
+                         f"{n['Resources'].get('GPU', 0):g} GPU" for n in nodes if n.get("Alive"))
+        raise ConfigError(f"--cpus-per-run {resources.cpus} --gpus-per-run {resources.gpus:g}: no node of the Ray "
+                          f"cluster at {address or 'this machine'} has that much ({have or 'no nodes'}); ask for "
+                          "less, or start a node that has it")
+
+
+class _Nodes:
+    """Node ids to short labels, '<address>/<first 6 hex of the id>' (several nodes may share an address)."""
+
+    def __init__(self, ray):
+        self.ray, self.labels = ray, {}
+
+    def label(self, node_id: str) -> str:
+        if node_id not in self.labels:
+            for n in self.ray.nodes():
+                self.labels[n["NodeID"]] = f"{n.get('NodeName') or n['NodeManagerAddress']}/{n['NodeID'][:6]}"
+        return self.labels.get(node_id, node_id[:6])
+
+
+def _start_queue(ray):
+    """A queue for the tasks' 'started on node X' notes, held by an actor on the driver's node (so losing
+    a worker node loses no notes) that takes no CPU from the runs."""
+    from ray.util.queue import Queue
+    from ray.util.scheduling_strategies import NodeAffinitySchedulingStrategy
+
+    here = NodeAffinitySchedulingStrategy(ray.get_runtime_context().get_node_id(), soft=True)
+    return Queue(actor_options={"num_cpus": 0, "scheduling_strategy": here})
+
+
+def _drain(queue) -> list[tuple[int, str]]:
+    try:
+        n = queue.qsize()
+        return queue.get_nowait_batch(n) if n else []
+    except Exception:  # noqa: BLE001 - the queue's actor lost: only the progress lines lose their nodes
+        return []
+
+
 def run_on_ray(specs: list[RunSpec], out: str | Path, address: str | None, progress: SweepProgress,
-               execute: Callable[..., dict[str, Any]], results: str | Path | None = None) -> list[dict[str, Any]]:
-    """Run every spec as its own Ray task, `execute(spec_dict, out, results)` (the runner's
-    `execute_dict`); returns one record per spec, in the specs' order."""
+               execute: Callable[..., dict[str, Any]], results: str | Path | None = None,
+               resources: RunResources | None = None, retries: int = RETRIES) -> list[dict[str, Any]]:
+    """Run every spec as its own Ray task, `execute(spec_dict, out, results, resources_dict)` (the
+    runner's `execute_dict`); returns one record per spec, in the specs' order."""
     ray = _import_ray()
+    resources = resources or RunResources()
+    if retries < 0:
+        raise ConfigError(f"--retries: expected a whole number >= 0, got {retries}")
     started_here = False
     if not ray.is_initialized():
         kwargs: dict[str, Any] = {"address": address} if address else {}
@@ -45,27 +117,53 @@ def run_on_ray(specs: list[RunSpec], out: str | Path, address: str | None, progr
         started_here = True
     out = str(Path(out).resolve())  # the tasks' working folders differ from this one's
     results = None if results is None else str(Path(results).resolve())
-    task = ray.remote(num_cpus=1, max_retries=RETRIES)(execute)
+    waiting: list = []
     try:
+        check_fits(resources, ray.nodes(), address)
+        queue = _start_queue(ray)
+        nodes = _Nodes(ray)
+        task = ray.remote(max_retries=retries, **resources.ray_options())(_task)
         refs = {}
         for i, spec in enumerate(specs):
-            progress.start(spec, "queued")  # Ray starts it when a CPU is free
-            refs[task.remote(asdict(spec), out, results)] = i
+            progress.start(spec, "queued")  # Ray starts it when a node has the resources free
+            refs[task.options(name=spec.name).remote(execute, asdict(spec), out, results, asdict(resources),
+                                                     queue, i)] = i
         records: dict[int, dict[str, Any]] = {}
+        where: dict[int, str] = {}  # a started run's node, until it ends
         waiting = list(refs)
+        last_line = time.time()
         while waiting:
-            ready, waiting = ray.wait(waiting, num_returns=1)
+            ready, waiting = ray.wait(waiting, num_returns=1, timeout=1.0)
+            for i, node_id in _drain(queue):
+                if i in records:
+                    continue
+                verb = "retry" if i in where else "start"  # a second start: its first node or worker was lost
+                where[i] = nodes.label(node_id)
+                progress.start(specs[i], verb, where=where[i])
             for ref in ready:
                 i = refs[ref]
                 try:
                     rec = ray.get(ref)
                 except Exception as exc:  # noqa: BLE001 - a task lost for good (its retries spent)
+                    reason = (str(exc).strip().splitlines() or [""])[0]
                     rec = {"run": specs[i].name, "run_dir": str(specs[i].run_dir(out)), "state": "failed",
-                           "error": f"Ray task failed: {type(exc).__name__}: {exc}", "seconds": 0.0}
+                           "error": f"Ray task lost ({retries} retries spent): {type(exc).__name__}: {reason}",
+                           "seconds": 0.0}
                 records[i] = rec
+                where.pop(i, None)
                 progress.end(specs[i], rec)
+            if time.time() - last_line >= progress.every_s and where:
+                progress.running_on_nodes({i_: (specs[i_], node) for i_, node in where.items()},
+                                          queued=len(waiting) - len(where))
+                last_line = time.time()
         return [records[i] for i in range(len(specs))]
+    except BaseException:
+        for ref in waiting:  # stopped (Ctrl-C) or broken: stop the runs still going; their checkpoints stay
+            try:
+                ray.cancel(ref, force=True)
+            except Exception:  # noqa: BLE001
+                pass
+        raise
     finally:
         if started_here:
             ray.shutdown()
-

@@ -4,9 +4,10 @@ and lives in OUT/<scenario>/<method>/seed<k>/.
 - a finished run (its `done.json` records a t_max at least the one asked for) is skipped;
 - a run killed mid-way (a `checkpoints/resume_<step>.pt`) continues from its last intact checkpoint;
 - a run that raises is reported with its error, and the others go on.
-The default backend is local processes (one `spawn`ed process per run, one torch thread each; a
-worker killed from outside fails only its own run); `ray` runs one training run per Ray task against
-a shared output folder (`pip install smaclite-dsr[ray]`).
+The default backend is local processes (one `spawn`ed process per run, as many torch threads as the
+run's `RunResources` give it CPUs; a worker killed from outside fails only its own run); `ray` runs one
+training run per Ray task, on any node of a cluster, against a shared output folder
+(`pip install smaclite-dsr[ray]`).
 """
 from __future__ import annotations
 
@@ -24,14 +25,16 @@ from typing import Any, Iterable
 
 from smaclite_dsr.envs.combat import kernel_cache
 from smaclite_dsr.experiments.methods import agent_unit_types, parse_method
-from smaclite_dsr.experiments.ray_backend import run_on_ray
+from smaclite_dsr.experiments.ray_backend import RETRIES, run_on_ray
 from smaclite_dsr.experiments.records import DONE_FILE, copy_record, is_finished
+from smaclite_dsr.experiments.resources import RunResources
 from smaclite_dsr.experiments.runs import RunSpec, SweepProgress, run_state
 from smaclite_dsr.scenario import load_scenario
 from smaclite_dsr.train import config as config_mod
 from smaclite_dsr.train import files
 from smaclite_dsr.train.loop import resolve_sight, train
 from smaclite_dsr.train.run_lock import check_free
+from smaclite_dsr.validate import ConfigError
 
 
 def _kind(scenario: str) -> str:
@@ -54,10 +57,12 @@ def build_config(spec: RunSpec):
     return resolve_sight(cfg)
 
 
-def execute(spec: RunSpec, out: str | Path, results: str | Path | None = None) -> dict[str, Any]:
+def execute(spec: RunSpec, out: str | Path, results: str | Path | None = None,
+            resources: RunResources | None = None) -> dict[str, Any]:
     """Run (or continue, or skip) one training run; never raises: failures come back as a record.
     With `results`, a run whose record is there is skipped, and a finished run's record is copied there
-    (`experiments.records`)."""
+    (`experiments.records`). With `resources`, the run trains with their threads and device (a resumed
+    run with those of the task that resumes it)."""
     t0 = time.time()
     run_dir = spec.run_dir(out)
     record: dict[str, Any] = {"run": spec.name, "run_dir": str(run_dir)}
@@ -73,6 +78,8 @@ def execute(spec: RunSpec, out: str | Path, results: str | Path | None = None) -
             cfg = build_config(spec)
             if run_dir.exists():
                 shutil.rmtree(run_dir)  # a run that died before its first checkpoint starts over
+        if resources is not None:
+            cfg = resources.apply(cfg)
         result = train(cfg, run_dir, resume=state == "partial", progress=False)
         files.write_atomic([(run_dir / DONE_FILE,
                              json.dumps({"t_max": spec.t_max, "result": result}, indent=1).encode())])
@@ -94,20 +101,28 @@ def keep_record(spec: RunSpec, out: str | Path, results: str | Path | None) -> N
         copy_record(spec.run_dir(out), spec.run_dir(results))
 
 
-def execute_dict(spec: dict, out: str, results: str | None = None) -> dict[str, Any]:
-    return execute(RunSpec(**{**spec, "sets": tuple(tuple(p) for p in spec["sets"])}), out, results)
+def execute_dict(spec: dict, out: str, results: str | None = None, resources: dict | None = None) -> dict[str, Any]:
+    """`execute` on plain values, as a worker process or a Ray task receives them."""
+    return execute(RunSpec(**{**spec, "sets": tuple(tuple(p) for p in spec["sets"])}), out, results,
+                   None if resources is None else RunResources(**resources))
 
 
 def run_all(specs: Iterable[RunSpec], out: str | Path, workers: int | None = None, backend: str = "local",
             address: str | None = None, stream=None, labels: dict[str, str] | None = None,
-            results: str | Path | None = None) -> list[dict[str, Any]]:
+            results: str | Path | None = None, resources: RunResources | None = None,
+            retries: int = RETRIES, status_every: float = 20.0) -> list[dict[str, Any]]:
     """Run every spec (skipping finished ones, continuing partial ones); returns one record per spec,
     in the specs' order. `labels`: run name -> a label for its progress lines (a sweep's index).
-    `results`: a folder of records (see `execute`)."""
+    `results`: a folder of records (see `execute`). `resources`: what each run is given (None: each
+    trains as its config says, the local pool running the CPU count at a time). `retries`: Ray's retries
+    of a run whose node or worker was lost. `status_every`: seconds between the lines of running runs."""
     specs = list(specs)
     if backend not in ("local", "ray"):
         raise ValueError(f"backend must be 'local' or 'ray', got {backend!r}")
-    progress = SweepProgress(specs, out, stream, labels, results=results)
+    if backend == "local" and resources is not None and resources.gpus:
+        raise ConfigError(f"--gpus-per-run {resources.gpus:g}: GPUs are a Ray resource (--backend ray); on the "
+                          "local pool, --set device=cuda trains every run on this machine's GPU")
+    progress = SweepProgress(specs, out, stream, labels, every_s=status_every, results=results)
     if backend == "local" and any(_kind(scenario) in kernel_cache.KINDS for scenario in {s.scenario for s in specs}):
         # once here, so the workers load the cache rather than each compile
         kernel_cache.compile_with_notice(progress.stream)
@@ -120,16 +135,18 @@ def run_all(specs: Iterable[RunSpec], out: str | Path, workers: int | None = Non
     pending = [(i, spec) for i, spec in enumerate(specs) if i not in records]
     if backend == "ray" and pending:
         for (i, _), rec in zip(pending, run_on_ray([spec for _, spec in pending], out, address, progress,
-                                                   execute_dict, results)):
+                                                   execute_dict, results, resources, retries)):
             records[i] = rec
     if backend == "local" and pending:
-        _run_local(specs, pending, records, out, max(1, workers or os.cpu_count() or 1), progress, results)
+        cpus = resources.cpus if resources is not None else 1
+        _run_local(specs, pending, records, out, max(1, workers or (os.cpu_count() or 1) // cpus), progress,
+                   results, resources)
     return [records[i] for i in range(len(specs))]
 
 
-def _worker(spec: dict, out: str, results: str | None, conn) -> None:
+def _worker(spec: dict, out: str, results: str | None, resources: dict | None, conn) -> None:
     """A run in its own process: its record goes back through `conn` (a pipe only it writes)."""
-    conn.send(execute_dict(spec, out, results))
+    conn.send(execute_dict(spec, out, results, resources))
     conn.close()
 
 
@@ -144,7 +161,8 @@ def _died(code: int | None) -> str:
 
 
 def _run_local(specs: list[RunSpec], pending: list[tuple[int, RunSpec]], records: dict[int, dict[str, Any]],
-               out: str | Path, workers: int, progress: SweepProgress, results_dir: str | Path | None = None) -> None:
+               out: str | Path, workers: int, progress: SweepProgress, results_dir: str | Path | None = None,
+               resources: RunResources | None = None) -> None:
     """At most `workers` runs at a time, each in its own `spawn`ed process with its own pipe. A process
     that dies without a record (kill -9, out of memory) fails only its own run (its checkpoints stay:
     the next sweep continues it); the others run on. (A `ProcessPoolExecutor` breaks as a whole and
@@ -158,7 +176,8 @@ def _run_local(specs: list[RunSpec], pending: list[tuple[int, RunSpec]], records
                 i, spec = pending.pop(0)
                 reader, writer = ctx.Pipe(duplex=False)
                 proc = ctx.Process(target=_worker, args=(asdict(spec), str(out),
-                                                         None if results_dir is None else str(results_dir), writer),
+                                                         None if results_dir is None else str(results_dir),
+                                                         None if resources is None else asdict(resources), writer),
                                    daemon=False)
                 progress.start(spec)
                 proc.start()

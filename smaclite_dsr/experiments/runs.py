@@ -84,8 +84,20 @@ class SweepProgress:
     def label(self, spec: RunSpec) -> str:
         return f"{self.labels[spec.name]} " if spec.name in self.labels else ""
 
-    def start(self, spec: RunSpec, verb: str = "start") -> None:
-        print(f"[{self.finished}/{self.total}] {verb} {self.label(spec)}{spec.name} "
+    def running_on_nodes(self, running: dict[int, tuple[RunSpec, str]], queued: int = 0) -> None:
+        """Ray's form of `running`: the running runs grouped by the node each runs on."""
+        by_node: dict[str, list[RunSpec]] = {}
+        for spec, node in running.values():
+            by_node.setdefault(node, []).append(spec)
+        parts = [f"node {node}: " + ", ".join(f"{self.label(s)}{s.name} {live_status(s.run_dir(self.out), s.t_max)}"
+                                               for s in specs) for node, specs in sorted(by_node.items())]
+        print(f"[{self.finished}/{self.total}] running on {len(by_node)} node{'s' if len(by_node) != 1 else ''}, "
+              f"{queued} queued: " + " | ".join(parts), file=self.stream, flush=True)
+
+    def start(self, spec: RunSpec, verb: str = "start", where: str | None = None) -> None:
+        """`where`: the node a Ray task started on."""
+        on = f" on node {where}" if where else ""
+        print(f"[{self.finished}/{self.total}] {verb} {self.label(spec)}{spec.name}{on} "
               f"({run_state(spec, self.out, self.results)}, "
               f"t_max {spec.t_max:,})",
               file=self.stream, flush=True)

@@ -148,8 +148,13 @@ def _in_range(index: int, part: str) -> bool:
     return int(lo) <= index <= int(hi or lo)
 
 
+RESUMABLE = ("t_max", "torch_threads", "device")
+"""Settings a continued run takes from the sweep that continues it (its budget; its threads and device,
+from the resources its task is given), so no drift."""
+
+
 def config_drift(spec: RunSpec, out: str | Path) -> list[str]:
-    """Settings in which an existing run folder differs from what the sweep asks for (t_max aside):
+    """Settings in which an existing run folder differs from what the sweep asks for (RESUMABLE aside):
     such a run is kept (skipped or continued) as it is, so say so."""
     run_dir = spec.run_dir(out)
     if not (run_dir / "config.yaml").is_file():
@@ -161,7 +166,7 @@ def config_drift(spec: RunSpec, out: str | Path) -> list[str]:
         return []
     diffs = []
     for key in sorted(set(old) | set(new)):
-        if key == "t_max" or old.get(key) == new.get(key):
+        if key in RESUMABLE or old.get(key) == new.get(key):
             continue
         diffs.append(f"{key}: {old.get(key)!r} there, {new.get(key)!r} asked")
     return diffs
