@@ -28,8 +28,7 @@ from __future__ import annotations
 import argparse
 
 from smaclite_dsr.experiments.experiment_file import load_experiment
-from smaclite_dsr.experiments.ray_backend import RETRIES
-from smaclite_dsr.experiments.resources import RunResources
+from smaclite_dsr.experiments.resources import RETRIES, RunResources
 from smaclite_dsr.train.config import parse_set
 from smaclite_dsr.validate import ConfigError
 

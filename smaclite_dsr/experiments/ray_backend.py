@@ -24,12 +24,9 @@ from dataclasses import asdict
 from pathlib import Path
 from typing import Any, Callable
 
-from smaclite_dsr.experiments.resources import RunResources
+from smaclite_dsr.experiments.resources import RETRIES, RunResources
 from smaclite_dsr.experiments.runs import RunSpec, SweepProgress
 from smaclite_dsr.validate import ConfigError
-
-RETRIES = 2
-"""Ray retries of a task whose worker or node died (a retry continues from the run's checkpoint)."""
 
 
 def _import_ray():

@@ -13,6 +13,9 @@ from dataclasses import dataclass
 from smaclite_dsr.train.config import replace
 from smaclite_dsr.validate import ConfigError
 
+RETRIES = 2
+"""Ray's retries of a task whose worker or node died (each retry continues from the run's checkpoint)."""
+
 
 @dataclass(frozen=True)
 class RunResources:

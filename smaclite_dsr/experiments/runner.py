@@ -25,9 +25,9 @@ from typing import Any, Iterable
 
 from smaclite_dsr.envs.combat import kernel_cache
 from smaclite_dsr.experiments.methods import agent_unit_types, parse_method
-from smaclite_dsr.experiments.ray_backend import RETRIES, run_on_ray
+from smaclite_dsr.experiments.ray_backend import run_on_ray
 from smaclite_dsr.experiments.records import DONE_FILE, copy_record, is_finished
-from smaclite_dsr.experiments.resources import RunResources
+from smaclite_dsr.experiments.resources import RETRIES, RunResources
 from smaclite_dsr.experiments.runs import RunSpec, SweepProgress, run_state
 from smaclite_dsr.scenario import load_scenario
 from smaclite_dsr.train import config as config_mod
