@@ -12,7 +12,7 @@ under the shared output folder (`pip install smaclite-dsr[ray]`; docs/experiment
   reports a failure as a record. A task whose worker or node dies is retried by Ray (`retries` times)
   on any node, and the retry continues from the run's last checkpoint; one whose retries are spent is
   recorded as failed with Ray's reason, and its checkpoints stay for the next sweep.
-- Each task says on which node it starts (to a queue on the driver's node), so the progress lines
+- Each task says on which node it starts (to a queue held on the head), so the progress lines
   show the runs of each node, and a retry where it went.
 - Results come back in the specs' order, like the local pool's. Nothing outlives the driver: a driver
   stopped and started again submits afresh, and finished runs are skipped, partial ones continued.
@@ -79,14 +79,19 @@ class _Nodes:
         return self.labels.get(node_id, node_id[:6])
 
 
-def _start_queue(ray):
-    """A queue for the tasks' 'started on node X' notes, held by an actor on the driver's node (so losing
-    a worker node loses no notes) that takes no CPU from the runs."""
+HEAD_RESOURCE = "node:__internal_head__"
+"""The resource Ray gives the head node alone."""
+
+
+def _start_queue(ray, nodes: list[dict]):
+    """A queue for the tasks' 'started on node X' notes, held by an actor that takes no CPU from the runs,
+    on the head (whose loss ends the sweep anyway), so that losing a worker node loses no notes."""
     from ray.util.queue import Queue
     from ray.util.scheduling_strategies import NodeAffinitySchedulingStrategy
 
-    here = NodeAffinitySchedulingStrategy(ray.get_runtime_context().get_node_id(), soft=True)
-    return Queue(actor_options={"num_cpus": 0, "scheduling_strategy": here})
+    heads = [n["NodeID"] for n in nodes if n.get("Alive") and HEAD_RESOURCE in n["Resources"]]
+    head = heads[0] if heads else ray.get_runtime_context().get_node_id()
+    return Queue(actor_options={"num_cpus": 0, "scheduling_strategy": NodeAffinitySchedulingStrategy(head, soft=True)})
 
 
 def _drain(queue) -> list[tuple[int, str]]:
@@ -116,8 +121,9 @@ def run_on_ray(specs: list[RunSpec], out: str | Path, address: str | None, progr
     results = None if results is None else str(Path(results).resolve())
     waiting: list = []
     try:
-        check_fits(resources, ray.nodes(), address)
-        queue = _start_queue(ray)
+        cluster = ray.nodes()
+        check_fits(resources, cluster, address)
+        queue = _start_queue(ray, cluster)
         nodes = _Nodes(ray)
         task = ray.remote(max_retries=retries, **resources.ray_options())(_task)
         refs = {}
