@@ -321,6 +321,21 @@ def test_run_resources_are_a_ray_request_and_the_runs_threads_and_device():
         check_fits(RunResources(4, 2), nodes, "10.0.0.1:6379")  # the dead node's GPUs do not count
 
 
+def test_a_lock_left_by_a_machine_no_longer_in_the_cluster_is_cleared_for_the_retry(tmp_path):
+    """The run lock cannot tell whether a process on another host lives; a Ray retry can: a holder whose
+    host is no live node's is a lost node's run."""
+    import socket
+
+    from smaclite_dsr.experiments.ray_backend import clear_lost_lock
+
+    lock = tmp_path / "run.lock"
+    for host, alive, cleared in (("lost-host", {"node-2"}, True), ("node-2", {"node-2"}, False),
+                                 (socket.gethostname(), set(), False)):  # this host's pids: the lock's own check
+        lock.write_text(json.dumps({"pid": 12345, "host": host, "started": 0.0, "command": "x"}))
+        assert clear_lost_lock(tmp_path, alive) == cleared and lock.exists() != cleared
+    assert not clear_lost_lock(tmp_path / "no-run", set())
+
+
 def test_a_run_given_a_gpu_asks_torch_for_cuda(tmp_path):
     """What a task given a GPU does, short of a GPU: its run picks `cuda`, which torch here refuses."""
     import torch

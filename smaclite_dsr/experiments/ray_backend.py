@@ -9,9 +9,11 @@ under the shared output folder (`pip install smaclite-dsr[ray]`; docs/experiment
 - A task asks for its `RunResources` (`--cpus-per-run`, `--gpus-per-run`); a request that no node of
   the cluster could meet is refused before anything is submitted (Ray would hold it forever).
 - A task is `runner.execute`: it skips a finished run, continues a partial one from its checkpoint and
-  reports a failure as a record. A task whose worker or node dies is retried by Ray (`retries` times)
-  on any node, and the retry continues from the run's last checkpoint; one whose retries are spent is
-  recorded as failed with Ray's reason, and its checkpoints stay for the next sweep.
+  reports a failure as a record. Before it, a run lock held on a machine that is no node of the
+  cluster any more is cleared (`clear_lost_lock`: the lock alone cannot see another host's processes).
+  A task whose worker or node dies is retried by Ray (`retries` times) on any node, and the retry
+  continues from the run's last checkpoint; one whose retries are spent is recorded as failed with
+  Ray's reason, and its checkpoints stay for the next sweep.
 - Each task says on which node it starts (to a queue held on the head), so the progress lines
   show the runs of each node, and a retry where it went.
 - Results come back in the specs' order, like the local pool's. Nothing outlives the driver: a driver
@@ -19,6 +21,7 @@ under the shared output folder (`pip install smaclite-dsr[ray]`; docs/experiment
 """
 from __future__ import annotations
 
+import socket
 import time
 from dataclasses import asdict
 from pathlib import Path
@@ -26,6 +29,7 @@ from typing import Any, Callable
 
 from smaclite_dsr.experiments.resources import RETRIES, RunResources
 from smaclite_dsr.experiments.runs import RunSpec, SweepProgress
+from smaclite_dsr.train.run_lock import LOCK_FILE, read_holder
 from smaclite_dsr.validate import ConfigError
 
 
@@ -48,7 +52,24 @@ def _task(execute: Callable[..., dict[str, Any]], spec: dict, out: str, results:
         queue.put_nowait((index, ray.get_runtime_context().get_node_id()))
     except Exception:  # noqa: BLE001
         pass
+    try:
+        hosts = {n.get("NodeManagerHostname") for n in ray.nodes() if n.get("Alive")}
+        run_dir = RunSpec(**{**spec, "sets": tuple(tuple(p) for p in spec["sets"])}).run_dir(out)
+        clear_lost_lock(run_dir, hosts)
+    except Exception:  # noqa: BLE001 - the run's own lock check still speaks
+        pass
     return execute(spec, out, results, resources)
+
+
+def clear_lost_lock(run_dir: Path, alive_hosts: set[str]) -> bool:
+    """Remove the run's lock if a process on another machine holds it and that machine is no node of
+    the cluster any more (a lost node's run, retried here): the run lock cannot see whether a process
+    on another host lives, and would otherwise refuse the retry. Returns whether it removed one."""
+    holder = read_holder(run_dir)
+    if not holder or holder.get("host") in (socket.gethostname(), None) or holder.get("host") in alive_hosts:
+        return False
+    (Path(run_dir) / LOCK_FILE).unlink(missing_ok=True)
+    return True
 
 
 def fitting_nodes(resources: RunResources, nodes: list[dict]) -> list[dict]:
