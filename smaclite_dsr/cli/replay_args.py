@@ -13,7 +13,7 @@ import argparse
 from smaclite_dsr.paths import check_replay_path
 from smaclite_dsr.scenario import load_scenario
 
-POLICY_NAMES = ("focus_fire", "random", "stop")
+POLICY_NAMES = ("attack_nearest", "focus_fire", "kite", "random", "stop")
 """The scripted policies of `envs.policies.POLICIES` (named here so that -h loads no simulator)."""
 
 
