@@ -11,7 +11,8 @@ the drivers entered into it (`nsenter`). Ray takes 127.0.0.1 there as every node
 the machine's own network it would replace 127.0.0.1 by the routable address and listen on all
 interfaces; and the namespace's own ports keep the test cluster apart from any other Ray on the
 machine. Each test starts and stops its cluster, bounds every wait, and kills what it started even
-when it fails. `pytest -m "not cluster"` leaves the two cluster tests out.
+when it fails. They run only when asked: `python -m pytest -n 0 -m cluster tests/test_cluster.py` (the
+default `-m 'not cluster'` in pyproject.toml leaves them out).
 """
 import json
 import os
@@ -213,9 +214,9 @@ seeds: 1
 overrides: {TINY}
 groups:
   - {{name: short, scenarios: [{LBF}], trainers: [qmix], variants: [sight=4], t_max: 100}}
-  - {{name: long, scenarios: [{LBF}], trainers: [vdn], variants: [sight=4+dsr], t_max: 400}}
+  - {{name: long, scenarios: [{LBF}], trainers: [vdn], variants: [sight=4+dsr], t_max: 10000}}
 """
-SHORT, LONG = RunSpec(LBF, "qmix+sight=4", 0, 100), RunSpec(LBF, "vdn+sight=4+dsr", 0, 400)
+SHORT, LONG = RunSpec(LBF, "qmix+sight=4", 0, 100), RunSpec(LBF, "vdn+sight=4+dsr", 0, 10000)
 
 
 @pytest.fixture(scope="module")
