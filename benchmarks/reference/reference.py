@@ -62,6 +62,24 @@ def reference_python() -> Path | None:
     return python if python.is_file() else None
 
 
+def require_python() -> Path:
+    python = reference_python()
+    if python is None:
+        raise SystemExit(f"no reference venv at {venv_dir()}: run `python {Path(__file__).name} setup` first")
+    return python
+
+
+def write_params(m: "Mapping", work: Path) -> Path:
+    """The reference's config dict for pymarl_side.py's `train`, in `work` (its sacred results go there too)."""
+    # env_args inside algo_args: sacred refuses a key on its command line (`with env_args.sight=8`) that
+    # gymma.yaml does not have, but takes it as part of the config dict
+    params = {"config": m.base, "env-config": "gymma", "algo_args": {**m.algo, "env_args": m.env},
+              "results_dir": str(work)}
+    path = work / "params.json"
+    path.write_text(json.dumps(params, indent=1))
+    return path
+
+
 def setup() -> None:
     venv = venv_dir()
     start = time.time()
@@ -259,22 +277,16 @@ def record(cfg, run_dir: Path) -> None:
 
 
 def run(cfg, out: Path) -> Path:
-    python = reference_python()
-    if python is None:
-        raise SystemExit(f"no reference venv at {venv_dir()}: run `python {Path(__file__).name} setup` first")
+    python = require_python()
     m = map_config(cfg)
     print_mapping(m)
     run_dir = run_dir_of(cfg, out)
     work = run_dir / "reference"
     work.mkdir(parents=True, exist_ok=True)
-    # env_args inside algo_args: sacred refuses a key on its command line (`with env_args.sight=8`) that
-    # gymma.yaml does not have, but takes it as part of the config dict
-    params = {"config": m.base, "env-config": "gymma", "algo_args": {**m.algo, "env_args": m.env},
-              "results_dir": str(work)}
-    (work / "params.json").write_text(json.dumps(params, indent=1))
+    params = write_params(m, work)
     start = time.time()
     with open(work / "stdout.log", "w") as log:
-        subprocess.run([str(python), str(HERE / "pymarl_side.py"), "train", str(work / "params.json")],
+        subprocess.run([str(python), str(HERE / "pymarl_side.py"), "train", str(params)],
                        stdout=log, stderr=subprocess.STDOUT, check=True, env={**os.environ, "OMP_NUM_THREADS": "1"})
     record_from_sacred(newest_info(run_dir), run_dir, cfg, m)
     seconds = time.time() - start
@@ -287,9 +299,7 @@ def bench(cfg, steps: int, out: Path) -> None:
     """Env steps per second of this package's run and the reference's on the same config for `steps`
     steps (updates and test points included), started together and each pinned to its own core, so
     that both see the same machine."""
-    python = reference_python()
-    if python is None:
-        raise SystemExit(f"no reference venv at {venv_dir()}: run `python {Path(__file__).name} setup` first")
+    python = require_python()
     import dataclasses
     import shutil
 
@@ -298,9 +308,7 @@ def bench(cfg, steps: int, out: Path) -> None:
     out = out / f"bench-{time.strftime('%Y%m%d-%H%M%S')}"
     work = out / "reference"
     work.mkdir(parents=True)
-    params = {"config": m.base, "env-config": "gymma", "algo_args": {**m.algo, "env_args": m.env},
-              "results_dir": str(work)}
-    (work / "params.json").write_text(json.dumps(params))
+    params = write_params(m, work)
     sets = [f"{k}={v}" for k, v in (("test_interval", cfg.test_interval), ("test_episodes", cfg.test_episodes),
                                      ("timeout_as_terminal", str(cfg.timeout_as_terminal).lower()))]
     sets += [f"env_args.{k}={v}" for k, v in cfg.env_args.items()]
@@ -308,7 +316,7 @@ def bench(cfg, steps: int, out: Path) -> None:
             "--t-max", str(steps), "--sight", f"{cfg.sight.ranges[0]:g}", "--out", str(out / "ours"), "--no-progress"]
     for item in sets:
         ours += ["--set", item]
-    theirs = [str(python), str(HERE / "pymarl_side.py"), "train", str(work / "params.json")]
+    theirs = [str(python), str(HERE / "pymarl_side.py"), "train", str(params)]
     env = {**os.environ, "OMP_NUM_THREADS": "1"}
     cores = sorted(os.sched_getaffinity(0))
     pin = (lambda c, cmd: ["taskset", "-c", str(c), *cmd]) if shutil.which("taskset") and len(cores) >= 2 else \
@@ -319,12 +327,15 @@ def bench(cfg, steps: int, out: Path) -> None:
         log = open(out / f"{name}.log", "w")
         proc = subprocess.Popen(pin(core, cmd), stdout=log, stderr=subprocess.STDOUT, env=env)
         procs[name] = (proc, log, time.time())
-    seconds = {}
-    for name, (proc, log, t0) in procs.items():
-        if proc.wait() != 0:
-            raise SystemExit(f"{name} failed: see {out / (name + '.log')}")
-        seconds[name] = time.time() - t0
-        log.close()
+    seconds: dict[str, float] = {}
+    while len(seconds) < len(procs):  # each one's own end, whichever finishes first
+        for name, (proc, log, t0) in procs.items():
+            if name not in seconds and proc.poll() is not None:
+                if proc.returncode != 0:
+                    raise SystemExit(f"{name} failed: see {out / (name + '.log')}")
+                seconds[name] = time.time() - t0
+                log.close()
+        time.sleep(0.05)
     print(f"{cfg.scenario} {cfg.trainer}, {steps:,} env steps each, started together, one core each "
           f"({'pinned' if len(cores) >= 2 else 'not pinned'}); wall {time.time() - start:.0f} s")
     for name, t in seconds.items():
