@@ -11,8 +11,7 @@ the drivers entered into it (`nsenter`). Ray takes 127.0.0.1 there as every node
 the machine's own network it would replace 127.0.0.1 by the routable address and listen on all
 interfaces; and the namespace's own ports keep the test cluster apart from any other Ray on the
 machine. Each test starts and stops its cluster, bounds every wait, and kills what it started even
-when it fails. They run only when asked: `python -m pytest -n 0 -m cluster tests/test_cluster.py` (the
-default `-m 'not cluster'` in pyproject.toml leaves them out).
+when it fails. They are marked `cluster`: `python -m pytest -m "not cluster"` leaves them out.
 """
 import json
 import os
@@ -275,6 +274,19 @@ def wait_for(condition, what: str, timeout: float, proc: subprocess.Popen | None
         time.sleep(0.05)
 
 
+def freeze_writer(run_dir: Path) -> int:
+    """Stop (SIGSTOP) the process that writes `run_dir`, named by its run.lock, and return its pid: a node
+    about to be lost holds its run mid-way however fast the run steps, so the loss always interrupts it
+    (a killed process's stop does not shield it from SIGKILL)."""
+    try:
+        pid = json.loads((run_dir / "run.lock").read_text())["pid"]
+    except FileNotFoundError:
+        raise AssertionError(f"{run_dir} finished before its node could be lost") from None
+    os.kill(pid, signal.SIGSTOP)
+    assert not (run_dir / "done.json").is_file(), f"{run_dir} finished before its node could be lost"
+    return pid
+
+
 def has_checkpoint(run_dir: Path) -> bool:
     return bool(list((run_dir / "checkpoints").glob("resume_*.pt.sha256")))  # a checksum: the file is whole
 
@@ -356,6 +368,7 @@ def test_a_lost_node_costs_a_retry_and_spent_retries_a_rerun(cluster, experiment
     driver = cluster.popen(sweep + ["--retries", "0"], log)
     try:
         wait_for(lambda: checkpoints() and (folder / "run.lock").is_file(), "checkpoint", 150, driver, log)
+        freeze_writer(folder)
         first = cluster.node_holding(folder)
         cluster.lose(first)
         assert driver.wait(timeout=180) == 1, log.read_text()[-3000:]
@@ -376,8 +389,8 @@ def test_a_lost_node_costs_a_retry_and_spent_retries_a_rerun(cluster, experiment
     try:
         wait_for(lambda: checkpoints()[-1] > lost_at and (folder / "run.lock").is_file(), "newer checkpoint", 150,
                  driver, log)
+        writer = freeze_writer(folder)
         second = cluster.node_holding(folder)
-        writer = json.loads((folder / "run.lock").read_text())["pid"]
         cluster.lose(second)
         wait_for(lambda: not _alive(writer), "end of the lost node's worker", 30)
         assert driver.wait(timeout=180) == 0, log.read_text()[-3000:]
