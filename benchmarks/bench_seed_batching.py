@@ -17,10 +17,10 @@ settings: 32 episodes x 4 agents = 128 rows, 51 steps, inputs 34, GRU hidden 64,
 A stacked update pays only if (2) runs K seeds in less time than K solo recurrences on one thread
 each take on 1/threads of the cores: "solo runs, one a core" below is K solo recurrences' time divided
 by the group's thread count (solo processes side by side on the cores the group takes, each on its
-own; with one thread, groups run side by side, one a core, as `sweep --workers` arranges them). The last line puts the products'
-own time (4 passes of each: online forward, its backward twice, target forward, at the batched rates
-of part 1) beside what a 1.8x faster cell would leave the whole recurrence. Not a test: numbers depend on the
-machine and its load; it prints what it used.
+own; with one thread, groups run side by side, one a core, as `sweep --workers` arranges them). The
+last line puts the products' own time (4 passes of each: online forward, its backward twice, target
+forward, at the batched rates of part 1) beside what a 1.8x faster cell would leave the whole
+recurrence. Not a test: numbers depend on the machine and its load; it prints what it used.
 """
 from __future__ import annotations
 
@@ -138,7 +138,8 @@ def main() -> int:
                 rate = flop * seeds / ms / 1e6
                 if seeds == k:  # a step's product once a step; online forward, its backward (2x), target forward
                     products_ms += 4 * ms * (a.steps if name.endswith("(a step)") else 1)
-                row.append(f"{'one seed' if seeds == 1 else f'{k} seeds'} {rate:.1f} GFLOP/s = {100 * rate / peak:.0f}%")
+                who = "one seed" if seeds == 1 else f"{k} seeds"
+                row.append(f"{who} {rate:.1f} GFLOP/s = {100 * rate / peak:.0f}%")
             print(f"    {name:<20} [{m} x {inner}] x [{inner} x {n}]: " + ", ".join(row))
         solo_ms[threads] = best_ms(solo_recurrence(k, a.rows, a.steps, a.inputs, a.hidden, a.actions, a.device),
                                    a.reps, sync)
@@ -148,7 +149,8 @@ def main() -> int:
               f"one stacked recurrence {stacked:.1f} ms ({solo_ms[threads] / stacked:.2f}x)")
         if not cuda:
             one_a_core = solo_ms[1] / threads  # what solo runs on the group's cores, one a core, take for K seeds
-            print(f"    against solo runs one a core ({k} solo calls at 1 thread / {threads} core(s) = {one_a_core:.1f} ms): "
+            print(f"    against solo runs one a core ({k} solo calls at 1 thread / {threads} core(s) = "
+                  f"{one_a_core:.1f} ms): "
                   f"the stacked recurrence on {threads} thread(s) is {one_a_core / stacked:.2f}x; 1.8x would "
                   f"leave it {one_a_core / 1.8:.1f} ms, and its products alone, batched, take {products_ms:.1f} ms")
     return 0

@@ -367,10 +367,14 @@ def main(argv: list[str] | None = None) -> None:
 
     flags = {"seed": args.seed, **({"t_max": args.t_max} if args.t_max else {}),
              **({"sight.mode": "fixed", "sight.ranges": [args.sight]} if args.sight is not None else {})}
-    cfg = resolve_config(args.scenario, args.trainer, parse_set(args.set), flags=flags)
-    if not cfg.sight.ranges:
-        from smaclite_dsr.train.loop import resolve_sight
-        cfg = resolve_sight(cfg)
+    try:  # a run the reference cannot make is refused in one line, before anything starts
+        cfg = resolve_config(args.scenario, args.trainer, parse_set(args.set), flags=flags)
+        if not cfg.sight.ranges:
+            from smaclite_dsr.train.loop import resolve_sight
+            cfg = resolve_sight(cfg)
+        map_config(cfg)
+    except ValueError as exc:  # ConfigError among them
+        sys.exit(f"reference.py {args.command}: {exc}")
     if args.command == "keys":
         print_mapping(map_config(cfg))
     elif args.command == "bench":

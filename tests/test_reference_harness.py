@@ -1,0 +1,32 @@
+"""benchmarks/reference/reference.py without the reference venv: the key mapping it prints, and the
+runs it refuses in one line before anything starts (the learning comparison itself: test_reference.py)."""
+import subprocess
+import sys
+from pathlib import Path
+
+SCRIPT = Path(__file__).resolve().parent.parent / "benchmarks" / "reference" / "reference.py"
+
+
+def keys(*args: str) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, str(SCRIPT), "keys", *args], capture_output=True, text=True, timeout=120)
+
+
+def test_keys_prints_every_matched_and_unmatched_key():
+    out = keys("lbf-8x8-2p-2f-coop", "qmix", "--set", "env_args.avail_actions=all", "--set", "timeout_as_terminal=true")
+    assert out.returncode == 0, out.stderr
+    assert "lr                           -> lr = 0.0003" in out.stdout  # trainers/qmix.yaml's LBF column
+    assert "epsilon_anneal_time          -> epsilon_anneal_time = 200000" in out.stdout
+    matched, unmatched = out.stdout.split("not matched (ours = value: why):")
+    assert "scenario                     -> env_args.key = 'lbforaging:Foraging-8x8-2p-2f-coop-v3'" in matched
+    assert "timeout_as_terminal          -> (gymma: a timeout is a terminal) = True" in matched
+    assert "skip_padding                 = True: ours only" in unmatched and "timeout_as_terminal" not in unmatched
+
+
+def test_a_run_the_reference_cannot_make_is_refused_in_one_line():
+    for args, says in ((("3m", "qmix"), "3m is a combat scenario: pymarlzooplus's gymma runs lbforaging"),
+                       (("lbf-8x8-2p-2f-coop", "qmix"), "run ours with env_args.avail_actions=all"),
+                       (("lbf-8x8-2p-2f-coop", "qmix", "--set", "sight.mode=dsr"), "field 'sight'"),
+                       (("nosuch", "qmix"), "unknown scenario 'nosuch'; known scenarios: 10m_vs_11m, 3m")):
+        out = keys(*args)
+        assert out.returncode == 1 and "Traceback" not in out.stderr, out.stderr
+        assert out.stderr.startswith("reference.py keys: ") and says in out.stderr and out.stderr.count("\n") == 1
