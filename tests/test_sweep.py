@@ -437,3 +437,32 @@ def test_curves_align_seeds_that_tested_at_different_steps():
     steps, mean, std, count = Setting("s", "m", [run([50, 100], [0, 1]), run([60, 110], [0, 2])]).curve("test/x")
     assert steps.tolist() == [50, 60, 100, 110] and count.tolist() == [1, 2, 2, 1]
     assert mean == pytest.approx([0, 0.1, 1.3, 2]) and std == pytest.approx([0, 0.1, 0.3, 0])
+
+
+def test_curves_show_the_papers_means_where_it_has_the_setting(tmp_path):
+    from smaclite_dsr.experiments.figures import plot_curves
+    from smaclite_dsr.experiments.paper import table1_cells
+    from smaclite_dsr.experiments.records import RunData
+    from smaclite_dsr.experiments.settings import Setting
+    from smaclite_dsr.experiments.tables import paper_references
+
+    def setting(scenario, method, sight_set):
+        run = RunData(scenario, method, 0, tmp_path, 100, np.array([50, 100]),
+                      {"test/win_rate": np.array([0.1, 0.2]), "test/return_mean": np.array([1.0, 2.0])}, True,
+                      sight_set=sight_set)
+        return Setting(scenario, method, [run])
+
+    calib = [setting("3s_vs_5z", "qmix+sight=9+timeout_terminal", (9.0,))]  # EPyMARL's timeout rule: the paper's
+    assert paper_references(calib, "test/win_rate") == [("paper, QMIX w/o DSR at d = 9: 0.716", 0.716)]
+    assert paper_references(calib, "test/return_mean") == []  # Table 1 gives SMAC's win rates only
+    assert table1_cells("3s_vs_5z", "qmix+timeout_terminal", 9) == ("0.716 ± 0.143", "0.676 ± 0.065")
+    assert table1_cells("3s_vs_5z", "qmix+cama", 9) is None and table1_cells("3s_vs_5z", "vdn", 9) is None
+    flagship = [setting("lbf-10x10-4p-4f-coop", "qmix+sight=10", (10.0,)),
+                setting("lbf-10x10-4p-4f-coop", "qmix+sight=10+dsr", (2.0, 4.0, 6.0, 8.0, 10.0)),
+                setting("lbf-10x10-4p-4f-coop", "qmix+schedule=2,10", (2.0, 10.0))]  # no column of Table 1
+    assert paper_references(flagship, "test/return_mean") == [("paper, QMIX w/o DSR at d = 10: 0.338", 0.338),
+                                                             ("paper, QMIX w/ DSR at d = 10: 0.798", 0.798)]
+    assert paper_references([setting("3m", "qmix+sight=9", (9.0,))], "test/win_rate") == []  # not in Table 1
+    path = plot_curves(flagship, "test/return_mean", tmp_path / "c.png",
+                       references=paper_references(flagship, "test/return_mean"))
+    assert path.stat().st_size > 1000

@@ -91,9 +91,14 @@ def plot_profiles(profiles: Mapping[str, Profile], metric: str, path: Path, titl
     return save_png(fig, path)
 
 
-def plot_curves(settings: Sequence[Setting], metric: str, path: Path, title: str = "") -> Path:
+def plot_curves(settings: Sequence[Setting], metric: str, path: Path, title: str = "",
+                references: Sequence[tuple[str, float]] = ()) -> Path:
+    """Mean and std band over seeds per setting; `references`: (label, value) drawn as dashed
+    horizontal lines (the paper's published means)."""
     plt = _pyplot()
     fig, ax = plt.subplots(figsize=(6.4, 4.0), dpi=120)
+    for i, (label, value) in enumerate(references):
+        ax.axhline(value, color="0.35", linestyle=("--", ":", "-.")[i % 3], linewidth=1.0, label=label)
     for s in settings:
         steps, mean, std, count = s.curve(metric)
         if not steps.size:
@@ -106,7 +111,7 @@ def plot_curves(settings: Sequence[Setting], metric: str, path: Path, title: str
     ax.set_ylabel(metric.split("/")[-1].replace("_", " "))
     ax.set_title(title or (settings[0].scenario if settings else ""))
     ax.grid(alpha=0.3)
-    if ax.lines:
+    if len(ax.lines) > len(references):
         ax.legend(fontsize=8)
     else:  # every setting of the figure is missing: say so rather than draw an empty plot silently
         ax.text(0.5, 0.5, "no test points yet", ha="center", va="center", transform=ax.transAxes)

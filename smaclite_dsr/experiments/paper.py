@@ -40,12 +40,26 @@ TABLE1: dict[tuple[str, float], tuple[tuple[float, float], tuple[float, float]]]
 }
 
 
+TABLE1_METRICS = {"lbf": "test/return_mean", "rware": "test/return_mean", "combat": "test/win_rate"}
+"""What Table 1 reports for each kind of scenario (its SMAC rows are test win rates)."""
+TABLE1_SWITCHES = ("timeout_terminal",)
+"""Trainer switches under which a run is still the paper's QMIX: EPyMARL stores a timeout as a terminal
+(gymma and SMAC report no truncation), so `qmix+timeout_terminal` is the paper's rule, not a variant."""
+
+
+def table1_means(scenario: str, trainer: str, d: float | None) -> tuple[float, float] | None:
+    """The paper's (w/o DSR, w/ DSR) means for a Table-1 setting, or None where it has no such row."""
+    base, *switches = trainer.split("+")
+    if base != TABLE1_TRAINER or d is None or any(x not in TABLE1_SWITCHES for x in switches):
+        return None
+    cells = TABLE1.get((scenario, float(d)))
+    return None if cells is None else (cells[0][0], cells[1][0])
+
+
 def table1_cells(scenario: str, trainer: str, d: float | None) -> tuple[str, str] | None:
     """The paper's (w/o DSR, w/ DSR) cells as 'mean ± std' for a Table-1 setting, or None where the
     paper has no such row (another trainer, scenario or d)."""
-    if trainer != TABLE1_TRAINER or d is None:
+    if table1_means(scenario, trainer, d) is None:
         return None
-    cells = TABLE1.get((scenario, float(d)))
-    if cells is None:
-        return None
+    cells = TABLE1[(scenario, float(d))]
     return tuple(f"{m:.3f} ± {s:.3f}" for m, s in cells)  # type: ignore[return-value]

@@ -23,6 +23,7 @@ from smaclite_dsr.experiments.records import discover
 from smaclite_dsr.experiments.settings import Setting, group, main_metric
 from smaclite_dsr.experiments.tables import (
     PAPER_COLUMNS,
+    paper_references,
     paper_rows,
     paper_table,
     table_rows,
@@ -59,7 +60,8 @@ def write_report(settings: Sequence[Setting], folder: str | Path, title: str,
         scen_metric, *extra = chosen or [main_metric([r for s in group_ for r in s.runs])]
         rows = table_rows(group_, scen_metric, expected_seeds)
         all_rows += rows
-        curves = figures.plot_curves(group_, scen_metric, folder / f"{scenario}_curves.png")
+        curves = figures.plot_curves(group_, scen_metric, folder / f"{scenario}_curves.png",
+                                     references=paper_references(group_, scen_metric))
         choices = figures.plot_sight_choices(group_, folder / f"{scenario}_sight_ranges.png")
         lines += [f"## {scenario}", "", f"![learning curves]({curves.name})", ""]
         if choices is not None:
@@ -77,7 +79,7 @@ def write_report(settings: Sequence[Setting], folder: str | Path, title: str,
                 continue
             all_rows += table_rows(group_, sec_metric, expected_seeds)
             sec_curves = figures.plot_curves(group_, sec_metric, folder / f"{scenario}{suffix}_curves.png",
-                                             title=heading)
+                                             title=heading, references=paper_references(group_, sec_metric))
             lines += [f"### {heading}", "", f"![learning curves]({sec_curves.name})", ""]
             stat_lines, methods, pairs = statistics_section(group_, sec_metric, folder, suffix=suffix)
             lines += stat_lines
@@ -250,7 +252,8 @@ def paper_section(settings: Sequence[Setting], folder: Path, expected=None) -> t
     for row in rows:
         cells = [row.cells[c] for c in PAPER_COLUMNS if c in row.cells]
         name = f"setting_{row.setting}_{row.trainer}.png".replace("/", "_")
-        figures.plot_curves(cells, row.metric, folder / "settings" / name, title=f"{row.setting} ({row.trainer})")
+        figures.plot_curves(cells, row.metric, folder / "settings" / name, title=f"{row.setting} ({row.trainer})",
+                            references=paper_references(cells, row.metric))
         lines.append(f"- [{row.setting} ({row.trainer})](settings/{name})")
     return lines + [""], md_path
 

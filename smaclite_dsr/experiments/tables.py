@@ -9,7 +9,7 @@ from pathlib import Path
 from typing import Sequence
 
 from smaclite_dsr.experiments.methods import parse_method
-from smaclite_dsr.experiments.paper import table1_cells
+from smaclite_dsr.experiments.paper import TABLE1_METRICS, table1_cells, table1_means
 from smaclite_dsr.experiments.settings import Setting, main_metric, setting_status
 from smaclite_dsr.scenario import load_scenario
 
@@ -107,6 +107,25 @@ def paper_column(s: Setting) -> tuple[str, float | None, str] | None:
     switches = [p for p in s.method.split("+")[1:] if p.partition("=")[0] not in ("sight", "dsr")]
     trainer = "+".join([m.trainer] + switches)
     return trainer, d, PAPER_COLUMNS[m.mode == "dsr"]
+
+
+def paper_references(settings: Sequence[Setting], metric: str) -> list[tuple[str, float]]:
+    """(label, value) of the paper's Table-1 means that a figure of these settings' `metric` can show as
+    reference lines: for each Table-1 setting among them, the paper's mean in its column (w/o DSR for a
+    fixed range, w/ DSR for DSR), where the paper reports that metric for the scenario's kind."""
+    out: dict[str, float] = {}
+    for s in settings:
+        col = paper_column(s)
+        if col is None:
+            continue
+        trainer, d, column = col
+        ref = next((r.scenario_ref for r in s.runs if r.scenario_ref), "")
+        means = table1_means(s.scenario, trainer, d)
+        if means is None or TABLE1_METRICS.get(_scenario_info(s.scenario, ref)[0]) != metric:
+            continue
+        value = means[PAPER_COLUMNS.index(column)]
+        out.setdefault(f"paper, QMIX {column} at d = {d:g}: {value:.3f}", value)
+    return list(out.items())
 
 
 def paper_rows(settings: Sequence[Setting]) -> list[PaperRow]:
