@@ -23,9 +23,22 @@
 #   smaclite-train report docs/results/learner-fidelity/runs --out docs/results/learner-fidelity
 #
 # One reference run of 1M steps is about 1.5 hours of one core here, one of ours about 45 minutes.
-# Not yet in this file (decided by one-seed pilots of ours, seed 100, before their study): QMIX on
+#
+# Group `mappo-lbf8`, the PPO task: MAPPO as trainers/mappo.yaml's LBF column (the paper's table C.5,
+# rewards not standardised) on the same task, the same conditions (every action available, a timeout
+# a terminal as in gymma), 1,000,000 env steps, a test point (100 episodes) every 50k, 3 seeds a side.
+# Chosen by a pilot of ours before the study (seed 100, not a study seed; 2026-12-22), which learns
+# within the budget:
+#   step (k)   300   400   500   550   600   650   700   800  1000
+#   seed 100  0.015 0.040 0.065 0.190 0.435 0.725 0.950 0.990 0.990    test return
+#   smaclite-train lbf-8x8-2p-2f-coop mappo --seed 100 --t-max 1000000 --set env_args.avail_actions=all \
+#       --set timeout_as_terminal=true --set test_interval=50000 --set test_episodes=100   # 13 minutes
+# Its runs (ours by the sweep with --only mappo-lbf8, the reference as above with `mappo`) are made on
+# a commit after the QMIX group's; the header of docs/results/learner-fidelity/README.md names it.
+#
+# Not yet in this file (decided by a one-seed pilot of ours, seed 100, before its study): QMIX on
 # Table 1's 10x10-4p-2f-10s at the smallest budget up to 2M at which the pilot passes a test return of
-# 0.8, and a MAPPO task that learns within about 1M steps.
+# 0.8.
 name: learner-fidelity
 description: QMIX against pymarlzooplus's (EPyMARL's) on identical LBF tasks, settings and budgets
 seeds: 3
@@ -34,5 +47,11 @@ groups:
     scenarios: [lbf-8x8-2p-2f-coop]
     trainers: [qmix]
     variants: [sight=8+timeout_terminal, sight=8]
+    t_max: 1000000
+    overrides: {env_args.avail_actions: all, test_interval: 50000, test_episodes: 100}
+  - name: mappo-lbf8
+    scenarios: [lbf-8x8-2p-2f-coop]
+    trainers: [mappo]
+    variants: [sight=8+timeout_terminal]
     t_max: 1000000
     overrides: {env_args.avail_actions: all, test_interval: 50000, test_episodes: 100}
