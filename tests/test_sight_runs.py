@@ -198,6 +198,21 @@ def test_per_type_dsr_is_compared_with_shared_dsr():
         ("mappo+dsr", "mappo+sight=9"), ("mappo+dsr_type", "mappo+sight=9"), ("mappo+dsr_type", "mappo+dsr")]
 
 
+def test_ours_are_compared_with_a_reference_implementations_runs_of_the_same_trainer_and_range():
+    from smaclite_dsr.experiments.methods import reference_of
+    from smaclite_dsr.experiments.report import improvement_pairs
+
+    assert reference_of("pymarlzooplus-qmix+sight=8") == ("pymarlzooplus", "qmix+sight=8")
+    assert reference_of("qmix+sight=8") is None
+    methods = ["qmix+sight=8+timeout_terminal", "qmix+sight=8", "qmix+sight=4", "qmix+sight=8+dsr", "vdn+sight=8",
+               "pymarlzooplus-qmix+sight=8", "mappo+sight=8", "pymarlzooplus-mappo+sight=8"]
+    assert improvement_pairs(methods) == [
+        ("qmix+sight=8+dsr", "qmix+sight=8+timeout_terminal"), ("qmix+sight=8+dsr", "qmix+sight=8"),
+        ("qmix+sight=8+dsr", "qmix+sight=4"),
+        ("qmix+sight=8+timeout_terminal", "pymarlzooplus-qmix+sight=8"), ("qmix+sight=8", "pymarlzooplus-qmix+sight=8"),
+        ("mappo+sight=8", "pymarlzooplus-mappo+sight=8")]
+
+
 def test_range_shares_leave_no_bin_empty_when_intervals_end_late():
     from smaclite_dsr.experiments.figures import range_shares
 

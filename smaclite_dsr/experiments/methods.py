@@ -112,6 +112,20 @@ def agent_unit_types(scenario: Any) -> tuple[str, ...]:
     return ()
 
 
+REFERENCES = ("pymarlzooplus",)
+"""Reference implementations whose runs a study may hold beside ours (benchmarks/reference/), named by
+method as `<reference>-<trainer>+sight=<d>`."""
+
+
+def reference_of(text: str) -> tuple[str, str] | None:
+    """(reference, our method it mirrors) of a reference implementation's method label
+    (`pymarlzooplus-qmix+sight=8` -> ('pymarlzooplus', 'qmix+sight=8')); None for one of ours."""
+    for ref in REFERENCES:
+        if str(text).startswith(f"{ref}-"):
+            return ref, str(text)[len(ref) + 1:]
+    return None
+
+
 def trainer_of(text: str) -> str:
     """The trainer a method's label starts with (`qmix+sight=10+dsr` -> qmix), for a label that may not parse."""
     return str(text).split("+", 1)[0].strip()

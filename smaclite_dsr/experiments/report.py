@@ -17,7 +17,7 @@ from typing import Sequence
 
 from smaclite_dsr.experiments import figures, stats
 from smaclite_dsr.experiments.front import front_rows, front_section
-from smaclite_dsr.experiments.methods import parse_method, trainer_of
+from smaclite_dsr.experiments.methods import parse_method, reference_of, trainer_of
 from smaclite_dsr.experiments.plans import read_plans
 from smaclite_dsr.experiments.records import discover
 from smaclite_dsr.experiments.settings import Setting, group, main_metric
@@ -147,7 +147,8 @@ def improvement_pairs(methods: Sequence[str]) -> list[tuple[str, str]]:
     every per-type DSR method X against every shared-range DSR method Y; and every shared-range DSR
     method with another controller X (`+controller=rising`, ...) against every one with the paper's
     SW-UCB Y. Methods of different trainers are never paired: DSR is measured against the learner it
-    runs on, not against another learner."""
+    runs on, not against another learner. And every method of ours X against a reference
+    implementation's run of the same trainer and range Y (`pymarlzooplus-qmix+sight=8`): P(ours > theirs)."""
     def parsed(m: str):
         try:
             return parse_method(m)
@@ -162,7 +163,20 @@ def improvement_pairs(methods: Sequence[str]) -> list[tuple[str, str]]:
     paper = [m for m in shared if m not in other]
     pairs = ([(x, y) for x in dsr for y in methods if y not in dsr] + [(x, y) for x in per_type for y in shared]
              + [(x, y) for x in other for y in paper])
-    return [(x, y) for x, y in pairs if trainer_of(x) == trainer_of(y)]
+    ours = [(x, y) for x, y in pairs if trainer_of(x) == trainer_of(y)]
+    return ours + [(x, y) for y in methods if reference_of(y) for x in methods if mirrors(x, reference_of(y)[1])]
+
+
+def mirrors(ours: str, theirs: str) -> bool:
+    """Whether our method `ours` runs what a reference's method `theirs` runs (its trainer, at its fixed
+    range; ours may add switches such as +timeout_terminal): the pairs of a fidelity comparison."""
+    if reference_of(ours):
+        return False
+    try:
+        a, b = parse_method(ours), parse_method(theirs)
+    except ValueError:
+        return False
+    return a.trainer == b.trainer and a.mode == b.mode == "fixed" and a.sight == b.sight
 
 
 def by_trainer(settings: Sequence[Setting], scenario: str) -> list[tuple[list[Setting], str]]:
