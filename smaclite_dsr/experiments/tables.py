@@ -109,22 +109,29 @@ def paper_column(s: Setting) -> tuple[str, float | None, str] | None:
     return trainer, d, PAPER_COLUMNS[m.mode == "dsr"]
 
 
+def _table1_settings(settings: Sequence[Setting]):
+    """(setting, trainer, d, column, scenario kind) of each setting that is one of Table 1's."""
+    kinds: dict[str, str] = {}
+    for s in settings:
+        col = paper_column(s)
+        if col is None:
+            continue
+        if s.scenario not in kinds:
+            ref = next((r.scenario_ref for r in s.runs if r.scenario_ref), "")
+            kinds[s.scenario] = _scenario_info(s.scenario, ref)[0]
+        yield (s, *col, kinds[s.scenario])
+
+
 def paper_references(settings: Sequence[Setting], metric: str) -> list[tuple[str, float]]:
     """(label, value) of the paper's Table-1 means that a figure of these settings' `metric` can show as
     reference lines: for each Table-1 setting among them, the paper's mean in its column (w/o DSR for a
     fixed range, w/ DSR for DSR), where the paper reports that metric for the scenario's kind."""
     out: dict[str, float] = {}
-    for s in settings:
-        col = paper_column(s)
-        if col is None:
-            continue
-        trainer, d, column = col
-        ref = next((r.scenario_ref for r in s.runs if r.scenario_ref), "")
+    for s, trainer, d, column, kind in _table1_settings(settings):
         means = table1_means(s.scenario, trainer, d)
-        if means is None or TABLE1_METRICS.get(_scenario_info(s.scenario, ref)[0]) != metric:
-            continue
-        value = means[PAPER_COLUMNS.index(column)]
-        out.setdefault(f"paper, QMIX {column} at d = {d:g}: {value:.3f}", value)
+        if means is not None and TABLE1_METRICS.get(kind) == metric:
+            value = means[PAPER_COLUMNS.index(column)]
+            out.setdefault(f"paper, QMIX {column} at d = {d:g}: {value:.3f}", value)
     return list(out.items())
 
 
@@ -132,17 +139,11 @@ def paper_rows(settings: Sequence[Setting]) -> list[PaperRow]:
     """Table 1's rows, in the order their settings first appear."""
     rows: dict[tuple, PaperRow] = {}
     kinds: dict[str, str] = {}
-    for s in settings:
-        col = paper_column(s)
-        if col is None:
-            continue
-        trainer, d, column = col
-        if s.scenario not in kinds:
-            ref = next((r.scenario_ref for r in s.runs if r.scenario_ref), "")
-            kinds[s.scenario] = _scenario_info(s.scenario, ref)[0]
+    for s, trainer, d, column, kind in _table1_settings(settings):
+        kinds[s.scenario] = kind
         key = (s.scenario, trainer, d)
         if key not in rows:
-            rows[key] = PaperRow(ENV_LABELS.get(kinds[s.scenario], kinds[s.scenario]), s.scenario, trainer, d, "", {})
+            rows[key] = PaperRow(ENV_LABELS.get(kind, kind), s.scenario, trainer, d, "", {})
         rows[key].cells[column] = s
     for row in rows.values():
         runs = [r for s in settings if s.scenario == row.scenario for r in s.runs]
