@@ -21,6 +21,10 @@
 # then it fights again. So the collapse does not come from bootstrapping through timeouts alone, and
 # 3m at 500k is kept as the study's first map, its curves read for the same dips.
 #
+# 3s_vs_5z's decision, made before its runs: its seed 0 runs first (by --order seed) and is the pilot. If
+# it ends within the paper's band (0.716 ± 0.143) or below it, seeds 1 and 2 follow and so do 3s5z and
+# 8m_vs_9m (a result either way is the calibration); only a run that fails to finish would stop them.
+#
 #   smaclite-train sweep experiments/combat-calibration.yaml --only 3m --only 3s_vs_5z --order seed --workers 2 \
 #       --out ~/smaclite-runs/combat-calibration --results docs/results/combat-calibration/runs
 #   smaclite-train report docs/results/combat-calibration/runs --out docs/results/combat-calibration
