@@ -169,6 +169,41 @@ def test_scripted_enemy_retaliates_against_attacker_out_of_scan_range(battle):
     assert b.world.pos[0, 1, 0] < 17.1  # moving toward the attacker
 
 
+@pytest.mark.parametrize("search", [0.0, 9.0])
+def test_an_idle_scripted_unit_waits_at_the_attack_point_unless_it_searches(battle, search):
+    # the marine stands at its attack point; the ally 8 away (edge to edge: 9 - 2 x 0.375) is beyond
+    # its scan range 5: SMAClite's enemy waits there for good, one that searches 9 walks to it and fires
+    b = battle([("marine", (41.0, 32.0))], [("marine", (32.0, 32.0))])
+    b.world.state.search_range[:] = search
+    b.loops(8)
+    assert b.world.order[0, 1] == Order.ATTACK_MOVE
+    goal = (41.0, 32.0) if search else (32.0, 32.0)
+    assert tuple(b.world.goal[0, 1]) == pytest.approx(goal)
+    b.loops(8 * 3)
+    if search:
+        assert b.world.order[0, 1] == Order.ATTACK and b.world.target[0, 1] == 0  # in scan range: acquired
+        b.loops(8 * 15)
+        assert b.hp(0) == 0 and tuple(b.world.goal[0, 1]) == pytest.approx((32.0, 32.0))  # killed; back to the point
+    else:
+        b.loops(8 * 15)
+        assert b.world.pos[0, 1] == pytest.approx((32.0, 32.0), abs=1e-6) and b.hp(0) == 45
+
+
+def test_enemy_search_range_is_a_scenario_field_that_finds_agents_that_hide():
+    from smaclite_dsr.envs import make_vec_env
+
+    for search, expect_timeouts in ((0.0, True), (9.0, False)):
+        env = make_vec_env("3m", 2, seed=0, enemy_search_range=search)
+        env.reset(seed=0)
+        lengths = []
+        while len(lengths) < 2:  # the agents walk west, away from the enemies' attack point, and never fire
+            avail = env.get_avail_actions()
+            _, terminated, infos = env.step(np.where(avail[..., 5] > 0, 5, np.where(avail[..., 1] > 0, 1, 0)))
+            lengths += [infos[i]["episode"]["length"] for i in np.flatnonzero(terminated)]
+        assert (min(lengths) == 60) == expect_timeouts, lengths  # 3m's episode limit
+        env.close()
+
+
 def test_simulation_is_deterministic(battle):
     runs = []
     for _ in range(2):

@@ -13,6 +13,7 @@ A scenario file (see docs/environments.md, "Scenario files"):
     spawn_jitter: 0.5            # uniform offset of each unit's spawn, per axis
     sight_range: 9               # default sight range d
     return_scale: 20             # DSR divides episode returns by this (appendix B)
+    enemy_search_range: 0        # >0: idle enemies walk to the nearest agent within it (0: they wait)
     units: {marine: {hp: 55}}    # optional: override or add unit types
 """
 from __future__ import annotations
@@ -69,6 +70,9 @@ class CombatScenario:
     units: Mapping[str, UnitType]
     return_scale: float = 20.0
     sight_range: float = 9.0
+    enemy_search_range: float = 0.0
+    """An idle scripted unit walks to the nearest agent within this (edge to edge) instead of waiting
+    at the attack point; 0, SMAClite's rule, never (docs/environments.md, "The scripted side")."""
     """Default sight range d of the agents (SMAC's 9)."""
     description: str = ""
     kind: str = "combat"
@@ -149,6 +153,7 @@ def parse_common(f: Fields) -> dict:
     """The scenario-level numbers that combat and dynamic-team files share, bounded."""
     return dict(return_scale=f.float("return_scale", 20.0, positive=True, max=LIMITS["return_scale"]),
                 sight_range=f.float("sight_range", 9.0, positive=True, max=LIMITS["sight_range"]),
+                enemy_search_range=f.float("enemy_search_range", 0.0, min=0.0, max=2 * MAX_MAP_SIZE),
                 description=f.str("description", ""))
 
 

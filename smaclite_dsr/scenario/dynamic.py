@@ -70,6 +70,9 @@ class DynamicTeamScenario:
     units: Mapping[str, UnitType]
     return_scale: float = 20.0
     sight_range: float = 9.0
+    enemy_search_range: float = 0.0
+    """An idle scripted unit walks to the nearest agent within this (edge to edge) instead of waiting
+    at the attack point; 0, SMAClite's rule, never (docs/environments.md, "The scripted side")."""
     description: str = ""
     kind: str = "dynamic_team"
     enemy_handicap: int = 0

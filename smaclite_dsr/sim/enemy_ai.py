@@ -3,7 +3,9 @@
 Every loop, each live scripted unit:
 - keeps its target while the target is alive, hittable and in attack range, or attacking it;
 - otherwise acquires the nearest hittable opponent within its scan range (edge to edge), else
-  retaliates against its last attacker (chasing it), else attack-moves to the attack point;
+  retaliates against its last attacker (chasing it), else attack-moves to the attack point (or, with
+  a search range, toward the nearest hittable opponent within it: JaxMARL SMAX's idle enemies; 0,
+  the default, is SMAClite's rule: once there, it waits);
 - a scripted healer heals the most damaged friendly ground unit within its scan range, else follows
   the nearest friendly fighter.
 Departure from SMAClite: no preference for healers as targets (SC2's AI has none either).
@@ -34,6 +36,7 @@ def choose_orders(s, stats, scripted_team):
     (`s` is the world's `BattleState`, `stats` the unit types' stats matrix)."""
     pos, alive, team, type_id, hp = s.pos, s.alive, s.team, s.type_id, s.hp
     order, target, goal, last_attacker, attack_point = s.order, s.target, s.goal, s.last_attacker, s.attack_point
+    search_range = s.search_range
     n_envs, n_units = alive.shape
     for e in range(n_envs):
         for u in range(n_units):
@@ -88,7 +91,18 @@ def choose_orders(s, stats, scripted_team):
             if t >= 0:
                 order[e, u] = ATTACK
                 target[e, u] = t
-            else:
-                order[e, u] = ATTACK_MOVE
-                goal[e, u, 0] = attack_point[e, 0]
-                goal[e, u, 1] = attack_point[e, 1]
+                continue
+            order[e, u] = ATTACK_MOVE
+            goal[e, u, 0] = attack_point[e, 0]
+            goal[e, u, 1] = attack_point[e, 1]
+            if search_range[e] > 0:
+                near, near_d = -1, search_range[e]
+                for v in range(n_units):
+                    if not alive[e, v] or team[e, v] == scripted_team or not can_hit(stats, tu, type_id[e, v]):
+                        continue
+                    d = _gap(pos, e, u, v, stats, type_id)
+                    if d <= near_d:
+                        near, near_d = v, d
+                if near >= 0:
+                    goal[e, u, 0] = pos[e, near, 0]
+                    goal[e, u, 1] = pos[e, near, 1]

@@ -51,6 +51,8 @@ class BattleState(NamedTuple):
     """Units that died in the current physics step (cleared once pymunk is told)."""
     attack_point: np.ndarray
     """(n_envs, 2): where the scripted side attack-moves."""
+    search_range: np.ndarray
+    """(n_envs,): how far an idle scripted unit looks for an opponent to walk to (0: it waits)."""
 
     @classmethod
     def empty(cls, n_envs: int, team: np.ndarray) -> "BattleState":
@@ -64,7 +66,7 @@ class BattleState(NamedTuple):
             heal_active=np.zeros(shape, dtype=np.bool_), order=np.zeros(shape, dtype=np.int64),
             target=np.full(shape, -1, dtype=np.int64), goal=np.zeros(shape + (2,)),
             last_attacker=np.full(shape, -1, dtype=np.int64), killed=np.zeros(shape, dtype=np.bool_),
-            attack_point=np.zeros((n_envs, 2)))
+            attack_point=np.zeros((n_envs, 2)), search_range=np.zeros(n_envs))
 
 
 class BattleWorld:
@@ -77,7 +79,7 @@ class BattleWorld:
     """
 
     def __init__(self, n_envs: int, team: np.ndarray, table: UnitTable,
-                 playable: tuple[float, float, float, float], scripted_team: int = 1):
+                 playable: tuple[float, float, float, float], scripted_team: int = 1, search_range: float = 0.0):
         n_units = len(team)
         self.n_envs, self.n_units = n_envs, n_units
         self.table = table
@@ -86,6 +88,7 @@ class BattleWorld:
         self.playable = playable
         self._playable = np.array(playable, dtype=np.float64)
         self.state = BattleState.empty(n_envs, team)
+        self.state.search_range[:] = search_range
         vars(self).update(self.state._asdict())  # world.hp is world.state.hp: one set of arrays, never rebound
         self._tick = FixedTypes(tick)
         self.loops = np.zeros(n_envs, dtype=np.int64)

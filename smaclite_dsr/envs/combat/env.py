@@ -95,7 +95,7 @@ class CombatVecEnv(VecEnv):
         self.max_reward = ro.max_reward
         self.reward_scale = self.max_reward / REWARD_SCALE_RATE
         team = np.array([0] * self.n_agents + [1] * self.n_enemies)
-        self.world = BattleWorld(n_envs, team, t, scenario.playable)
+        self.world = BattleWorld(n_envs, team, t, scenario.playable, search_range=scenario.enemy_search_range)
         mw, mh = scenario.map_size
         x0, y0, x1, y1 = scenario.playable
         lay = self.layout
