@@ -14,8 +14,8 @@ under the shared output folder (`pip install smaclite-dsr[ray]`; docs/experiment
   A task whose worker or node dies is retried by Ray (`retries` times) on any node, and the retry
   continues from the run's last checkpoint; one whose retries are spent is recorded as failed with
   Ray's reason, and its checkpoints stay for the next sweep.
-- Each task says on which node it starts (to a queue held on the head), so the progress lines
-  show the runs of each node, and a retry where it went.
+- Each task says on which node it starts (to a log held by an actor on the head, which the driver
+  reads without consuming), so the progress lines show the runs of each node, and a retry where it went.
 - Results come back in the specs' order, like the local pool's. Nothing outlives the driver: a driver
   stopped and started again submits afresh, and finished runs are skipped, partial ones continued.
 """
@@ -42,16 +42,22 @@ def _import_ray():
     return ray
 
 
+NOTE_TRIES = 3
+"""Attempts at a start note (a node lost elsewhere can make one actor call fail)."""
+
+
 def _task(execute: Callable[..., dict[str, Any]], spec: dict, out: str, results: str | None, resources: dict,
-          queue, index: int) -> dict[str, Any]:
-    """One run on a Ray worker: say where it starts (progress only: a lost queue never fails the run),
+          notes, index: int) -> dict[str, Any]:
+    """One run on a Ray worker: say where it starts (progress only: a lost note never fails the run),
     then run it."""
     import ray
 
-    try:
-        queue.put_nowait((index, ray.get_runtime_context().get_node_id()))
-    except Exception:  # noqa: BLE001
-        pass
+    for attempt in range(NOTE_TRIES):
+        try:
+            ray.get(notes.add.remote((index, ray.get_runtime_context().get_node_id())), timeout=30)
+            break
+        except Exception:  # noqa: BLE001
+            time.sleep(0.5 * (attempt + 1))
     try:
         hosts = {n.get("NodeManagerHostname") for n in ray.nodes() if n.get("Alive")}
         run_dir = RunSpec(**{**spec, "sets": tuple(tuple(p) for p in spec["sets"])}).run_dir(out)
@@ -59,6 +65,21 @@ def _task(execute: Callable[..., dict[str, Any]], spec: dict, out: str, results:
     except Exception:  # noqa: BLE001 - the run's own lock check still speaks
         pass
     return execute(spec, out, results, resources)
+
+
+class StartNotes:
+    """The tasks' 'started on node X' notes in the order they came, held by an actor: tasks add, the
+    driver reads what came since its last read. Reading removes nothing, so a read that fails (a
+    node being lost can make an actor call fail) loses no note: the next read gets it."""
+
+    def __init__(self):
+        self.notes: list[tuple[int, str]] = []
+
+    def add(self, note: tuple[int, str]) -> None:
+        self.notes.append(note)
+
+    def since(self, k: int) -> list[tuple[int, str]]:
+        return self.notes[k:]
 
 
 def clear_lost_lock(run_dir: Path, alive_hosts: set[str]) -> bool:
@@ -104,22 +125,25 @@ HEAD_RESOURCE = "node:__internal_head__"
 """The resource Ray gives the head node alone."""
 
 
-def _start_queue(ray, nodes: list[dict]):
-    """A queue for the tasks' 'started on node X' notes, held by an actor that takes no CPU from the runs,
-    on the head (whose loss ends the sweep anyway), so that losing a worker node loses no notes."""
-    from ray.util.queue import Queue
+def _start_notes(ray, nodes: list[dict]):
+    """The `StartNotes` actor, taking no CPU from the runs, pinned to the head (whose loss ends the
+    sweep anyway), so that losing a worker node loses no notes: on several nodes of one address (a
+    test cluster, or a machine running several raylets) the driver's own node may be a worker's."""
     from ray.util.scheduling_strategies import NodeAffinitySchedulingStrategy
 
     heads = [n["NodeID"] for n in nodes if n.get("Alive") and HEAD_RESOURCE in n["Resources"]]
-    head = heads[0] if heads else ray.get_runtime_context().get_node_id()
-    return Queue(actor_options={"num_cpus": 0, "scheduling_strategy": NodeAffinitySchedulingStrategy(head, soft=True)})
+    if heads:
+        strategy = NodeAffinitySchedulingStrategy(heads[0], soft=False)
+    else:
+        strategy = NodeAffinitySchedulingStrategy(ray.get_runtime_context().get_node_id(), soft=True)
+    return ray.remote(num_cpus=0)(StartNotes).options(scheduling_strategy=strategy).remote()
 
 
-def _drain(queue) -> list[tuple[int, str]]:
+def _read_notes(ray, notes, seen: int) -> list[tuple[int, str]]:
+    """The notes after the first `seen`; none when the actor cannot answer now (they stay for later)."""
     try:
-        n = queue.qsize()
-        return queue.get_nowait_batch(n) if n else []
-    except Exception:  # noqa: BLE001 - the queue's actor lost: only the progress lines lose their nodes
+        return ray.get(notes.since.remote(seen), timeout=10)
+    except Exception:  # noqa: BLE001 - the actor lost or slow: only the progress lines lose their nodes
         return []
 
 
@@ -144,21 +168,23 @@ def run_on_ray(specs: list[RunSpec], out: str | Path, address: str | None, progr
     try:
         cluster = ray.nodes()
         check_fits(resources, cluster, address)
-        queue = _start_queue(ray, cluster)
+        notes, seen = _start_notes(ray, cluster), 0
         nodes = _Nodes(ray)
         task = ray.remote(max_retries=retries, **resources.ray_options())(_task)
         refs = {}
         for i, spec in enumerate(specs):
             progress.start(spec, "queued")  # Ray starts it when a node has the resources free
             refs[task.options(name=spec.name).remote(execute, asdict(spec), out, results, asdict(resources),
-                                                     queue, i)] = i
+                                                     notes, i)] = i
         records: dict[int, dict[str, Any]] = {}
         where: dict[int, str] = {}  # a started run's node, until it ends
         waiting = list(refs)
         last_line = time.time()
         while waiting:
             ready, waiting = ray.wait(waiting, num_returns=1, timeout=1.0)
-            for i, node_id in _drain(queue):
+            new_notes = _read_notes(ray, notes, seen)
+            seen += len(new_notes)
+            for i, node_id in new_notes:
                 if i in records:
                     continue
                 verb = "retry" if i in where else "start"  # a second start: its first node or worker was lost
