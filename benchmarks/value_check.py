@@ -116,9 +116,11 @@ def check(run_dir: Path, model: Path, episodes: int, seed: int) -> str:
         return f"{predicted[rows, 0].mean():.2f} vs {earned[rows, 0].mean():.2f}"
 
     win = f"win {np.mean([bool(w) for w in won]):.2f}, " if None not in won else ""
+    scale = (f"rewards standardised (mean {float(stats.mean):.4f}, std {float(stats.var) ** 0.5:.4f})"
+             if cfg.algo.standardise_rewards else "rewards not standardised")
     return (f"{model.name} (step {int(state['t_env']):,}): {win}length {lengths.float().mean():.1f}, timeouts "
-            f"{timeouts.float().mean():.2f}, raw return {batch.reward.sum(1).mean():.2f}; reward mean "
-            f"{float(stats.mean):.4f} std {float(stats.var) ** 0.5:.4f}; Q_tot at the first step against earned "
+            f"{timeouts.float().mean():.2f}, raw return {batch.reward.sum(1).mean():.2f}; {scale}; Q_tot at the "
+            f"first step against earned "
             f"{pair(torch.ones_like(timeouts))} (timeouts {pair(timeouts)}, others {pair(~timeouts)}); over all "
             f"steps {predicted[real].mean():.2f} vs {earned[real].mean():.2f}")
 
