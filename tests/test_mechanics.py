@@ -202,6 +202,9 @@ def test_enemy_search_range_is_a_scenario_field_that_finds_agents_that_hide():
             lengths += [infos[i]["episode"]["length"] for i in np.flatnonzero(terminated)]
         assert (min(lengths) == 60) == expect_timeouts, lengths  # 3m's episode limit
         env.close()
+    for bad, says in ((-1, "expected a number >= 0, got -1"), ("far", "expected a number, got 'far'")):
+        with pytest.raises(ValueError, match=f"field 'enemy_search_range': {says}"):
+            make_vec_env("3m", 1, enemy_search_range=bad)
 
 
 def test_simulation_is_deterministic(battle):
