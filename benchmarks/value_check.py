@@ -138,7 +138,11 @@ def main() -> int:
     if not models:
         raise SystemExit(f"value_check: no model files in {folder}")
     for model in models:
-        print(check(a.run_dir, model, a.episodes, a.seed), flush=True)
+        try:
+            print(check(a.run_dir, model, a.episodes, a.seed), flush=True)
+        except (checkpoint.CheckpointError, FileNotFoundError) as exc:
+            known = ", ".join(f.name for f in sorted(folder.glob("model_*.pt")))
+            raise SystemExit(f"value_check: {exc} (the run's models: {known or 'none'})") from None
     return 0
 
 
