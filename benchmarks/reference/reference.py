@@ -226,7 +226,9 @@ def print_mapping(m: Mapping) -> None:
 # ----- a reference run, and its record in this package's form -------------------------------------
 def record_from_sacred(info_path: Path, run_dir: Path, cfg, mapping: Mapping) -> None:
     """metrics.jsonl (one line per test point: test/return_mean, test/return_std, test/ep_length_mean,
-    train/return_mean from the latest log), config.yaml and done.json from sacred's info.json."""
+    train/return_mean from the latest log) and config.yaml from sacred's info.json; done.json once
+    sacred's run.json beside it says COMPLETED (EPyMARL's last test comes at most one test interval
+    before t_max, not at it, so the last test point does not say whether the run ended)."""
     import yaml
 
     def plain(v):  # sacred writes numpy scalars as {"py/object": "numpy.float64", "value": ...}
@@ -252,7 +254,9 @@ def record_from_sacred(info_path: Path, run_dir: Path, cfg, mapping: Mapping) ->
               "t_max": cfg.t_max, "sight": {"mode": "fixed", "ranges": [float(r) for r in cfg.sight.ranges]},
               "reference_config": mapping.base, "algo_args": mapping.algo, "env_args": mapping.env}
     (run_dir / "config.yaml").write_text(yaml.safe_dump(config, sort_keys=False))
-    if lines and lines[-1]["step"] >= cfg.t_max:
+    status = info_path.with_name("run.json")
+    completed = status.is_file() and json.loads(status.read_text()).get("status") == "COMPLETED"
+    if lines and (completed or lines[-1]["step"] >= cfg.t_max):
         (run_dir / "done.json").write_text(json.dumps({"t_max": cfg.t_max, "result": lines[-1]}, indent=1))
 
 
@@ -271,7 +275,7 @@ def newest_info(run_dir: Path) -> Path:
 
 def record(cfg, run_dir: Path) -> None:
     """The record of a reference run in progress or stopped (sacred writes info.json as it goes): its
-    test points so far, without done.json until it reaches t_max."""
+    test points so far, without done.json until sacred says the run completed."""
     record_from_sacred(newest_info(run_dir), run_dir, cfg, map_config(cfg))
     print(f"record written: {run_dir}")
 
