@@ -27,8 +27,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
 from smaclite_dsr.train import checkpoint  # noqa: E402
 from smaclite_dsr.train.buffer import EpisodeRecorder, ReplayBuffer, fields_of  # noqa: E402
-from smaclite_dsr.train.config import load_run_config  # noqa: E402
-from smaclite_dsr.train.policy import Policy  # noqa: E402
+from smaclite_dsr.train.policy import Policy, load_policy  # noqa: E402
 from smaclite_dsr.train.rollout import finished_episode, make_envs, step_values  # noqa: E402
 
 
@@ -49,9 +48,9 @@ def discounted_returns(rewards: torch.Tensor, ends: torch.Tensor, filled: torch.
     return g
 
 
-def play(policy: Policy, cfg, episodes: int, seed: int):
+def play(policy: Policy, episodes: int, seed: int):
     """`episodes` test-mode episodes of the policy on 10 envs, as one batch (and each one's battle_won)."""
-    learner = policy.learner
+    cfg, learner = policy.cfg, policy.learner
     env = make_envs(cfg, 10, seed=seed)
     env.reset(seed=seed, sight_range=policy.eval_sight())
     info = env.get_env_info()
@@ -81,19 +80,12 @@ def play(policy: Policy, cfg, episodes: int, seed: int):
 
 
 def check(run_dir: Path, model: Path, episodes: int, seed: int) -> str:
-    cfg = load_run_config(run_dir)
-    state = checkpoint.load_model(model, "cpu")
-    env = make_envs(cfg, 1, seed=0)
-    env.reset(seed=0)
-    policy = Policy.build(cfg, env, "cpu")
-    env.close()
-    learner = policy.learner
+    policy = load_policy(run_dir, model, "cpu", agent_only=False)
+    cfg, learner = policy.cfg, policy.learner
     if not hasattr(learner, "_episode_qs"):
         raise SystemExit(f"value_check: {run_dir} trains {cfg.learner}; this check reads Q-learning runs (QMIX, VDN, "
                          "IQL)")
-    learner.load_state_dict(state["learner"])
-    policy.controller.load_state_dict(state["controller"])
-    batch, won, timed_out = play(policy, cfg, episodes, seed)
+    batch, won, timed_out = play(policy, episodes, seed)
     with torch.no_grad():
         q, _ = learner._episode_qs(batch)
         chosen = q[:, :-1].gather(-1, batch.actions.unsqueeze(-1)).squeeze(-1)
@@ -118,7 +110,7 @@ def check(run_dir: Path, model: Path, episodes: int, seed: int) -> str:
     win = f"win {np.mean([bool(w) for w in won]):.2f}, " if None not in won else ""
     scale = (f"rewards standardised (mean {float(stats.mean):.4f}, std {float(stats.var) ** 0.5:.4f})"
              if cfg.algo.standardise_rewards else "rewards not standardised")
-    return (f"{model.name} (step {int(state['t_env']):,}): {win}length {lengths.float().mean():.1f}, timeouts "
+    return (f"{model.name} (step {policy.t_env:,}): {win}length {lengths.float().mean():.1f}, timeouts "
             f"{timeouts.float().mean():.2f}, raw return {batch.reward.sum(1).mean():.2f}; {scale}; Q_tot at the "
             f"first step against earned "
             f"{pair(torch.ones_like(timeouts))} (timeouts {pair(timeouts)}, others {pair(~timeouts)}); over all "

@@ -69,11 +69,12 @@ class Policy:
 
 
 def load_policy(run_dir: str | Path, model: str | Path | None = None, device: str | torch.device | None = None,
-                cfg: TrainConfig | None = None) -> Policy:
+                cfg: TrainConfig | None = None, agent_only: bool = True) -> Policy:
     """The policy of the run in `run_dir` from `model` (default: its latest model file), on `device`
     (default: the run's). `cfg`: the run's config with evaluation settings changed (an evaluation
-    epsilon); default the run's own. A damaged model file is refused (`CheckpointError`) with the name
-    of the newest intact one before it."""
+    epsilon); default the run's own. `agent_only` False restores the whole learner (mixer, target
+    networks, reward statistics), for reading its values rather than acting. A damaged model file is
+    refused (`CheckpointError`) with the name of the newest intact one before it."""
     cfg = load_run_config(run_dir) if cfg is None else cfg
     path = Path(model) if model else checkpoint.latest_model(run_dir)
     device = cfg.device if device is None else device
@@ -93,7 +94,7 @@ def load_policy(run_dir: str | Path, model: str | Path | None = None, device: st
         policy = Policy.build(cfg, env, device)
     finally:
         env.close()
-    policy.learner.load_state_dict(state["learner"], agent_only=True)
+    policy.learner.load_state_dict(state["learner"], agent_only=agent_only)
     policy.controller.load_state_dict(state["controller"])
     policy.path, policy.t_env = path, int(state["t_env"])
     return policy
