@@ -4,6 +4,7 @@ import importlib
 import io
 import logging
 import os
+import shutil
 import subprocess
 import sys
 
@@ -64,3 +65,48 @@ def test_a_level_the_caller_gave_numbas_logger_is_kept(monkeypatch):
     monkeypatch.setattr(logging.getLogger("numba"), "level", logging.INFO)
     importlib.reload(smaclite_dsr)
     assert logging.getLogger("numba").level == logging.INFO
+
+
+_ENEMY_POSITIONS = """
+from smaclite_dsr.envs.combat.kernel_cache import kernels_cached
+print(kernels_cached())
+from smaclite_dsr.envs.factory import make_vec_env
+env = make_vec_env("3m", 1, seed=0)
+env.reset()
+for _ in range(10):
+    env.step(env.get_avail_actions().argmax(-1))
+print(env.world.state.pos[0, 3:6].round(4).tolist())
+"""
+
+
+def test_an_edit_of_an_inlined_helper_recompiles_its_callers(tmp_path):
+    # numba alone checks a cache against the function's own file: `tick` (game_loop.py) kept the old
+    # `choose_orders` (enemy_ai.py) after an edit. A copy of the package, warmed, then its scripted
+    # enemies told to stand still: the next process must recompile and the enemies must not move.
+    package = os.path.dirname(os.path.dirname(os.path.dirname(kernel_cache.__file__)))
+    shutil.copytree(package,
+                    tmp_path / "smaclite_dsr", ignore=shutil.ignore_patterns("__pycache__"))
+    env = {k: v for k, v in os.environ.items() if k != "NUMBA_CACHE_DIR"}
+    env["PYTHONPATH"] = str(tmp_path)
+
+    def run():
+        out = subprocess.run([sys.executable, "-c", _ENEMY_POSITIONS], capture_output=True, text=True, env=env,
+                             timeout=300, cwd=tmp_path)
+        assert out.returncode == 0, out.stderr[-2000:]
+        cached, positions = out.stdout.strip().splitlines()
+        return cached == "True", positions
+
+    cold, moving = run()
+    warm, again = run()
+    assert (cold, warm, again) == (False, True, moving)
+    source = tmp_path / "smaclite_dsr" / "sim" / "enemy_ai.py"
+    text = source.read_text()
+    anchor = "    search_range = s.search_range\n"
+    assert anchor in text
+    source.write_text(text.replace(anchor, anchor + "    for e in range(alive.shape[0]):\n"
+                                   "        for u in range(alive.shape[1]):\n"
+                                   "            if team[e, u] == scripted_team:\n"
+                                   "                order[e, u] = STOP\n"
+                                   "    return\n", 1))
+    stale, standing = run()
+    assert not stale and standing != moving

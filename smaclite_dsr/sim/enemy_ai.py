@@ -13,8 +13,8 @@ Departure from SMAClite: no preference for healers as targets (SC2's AI has none
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
 
+from smaclite_dsr.sim.kernel import kernel
 from smaclite_dsr.sim.orders import ATTACK, ATTACK_MOVE, HEAL, MOVE, STOP
 from smaclite_dsr.sim.targeting import can_hit
 from smaclite_dsr.sim.unit_types import C_AIR, C_HEAL, C_HP, C_RADIUS, C_RANGE, C_SCAN
@@ -22,7 +22,7 @@ from smaclite_dsr.sim.unit_types import C_AIR, C_HEAL, C_HP, C_RADIUS, C_RANGE, 
 FOLLOW_DISTANCE = 1.5
 
 
-@njit(cache=True, inline="always")
+@kernel(inline="always")
 def _gap(pos, e, u, v, stats, type_id):
     """Edge-to-edge distance of units u and v."""
     dx = pos[e, v, 0] - pos[e, u, 0]
@@ -30,7 +30,22 @@ def _gap(pos, e, u, v, stats, type_id):
     return np.sqrt(dx * dx + dy * dy) - stats[type_id[e, u], C_RADIUS] - stats[type_id[e, v], C_RADIUS]
 
 
-@njit(cache=True)
+@kernel(inline="always")
+def _nearest_opponent(pos, alive, team, type_id, stats, scripted_team, e, u, limit):
+    """The nearest live opponent that unit u can hit within `limit` (edge to edge; the first of equals), or -1.
+    One rule for both acquiring a target (limit: scan range) and searching for one (limit: search range)."""
+    best, best_d = -1, np.inf
+    tu = type_id[e, u]
+    for v in range(alive.shape[1]):
+        if not alive[e, v] or team[e, v] == scripted_team or not can_hit(stats, tu, type_id[e, v]):
+            continue
+        d = _gap(pos, e, u, v, stats, type_id)
+        if d <= limit and d < best_d:
+            best, best_d = v, d
+    return best
+
+
+@kernel
 def choose_orders(s, stats, scripted_team):
     """The scripted side's orders of every env for this loop, written into `s.order`, `s.target`, `s.goal`
     (`s` is the world's `BattleState`, `stats` the unit types' stats matrix)."""
@@ -77,13 +92,7 @@ def choose_orders(s, stats, scripted_team):
             if t >= 0 and alive[e, t] and can_hit(stats, tu, type_id[e, t]):
                 keep = last_attacker[e, u] == t or _gap(pos, e, u, t, stats, type_id) <= stats[tu, C_RANGE]
             if not keep:
-                t, best_d = -1, np.inf
-                for v in range(n_units):
-                    if not alive[e, v] or team[e, v] == scripted_team or not can_hit(stats, tu, type_id[e, v]):
-                        continue
-                    d = _gap(pos, e, u, v, stats, type_id)
-                    if d <= scan and d < best_d:
-                        t, best_d = v, d
+                t = _nearest_opponent(pos, alive, team, type_id, stats, scripted_team, e, u, scan)
                 if t < 0:
                     a = last_attacker[e, u]
                     if a >= 0 and alive[e, a] and can_hit(stats, tu, type_id[e, a]):
@@ -96,13 +105,7 @@ def choose_orders(s, stats, scripted_team):
             goal[e, u, 0] = attack_point[e, 0]
             goal[e, u, 1] = attack_point[e, 1]
             if search_range[e] > 0:
-                near, near_d = -1, search_range[e]
-                for v in range(n_units):
-                    if not alive[e, v] or team[e, v] == scripted_team or not can_hit(stats, tu, type_id[e, v]):
-                        continue
-                    d = _gap(pos, e, u, v, stats, type_id)
-                    if d <= near_d:
-                        near, near_d = v, d
+                near = _nearest_opponent(pos, alive, team, type_id, stats, scripted_team, e, u, search_range[e])
                 if near >= 0:
                     goal[e, u, 0] = pos[e, near, 0]
                     goal[e, u, 1] = pos[e, near, 1]

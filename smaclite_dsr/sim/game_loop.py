@@ -15,7 +15,6 @@ loses the target's armor, with SC2's minimum of 0.5. A volley is `attacks` such 
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
 
 from smaclite_dsr.sim.clock import (
     ENERGY_REGEN_PER_LOOP,
@@ -25,6 +24,7 @@ from smaclite_dsr.sim.clock import (
     SHIELD_REGEN_PER_LOOP,
 )
 from smaclite_dsr.sim.enemy_ai import choose_orders
+from smaclite_dsr.sim.kernel import kernel
 from smaclite_dsr.sim.orders import ATTACK, ATTACK_MOVE, HEAL, MOVE, STOP
 from smaclite_dsr.sim.targeting import can_hit
 from smaclite_dsr.sim.unit_types import (
@@ -48,7 +48,7 @@ ARRIVED = 0.05
 """A move order is complete within this distance of its goal."""
 
 
-@njit(cache=True, inline="always")
+@kernel(inline="always")
 def apply_attack(e, t, amount, armor, hp, shield, shield_delay):
     """One attack of `amount` on unit t: shields first, then armor on what passes (min 0.5).
 
@@ -68,7 +68,7 @@ def apply_attack(e, t, amount, armor, hp, shield, shield_delay):
     shield_delay[e, t] = SHIELD_REGEN_DELAY_LOOPS
 
 
-@njit(cache=True)
+@kernel
 def tick(s, types, playable, scripted_team, n_loops, dt):
     """Run the rules for `n_loops` game loops, the span of the next physics step of length `dt`.
 
@@ -102,7 +102,7 @@ def tick(s, types, playable, scripted_team, n_loops, dt):
     return n_killed
 
 
-@njit(cache=True, inline="always")
+@kernel(inline="always")
 def _keep_inside(e, u, pos, vel, r, dt, playable):
     """The playable area's walls, as a pathing limit on velocities: a unit's step ends at the edge.
 
@@ -118,7 +118,7 @@ def _keep_inside(e, u, pos, vel, r, dt, playable):
             vel[e, u, k] = (hi - pos[e, u, k]) / dt
 
 
-@njit(cache=True)
+@kernel
 def _loop(s, types, scripted_team, dt, desired, fire_src, fire_dst):
     """One game loop of every env: scripted orders, desired velocities, volleys together, heals, upkeep.
 
@@ -210,7 +210,7 @@ def _loop(s, types, scripted_team, dt, desired, fire_src, fire_dst):
     return n_killed
 
 
-@njit(cache=True)
+@kernel
 def _heal(e, u, t, tu, stats, type_id, hp, energy, heal_active):
     """Medivac heal: stats[C_HEAL] hp per loop for 1 energy per 3 hp; 5 energy to start on a target."""
     tt = type_id[e, t]
@@ -229,7 +229,7 @@ def _heal(e, u, t, tu, stats, type_id, hp, energy, heal_active):
     heal_active[e, u] = True
 
 
-@njit(cache=True)
+@kernel
 def _beam(s, types, e, u, t, tu, n_att):
     """Colossus: the volley also hits every other enemy ground unit in a beam across the target."""
     pos, alive, team, type_id = s.pos, s.alive, s.team, s.type_id

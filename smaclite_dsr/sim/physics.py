@@ -15,8 +15,9 @@ from __future__ import annotations
 import numpy as np
 import pymunk
 import pymunk.batch as pb
-from numba import njit
 from pymunk._chipmunk import ffi, lib
+
+from smaclite_dsr.sim.kernel import kernel
 
 GROUND, AIR = 0b01, 0b10
 _DEAD, _GROUND, _AIR = 0, 1, 2
@@ -96,7 +97,7 @@ class _Space:
         _copy_out(self.rec_pos, self.rec_vel, self.offset, out_pos, out_vel)
 
 
-@njit(cache=True)
+@kernel
 def _copy_in(vel, dst):
     """Velocities into the batch records (one call instead of numpy's per-op overhead)."""
     for e in range(vel.shape[0]):
@@ -105,7 +106,7 @@ def _copy_in(vel, dst):
             dst[e, u, 1] = vel[e, u, 1]
 
 
-@njit(cache=True)
+@kernel
 def _copy_out(rec_pos, rec_vel, offset, out_pos, out_vel):
     """Positions (back to local coordinates) and velocities out of the batch records."""
     for e in range(rec_pos.shape[0]):

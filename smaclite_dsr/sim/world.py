@@ -10,11 +10,11 @@ from __future__ import annotations
 from typing import NamedTuple
 
 import numpy as np
-from numba import njit
 
 from smaclite_dsr.sim.clock import LOOP_SECONDS, LOOPS_PER_STEP, PHYSICS_LOOPS
 from smaclite_dsr.sim.dispatch import FixedTypes
 from smaclite_dsr.sim.game_loop import tick
+from smaclite_dsr.sim.kernel import kernel
 from smaclite_dsr.sim.orders import STOP, Order
 from smaclite_dsr.sim.physics import PhysicsWorld
 from smaclite_dsr.sim.unit_types import C_HP, C_SHIELD, C_START_ENERGY, UnitTable
@@ -132,7 +132,7 @@ class BattleWorld:
         self.loops += n_loops
 
 
-@njit(cache=True)
+@kernel
 def reset_units(s, types, ids, type_id, pos, present, attack_point):
     """Full health, idle units at their spawn, for the envs `ids` (row k of the inputs is env ids[k])."""
     stats = types.stats

@@ -16,8 +16,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from numba import njit
-
+from smaclite_dsr.sim.kernel import kernel
 from smaclite_dsr.sim.unit_types import C_COOLDOWN_NORM, C_ENERGY, C_HEAL, C_HP, C_SHIELD
 
 
@@ -45,7 +44,7 @@ class EntityLayout:
         return len(self.names())
 
 
-@njit(cache=True)
+@kernel
 def compute_entities(s, types, m, present, avail, out):
     """(E, n_entities, entity_dim) float32 entity features into `out`."""
     pos, alive, type_id, hp, shield, energy, cooldown = s.pos, s.alive, s.type_id, s.hp, s.shield, s.energy, s.cooldown
@@ -96,7 +95,7 @@ def compute_entities(s, types, m, present, avail, out):
             out[e, u, k + 4] = (pos[e, u, 1] - cy) / extent[1]
 
 
-@njit(cache=True)
+@kernel
 def compute_obs_mask(s, m, present, sight, out):
     """(E, n_agents, n_entities) int8, 1 = entity hidden from the agent under its sight range d."""
     pos, alive, n_agents = s.pos, s.alive, m.n_agents

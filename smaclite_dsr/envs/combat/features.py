@@ -16,8 +16,8 @@ from dataclasses import dataclass
 from typing import NamedTuple
 
 import numpy as np
-from numba import njit
 
+from smaclite_dsr.sim.kernel import kernel
 from smaclite_dsr.sim.unit_types import C_COOLDOWN_NORM, C_HEAL, C_HP, C_SHIELD
 
 OBS_DISTANCE_SCALE = 9.0
@@ -110,7 +110,7 @@ class FeatureLayout:
                 + self.n_agents * self.n_actions)
 
 
-@njit(cache=True)
+@kernel
 def compute_avail(s, types, m, sight, attack_requires_sight, out):
     """(E, A, n_actions) int8 masks: dead -> no-op only; alive -> stop, moves inside the playable area,
     attacks on live enemies within SHOOT_RANGE (healers: heals on live non-healer allies)."""
@@ -150,7 +150,7 @@ def compute_avail(s, types, m, sight, attack_requires_sight, out):
                         out[e, a, N_FIXED_ACTIONS + j] = 1
 
 
-@njit(cache=True)
+@kernel
 def compute_obs(s, types, m, avail, sight, out):
     """Z(s, n, d) for every agent of every env into `out` (E, A, obs_dim) float32."""
     pos, alive, type_id, hp, shield = s.pos, s.alive, s.type_id, s.hp, s.shield
@@ -222,7 +222,7 @@ def compute_obs(s, types, m, avail, sight, out):
                 out[e, a, k + onehot[t]] = 1.0
 
 
-@njit(cache=True)
+@kernel
 def compute_global_state(s, types, m, last_action, out):
     """SMAC's global state: ally rows, enemy rows, last actions one-hot; dead units are zero rows."""
     pos, alive, type_id, hp, shield, cooldown, energy = s.pos, s.alive, s.type_id, s.hp, s.shield, s.cooldown, s.energy

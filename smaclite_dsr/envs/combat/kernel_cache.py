@@ -4,7 +4,6 @@ reset of a process says that it is compiling instead of sitting silent."""
 from __future__ import annotations
 
 import importlib
-import os
 import sys
 import time
 
@@ -12,7 +11,6 @@ from smaclite_dsr.envs.factory import make_vec_env
 
 ENTRY_KERNELS = (
     ("smaclite_dsr.sim.game_loop", "tick"),
-    ("smaclite_dsr.sim.enemy_ai", "choose_orders"),
     ("smaclite_dsr.sim.world", "reset_units"),
     ("smaclite_dsr.envs.combat.features", "compute_obs"),
     ("smaclite_dsr.envs.combat.rules", "issue_orders"),
@@ -31,11 +29,10 @@ def kernels_cached() -> bool:
     may be compiling, which costs nothing when it is not)."""
     for module, name in ENTRY_KERNELS:
         dispatcher = getattr(importlib.import_module(module), name)
-        try:
-            index = dispatcher._cache._cache_file._index_path  # numba's cache index file for the function
+        try:  # numba's index of the function's cached machine code: empty when absent or stale
+            if not dispatcher._cache._cache_file._load_index():
+                return False
         except AttributeError:
-            return False
-        if not os.path.exists(index):
             return False
     return True
 

@@ -12,9 +12,9 @@ from __future__ import annotations
 from typing import NamedTuple
 
 import numpy as np
-from numba import njit
 
 from smaclite_dsr.envs.combat.features import N_FIXED_ACTIONS
+from smaclite_dsr.sim.kernel import kernel
 from smaclite_dsr.sim.orders import ATTACK, HEAL, MOVE, STOP
 from smaclite_dsr.sim.unit_types import C_HEAL
 
@@ -45,7 +45,7 @@ class StepOutcome(NamedTuple):
                    np.zeros(n_envs, dtype=np.int64), np.zeros(n_envs, dtype=np.int64))
 
 
-@njit(cache=True)
+@kernel
 def issue_orders(s, types, m, actions):
     """1 stop, 2-5 move north/south/east/west by MOVE_AMOUNT, 6+j attack enemy j (healers: heal ally j);
     0 (the dead's no-op) leaves the order as it is. Allied units never act on their own."""
@@ -74,7 +74,7 @@ def issue_orders(s, types, m, actions):
                 target[e, a] = n_agents + act - N_FIXED_ACTIONS
 
 
-@njit(cache=True)
+@kernel
 def battle_outcome(s, types, m, before, alive_before, steps, episode_limit, reward_scale, out):
     """Reward of the step just played and the end rules, per env, into the `StepOutcome` `out`; `before`
     is enemies' hp + shield and `alive_before` their liveness at the step's start."""
