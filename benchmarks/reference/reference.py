@@ -273,16 +273,15 @@ def newest_info(run_dir: Path) -> Path:
     return infos[-1]
 
 
-def record(cfg, run_dir: Path) -> None:
+def record(cfg, m: Mapping, run_dir: Path) -> None:
     """The record of a reference run in progress or stopped (sacred writes info.json as it goes): its
     test points so far, without done.json until sacred says the run completed."""
-    record_from_sacred(newest_info(run_dir), run_dir, cfg, map_config(cfg))
+    record_from_sacred(newest_info(run_dir), run_dir, cfg, m)
     print(f"record written: {run_dir}")
 
 
-def run(cfg, out: Path) -> Path:
+def run(cfg, m: Mapping, out: Path) -> Path:
     python = require_python()
-    m = map_config(cfg)
     print_mapping(m)
     run_dir = run_dir_of(cfg, out)
     work = run_dir / "reference"
@@ -376,17 +375,17 @@ def main(argv: list[str] | None = None) -> None:
         if not cfg.sight.ranges:
             from smaclite_dsr.train.loop import resolve_sight
             cfg = resolve_sight(cfg)
-        map_config(cfg)
+        m = map_config(cfg)
     except ValueError as exc:  # ConfigError among them
         sys.exit(f"reference.py {args.command}: {exc}")
     if args.command == "keys":
-        print_mapping(map_config(cfg))
+        print_mapping(m)
     elif args.command == "bench":
-        bench(cfg, args.steps, args.out.expanduser())
+        bench(cfg, args.steps, args.out.expanduser())  # maps its own shortened config
     elif args.command == "record":
-        record(cfg, (args.run_dir or run_dir_of(cfg, args.out)).expanduser())
+        record(cfg, m, (args.run_dir or run_dir_of(cfg, args.out)).expanduser())
     else:
-        run(cfg, args.out.expanduser())
+        run(cfg, m, args.out.expanduser())
 
 
 if __name__ == "__main__":
