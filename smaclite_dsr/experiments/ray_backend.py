@@ -57,7 +57,8 @@ def _task(execute: Callable[..., dict[str, Any]], spec: dict, out: str, results:
             ray.get(notes.add.remote((index, ray.get_runtime_context().get_node_id())), timeout=30)
             break
         except Exception:  # noqa: BLE001
-            time.sleep(0.5 * (attempt + 1))
+            if attempt + 1 < NOTE_TRIES:  # no wait after the last try: the run starts at once
+                time.sleep(0.5 * (attempt + 1))
     try:
         hosts = {n.get("NodeManagerHostname") for n in ray.nodes() if n.get("Alive")}
         run_dir = RunSpec(**{**spec, "sets": tuple(tuple(p) for p in spec["sets"])}).run_dir(out)
