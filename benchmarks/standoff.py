@@ -3,7 +3,7 @@ episodes and, over the last `--tail` steps of every episode that timed out, meas
 edge-to-edge gap to the nearest live enemy.
 
     python benchmarks/standoff.py RUN                      # the run's newest model, 100 episodes
-    python benchmarks/standoff.py RUN --model model_300011.pt --episodes 200
+    python benchmarks/standoff.py RUN model_200015.pt model_300015.pt --episodes 200
 
 Prints, a model a line: the share of timeouts, the median gap, and the share of agent-steps with the
 nearest enemy within its weapon's reach, beyond it but within 9 (SMAC's sight range: an enemy there is
@@ -84,18 +84,17 @@ def standoff(run_dir: Path, model: Path, episodes: int, seed: int, tail: int) ->
 def main() -> int:
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("run_dir", type=Path)
-    p.add_argument("--model", action="append", default=[], help="a model file of the run (default: the newest)")
-    p.add_argument("--episodes", type=int, default=100)
+    p.add_argument("models", nargs="*", help="model files of the run, by name (default: its newest)")
+    p.add_argument("--episodes", type=int, default=100, help="test episodes a model")
     p.add_argument("--tail", type=int, default=20, help="steps at the end of each timed-out episode")
     p.add_argument("--seed", type=int, default=4321, help="the test episodes' seed")
     a = p.parse_args()
-    folder = checkpoint.checkpoint_dir(a.run_dir)
-    models = [folder / m for m in a.model] or sorted(
-        folder.glob("model_*.pt"), key=lambda f: int(checkpoint.MODEL_RE.search(f.name).group(1)))[-1:]
-    if not models:
-        raise SystemExit(f"standoff: no model files in {folder}")
-    for model in models:
-        print(standoff(a.run_dir, model, a.episodes, a.seed, a.tail), flush=True)
+    try:
+        chosen = [checkpoint.checkpoint_dir(a.run_dir) / m for m in a.models] or [checkpoint.latest_model(a.run_dir)]
+        for model in chosen:
+            print(standoff(a.run_dir, model, a.episodes, a.seed, a.tail), flush=True)
+    except (checkpoint.CheckpointError, FileNotFoundError) as exc:
+        raise SystemExit(f"standoff: {exc}") from None
     return 0
 
 

@@ -125,10 +125,10 @@ def main() -> int:
     p.add_argument("--seed", type=int, default=4321, help="the test episodes' seed")
     a = p.parse_args()
     folder = checkpoint.checkpoint_dir(a.run_dir)
-    models = [folder / m for m in a.model] or sorted(folder.glob("model_*.pt"),
-                                                     key=lambda f: int(checkpoint.MODEL_RE.search(f.name).group(1)))
-    if not models:
-        raise SystemExit(f"value_check: no model files in {folder}")
+    try:
+        models = [folder / m for m in a.model] or checkpoint.models(a.run_dir)
+    except FileNotFoundError as exc:
+        raise SystemExit(f"value_check: {exc}") from None
     for model in models:
         try:
             print(check(a.run_dir, model, a.episodes, a.seed), flush=True)

@@ -188,12 +188,17 @@ def load_resume(run_dir: str | Path, device: str | torch.device = "cpu", stream=
     raise CheckpointError(f"{run_dir}: no intact checkpoint to resume from: {'; '.join(problems)}")
 
 
-def latest_model(run_dir: str | Path) -> Path:
+def models(run_dir: str | Path) -> list[Path]:
+    """The run's saved model files, oldest first; FileNotFoundError when it has none."""
     folder = checkpoint_dir(run_dir)
     found = _numbered(folder, MODEL_RE)
     if not found:
         raise FileNotFoundError(f"{run_dir}: no model checkpoint (no {folder}/model_<step>.pt)")
-    return found[-1][1]
+    return [path for _, path in found]
+
+
+def latest_model(run_dir: str | Path) -> Path:
+    return models(run_dir)[-1]
 
 
 def load_model(path: str | Path, device: str | torch.device = "cpu") -> dict[str, Any]:
