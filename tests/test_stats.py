@@ -145,3 +145,40 @@ def test_report_gives_each_further_metric_its_own_statistics(tmp_path):
     assert "| 8m_vs_9m | mappo+sight=21 | win_rate | 0.500 ± 0.294 | 3 | complete |" in results
     metrics = {r.split(",")[1] for r in (tmp_path / "report" / "statistics.csv").read_text().splitlines()[1:]}
     assert metrics == {"return_mean", "win_rate"}
+
+
+def test_mean_with_its_interval():
+    est = stats.mean([0.1, 0.2, 0.6], reps=REPS)
+    assert est.value == pytest.approx(0.3) and 0.1 <= est.low <= 0.3 <= est.high <= 0.6 and est.meaningful
+    assert stats.mean([0.4], reps=REPS) == stats.Interval(0.4, 0.4, 0.4, 1)
+
+
+def _curve_run(root, method, seed, points):
+    import json
+
+    d = root / "lbf-8x8-2p-2f-coop" / method / f"seed{seed}"
+    d.mkdir(parents=True)
+    (d / "config.yaml").write_text(f"t_max: {points[-1][0]}\n")
+    (d / "metrics.jsonl").write_text("".join(json.dumps({"step": s, "test/return_mean": v}) + "\n" for s, v in points))
+    (d / "done.json").write_text("{}")
+
+
+def test_plateau_check_by_hand(tmp_path):
+    from smaclite_dsr.experiments.records import discover
+    from smaclite_dsr.experiments.report import plateau_lines
+    from smaclite_dsr.experiments.settings import group
+
+    steps = range(0, 4_000_001, 500_000)  # 0 to 4M: the window is the last 1M (3M, 3.5M, 4M)
+    for seed, rise in enumerate([0.10, 0.20, 0.30]):  # a rise per 1M over the last 1M only, then level
+        _curve_run(tmp_path, "rising", seed, [(s, 0.1 + (rise * (s - 3e6) / 1e6 if s >= 3e6 else 0.0)) for s in steps])
+    for seed, wobble in enumerate([0.01, -0.01, 0.0]):
+        _curve_run(tmp_path, "level", seed, [(s, 0.5 + (wobble if s % 1_000_000 else 0.0)) for s in steps])
+    _curve_run(tmp_path, "short", 0, [(s, s / 1e6) for s in range(0, 400_001, 50_000)])  # half of 400k: 200k
+    settings = {s.method: s for s in group(discover(tmp_path))}
+    np.testing.assert_allclose(np.sort(settings["rising"].tail_slopes("test/return_mean", 1_000_000)),
+                               [0.10, 0.20, 0.30])
+    text = "\n".join(plateau_lines(list(settings.values()), "test/return_mean"))
+    assert "| rising | 1,000,000 | 0.200 [" in text and "| 3 | still rising |" in text
+    level = next(line for line in text.splitlines() if line.startswith("| level |"))
+    assert "no clear trend (the interval covers 0)" in level
+    assert "| short | 200,000 | 1.000 [1.000, 1.000] (n=1 < 3: CI not meaningful) | 1 | too few seeds to say |" in text

@@ -243,10 +243,40 @@ def statistics_section(settings: Sequence[Setting], metric: str, folder: Path,
     lines += [f"| {r['method']} | {stats.Interval(r['iqm'], r['iqm_low'], r['iqm_high'], r['seeds']).text()} | "
               f"{r['seeds']} |" for r in early_rows]
     lines.append("")
+    lines += plateau_lines(settings, metric)
     tag = {"scenario": scenario, "metric": name}
     rows = [{**tag, "score": "final", **r} for r in methods] + [{**tag, "score": "mean_over_training", **r}
                                                                   for r in early_rows]
     return lines, rows, [{**tag, **r} for r in pairs]
+
+
+PLATEAU_WINDOW = 1_000_000
+"""The plateau check's window: the slope of each curve over its last 1M env steps (half the run where a
+run is shorter than 2M)."""
+
+
+def plateau_lines(settings: Sequence[Setting], metric: str) -> list[str]:
+    """Report lines of the plateau check: per method, the mean over seeds of each seed's slope over the
+    window, with its bootstrap interval, and whether the curves still rise (interval above 0), fall, or
+    show no clear trend (interval covering 0)."""
+    rows = []
+    for s in settings:
+        window = min(PLATEAU_WINDOW, max((r.last_step for r in s.runs), default=0) // 2)
+        values = s.tail_slopes(metric, window)
+        if values.size:
+            rows.append((s.method, window, stats.mean(values)))
+    if not rows:
+        return []
+    name = metric.split("/")[-1]
+    lines = [f"Plateau check: each seed's least-squares slope of its test {name} over the last env steps it ran "
+             f"(the window: {PLATEAU_WINDOW:,}, or half the run where it is shorter), per 1M steps; the mean over "
+             "seeds with its 95% bootstrap interval:", "",
+             "| method | window | slope per 1M steps [95% CI] | seeds | curves |", "|---|--:|---|--:|---|"]
+    for method, window, est in rows:
+        verdict = ("too few seeds to say" if not est.meaningful else "still rising" if est.low > 0 else
+                   "falling" if est.high < 0 else "no clear trend (the interval covers 0)")
+        lines.append(f"| {method} | {window:,} | {est.text()} | {est.runs} | {verdict} |")
+    return lines + [""]
 
 
 def paper_section(settings: Sequence[Setting], folder: Path, expected=None) -> tuple[list[str], Path | None]:

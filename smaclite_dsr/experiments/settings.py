@@ -60,6 +60,18 @@ class Setting:
                     out.append(float(np.nanmean(values)))
         return np.array(out)
 
+    def tail_slopes(self, metric: str, window: int) -> np.ndarray:
+        """Each seed's least-squares slope of the metric per 1M env steps over its test points in the
+        last `window` steps it ran (at least 3 of them): above 0 while a curve still rises."""
+        out = []
+        for r in self.runs:
+            if metric not in r.metrics or not r.steps.size:
+                continue
+            ok = ~np.isnan(r.metrics[metric]) & (r.steps >= r.last_step - window)
+            if ok.sum() >= 3:
+                out.append(float(np.polyfit(r.steps[ok] / 1e6, r.metrics[metric][ok], 1)[0]))
+        return np.array(out)
+
     @property
     def n_finished(self) -> int:
         return sum(r.finished for r in self.runs)

@@ -6,7 +6,8 @@ the edge of the statistical precipice"): numbers only; `experiments.figures` dra
   replacement within each task);
 - the probability of improvement P(X > Y) of one method over another (the Mann-Whitney U statistic
   over pairs of runs, averaged over tasks), with its bootstrap 95% interval;
-- performance profiles: the fraction of runs whose score exceeds tau, over a grid of tau, with bands.
+- performance profiles: the fraction of runs whose score exceeds tau, over a grid of tau, with bands;
+- a plain mean with its bootstrap interval (the plateau check: a cell's mean slope at the end of training).
 
 Scores are arrays `[runs, tasks]`; a method of one scenario is `[seeds, 1]`. With fewer than
 `MIN_SEEDS` runs a bootstrap interval only restates the few values there are, so every result says
@@ -95,6 +96,21 @@ def iqm(scores: np.ndarray | Sequence[float], reps: int = REPS, seed: int = 0) -
     with _bootstrap(seed):
         point, ci = library.get_interval_estimates({"x": a}, lambda x: np.array([metrics.aggregate_iqm(x)]),
                                                    reps=reps, confidence_interval_size=CONFIDENCE,
+                                                   random_state=_random_state(seed))
+    return Interval(float(point["x"][0]), float(ci["x"][0, 0]), float(ci["x"][1, 0]), a.shape[0])
+
+
+def mean(scores: np.ndarray | Sequence[float], reps: int = REPS, seed: int = 0) -> Interval:
+    """The mean of the scores with a stratified bootstrap 95% interval (a cell's mean slope, say)."""
+    from rliable import library
+
+    a = _matrix(scores)
+    if a.shape[0] <= 1:
+        v = float(a.mean()) if a.size else float("nan")
+        return Interval(v, v, v, a.shape[0])
+    with _bootstrap(seed):
+        point, ci = library.get_interval_estimates({"x": a}, lambda x: np.array([np.mean(x)]), reps=reps,
+                                                   confidence_interval_size=CONFIDENCE,
                                                    random_state=_random_state(seed))
     return Interval(float(point["x"][0]), float(ci["x"][0, 0]), float(ci["x"][1, 0]), a.shape[0])
 
