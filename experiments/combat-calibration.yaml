@@ -27,7 +27,8 @@
 #
 #   smaclite-train sweep experiments/combat-calibration.yaml --only 3m --only 3s_vs_5z --order seed --workers 2 \
 #       --out ~/smaclite-runs/combat-calibration --results docs/results/combat-calibration/runs
-#   smaclite-train report docs/results/combat-calibration/runs --out docs/results/combat-calibration
+#   smaclite-train report docs/results/combat-calibration/runs --out docs/results/combat-calibration \
+#       --metric test/win_rate --metric test/return_mean
 #
 # Cost here: a 3m run is about 25 minutes of one core at 300-400 env steps/s, a 2M run on 3s_vs_5z or
 # 8m_vs_9m 3-8 hours.
