@@ -6,7 +6,7 @@
 # targets with an attribute; cooldown between volleys; range (edge to edge; melee 0.1); speed; radius;
 # attributes; air (flies over ground units); hits (ground and/or air); healers: heal_rate (hp/s),
 # energy, start_energy; colossus: beam_width / beam_depth; scan_range (the scripted AI's acquisition
-# distance, at least the attack range); cooldown_norm (SMAC's normaliser of the state's cooldown or
+# distance; an attacker scans at least its attack range + 0.5, as StarCraft II); cooldown_norm (SMAC's normaliser of the state's cooldown or
 # energy feature, in game loops). A scenario may override any field or add new unit types under `units:`.
 marine:
   hp: 45

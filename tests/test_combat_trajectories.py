@@ -1,6 +1,7 @@
 """Seeded combat trajectories are frozen: a refactor of the simulator or the env kernels must reproduce
 them bit for bit. The digests were computed on the code before the kernels took structs (issue 22);
-a change that alters them alters the game, and has to say so and update them."""
+a change that alters them alters the game, and has to say so and update them (last: the scripted side's
+scan range, weapon range + 0.5 as StarCraft II's)."""
 import hashlib
 
 import numpy as np
@@ -12,12 +13,12 @@ CASES = {
     # name: (scenario, env options, per-agent ranges, digest); together they play every rule: shields and
     # double attacks (3s5z), heals and armour bonus (MMM2), beams and dynamic teams (dt-csz), SMAC's
     # global state, per-agent sight ranges and sight-gated attacks (5m_vs_6m)
-    "3s5z": ("3s5z", {}, None, "c8a1d52133d42491aea82cd86761103453cf4b41c4df0443aae2e9ba1fdfd4b4"),
+    "3s5z": ("3s5z", {}, None, "b74730eee68877bdede68db7bdc2d57558dcbc0d669bdc7eb5b0189102794958"),
     "MMM2-global": ("MMM2", {"state": "global"}, None,
-                    "c1ac26e5ccc7dccb6781dd700392d31378d4e9cbe1fb82b95ce5d6f08d42ab18"),
-    "dt-csz": ("dt-csz", {}, None, "d16acc462e5c683dd9a168590928352f798062fbab3fc9dd1819f7503ec4b0cb"),
+                    "02e1647d18d59bf15d9f4048938f8491cc5ee49adc51f56f7e07e2e16c50e9dd"),
+    "dt-csz": ("dt-csz", {}, None, "792c164bc86085764219c8fac5a97d9b675446b10983d56fe352feb17d633d09"),
     "5m_vs_6m-per-agent": ("5m_vs_6m", {"attack_requires_sight": True}, [[3, 6, 9, 12, 15], [15, 12, 9, 6, 3]],
-                           "7469ab3602c3c41bae902c13f768d4ab95238db0d340978488404f9bff681530"),
+                           "83f3f17349d587f8e6002c40ec5ceb84fdd4b1dd756b7a74223bc988e7e871e4"),
 }
 
 

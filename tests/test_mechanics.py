@@ -169,6 +169,18 @@ def test_scripted_enemy_retaliates_against_attacker_out_of_scan_range(battle):
     assert b.world.pos[0, 1, 0] < 17.1  # moving toward the attacker
 
 
+@pytest.mark.parametrize("kind,gap,acquired", [("marine", 5.3, True), ("marine", 5.7, False),
+                                                ("stalker", 6.3, True), ("stalker", 6.7, False),
+                                                ("zealot", 4.9, True), ("zealot", 5.2, False)])
+def test_scripted_scan_range_is_the_weapon_range_plus_half_at_least_5(battle, kind, gap, acquired):
+    # StarCraft II since Legacy of the Void: a marine (range 5) scans 5.5, a stalker (6) 6.5, a zealot
+    # (melee) 5, edge to edge. An idle enemy at its attack point and an ally standing `gap` away.
+    r = {"marine": 0.375, "stalker": 0.625, "zealot": 0.5}[kind]
+    b = battle([("marine", (32.0 + gap + r + 0.375, 32.0))], [(kind, (32.0, 32.0))])
+    b.loops(2)
+    assert bool(b.world.order[0, 1] == Order.ATTACK and b.world.target[0, 1] == 0) == acquired
+
+
 @pytest.mark.parametrize("search", [0.0, 9.0])
 def test_an_idle_scripted_unit_waits_at_the_attack_point_unless_it_searches(battle, search):
     # the marine stands at its attack point; the ally 8 away (edge to edge: 9 - 2 x 0.375) is beyond

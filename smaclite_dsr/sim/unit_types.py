@@ -9,6 +9,11 @@ import numpy as np
 
 from smaclite_dsr.sim.clock import LOOP_SECONDS, seconds_to_loops
 
+SCAN_MARGIN = 0.5
+"""StarCraft II's scan range since Legacy of the Void: a unit that attacks acquires targets within its
+weapon range + 0.5 (never less than its type's `scan_range`, 5 by default), so that a marine (range 5)
+scans 5.5 and a stalker (6) 6.5, while melee units stay at 5 (Liquipedia, *Automatic Targeting*)."""
+
 # columns of `UnitTable.stats_matrix()`, the kernels' view of the unit types
 (C_HP, C_SHIELD, C_ARMOR, C_DAMAGE, C_ATTACKS, C_COOLDOWN, C_RANGE, C_SPEED, C_RADIUS, C_AIR, C_HITS_GROUND,
  C_HITS_AIR, C_HEAL, C_ENERGY, C_BEAM_W, C_BEAM_D, C_SCAN, C_START_ENERGY, C_COOLDOWN_NORM) = range(19)
@@ -62,7 +67,8 @@ class UnitType:
     beam_depth: float = 0.0
     """... and this deep along the line of fire."""
     scan_range: float = 5.0
-    """Distance (edge to edge) at which the scripted AI acquires targets; at least the attack range."""
+    """Distance (edge to edge) at which the scripted AI acquires targets: at least the attack range +
+    `SCAN_MARGIN` for a unit that attacks (StarCraft II's rule since Legacy of the Void)."""
     cooldown_norm: float = 15.0
     """SMAC's normaliser of the cooldown (or, for healers, energy) feature of the global state, in loops."""
 
@@ -106,7 +112,7 @@ class UnitTable:
         self.start_energy = f("start_energy")
         self.beam_width = f("beam_width")
         self.beam_depth = f("beam_depth")
-        self.scan_range = np.maximum(f("scan_range"), self.range)
+        self.scan_range = np.maximum(f("scan_range"), np.where(self.healer, self.range, self.range + SCAN_MARGIN))
         self.cooldown_norm = f("cooldown_norm")
         # bonus[a, b]: extra damage per attack of type a against type b
         self.bonus = np.array([[sum(a.bonus.get(attr, 0.0) for attr in b.attributes) for b in t] for a in t],
