@@ -30,6 +30,11 @@
 #   smaclite-train report docs/results/combat-calibration/runs --out docs/results/combat-calibration \
 #       --metric test/win_rate --metric test/return_mean
 #
+# The scan-range mend (commit 7895c04: the scripted side scans the larger of 5 and its weapon range + 0.5,
+# StarCraft II's rule) came after this file's frozen commit f391075. 3m and 3s_vs_5z run on f391075 (3s_vs_5z's
+# enemies are zealots, which scan 5 either way); 3s5z and 8m_vs_9m run on a commit after the mend, and so
+# does a repeat of 3m's three seeds, its records apart from the first ones.
+#
 # Cost here: a 3m run is about 25 minutes of one core at 300-400 env steps/s, a 2M run on 3s_vs_5z or
 # 8m_vs_9m 3-8 hours.
 name: combat-calibration
