@@ -64,7 +64,7 @@ def test_present_slot_index_by_hand():
 
 
 def test_drop_absent_slots_keeps_every_present_value():
-    batch, info = real_batch("dt-sz", LEARNERS["im_qatten"].cls, test_sizes=(6, 7, 8))
+    batch, info = real_batch("dt-sz", LEARNERS["im_qatten"].cls, episode_limit=60, test_sizes=(6, 7, 8))
     n = info["n_agents"]
     assert n == 8 and bool((batch.entity_mask[:, :n] == 1).any())  # the train sizes 3-5 leave slots empty
     packed, a = drop_absent_slots(batch, n)
@@ -93,7 +93,7 @@ def test_on_rows_and_sequence_lengths():
 @pytest.mark.parametrize("mixer,cama", [("attention_qmix", False), ("attention_qmix", True), ("qatten", False)])
 def test_im_qatten_update_equals_plain(mixer, cama):
     cls, cfg_cls = LEARNERS["im_qatten"].cls, LEARNERS["im_qatten"].config
-    batch, info = real_batch("dt-sz", cls, test_sizes=(6, 7, 8))
+    batch, info = real_batch("dt-sz", cls, episode_limit=60, test_sizes=(6, 7, 8))
     assert_lengths_vary_and_some_time_out(batch)
     cfg = cfg_cls(mixer=mixer, cama_ranking=cama, attn_embed_dim=32, hypernet_embed=32, inverse_model_weight=1.0)
     assert_same_update(lambda skip: cls.from_env_info(dataclasses.replace(cfg, skip_padding=skip), info), batch)

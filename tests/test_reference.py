@@ -102,7 +102,7 @@ def assert_close(ours: dict[str, torch.Tensor], theirs: dict[str, torch.Tensor],
 
 
 def batch_3m(learner_cls, **kwargs):
-    batch, info = real_batch("3m", learner_cls, n_episodes=8, episode_limit=30, seed=2, **kwargs)
+    batch, info = real_batch("3m", learner_cls, n_episodes=8, episode_limit=32, seed=0, **kwargs)
     lengths = batch.filled.sum(1)
     ended = batch.terminated.sum(1) > 0
     assert bool(ended.any()) and bool((~ended).any()), "the batch needs terminal and timed-out episodes"
