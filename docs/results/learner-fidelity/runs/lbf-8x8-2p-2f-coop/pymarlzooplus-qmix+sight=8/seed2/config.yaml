@@ -1,0 +1,53 @@
+implementation: pymarlzooplus==1.1.0
+scenario: lbf-8x8-2p-2f-coop
+trainer: qmix
+seed: 2
+t_max: 1000000
+sight:
+  mode: fixed
+  ranges:
+  - 8.0
+reference_config: qmix
+algo_args:
+  mixer: qmix
+  hidden_dim: 128
+  obs_agent_id: true
+  obs_last_action: false
+  lr: 0.0003
+  gamma: 0.99
+  batch_size: 32
+  buffer_size: 5000
+  grad_norm_clip: 10.0
+  double_q: true
+  standardise_rewards: true
+  epsilon_start: 1.0
+  epsilon_finish: 0.05
+  epsilon_anneal_time: 200000
+  evaluation_epsilon: 0.05
+  mixing_embed_dim: 32
+  hypernet_layers: 2
+  hypernet_embed: 64
+  target_update_interval_or_tau: 200
+  action_selector: epsilon_greedy
+  learner: q_learner
+  agent_output_type: q
+  standardise_returns: false
+  agent: rnn
+  use_rnn: true
+  t_max: 1000000
+  test_interval: 50000
+  test_nepisode: 100
+  log_interval: 10000
+  runner_log_interval: 10000
+  learner_log_interval: 10000
+  batch_size_run: 1
+  runner: episode
+  seed: 2
+  use_cuda: false
+  save_model: false
+  use_tensorboard: false
+env_args:
+  key: lbforaging:Foraging-8x8-2p-2f-coop-v3
+  time_limit: 50
+  seed: 2
+  sight: 8
