@@ -126,15 +126,15 @@ def main() -> int:
     a = p.parse_args()
     folder = checkpoint.checkpoint_dir(a.run_dir)
     try:
-        models = [folder / m for m in a.model] or checkpoint.models(a.run_dir)
+        saved = checkpoint.models(a.run_dir)
     except FileNotFoundError as exc:
         raise SystemExit(f"value_check: {exc}") from None
-    for model in models:
+    for model in [folder / m for m in a.model] or saved:
         try:
             print(check(a.run_dir, model, a.episodes, a.seed), flush=True)
         except (checkpoint.CheckpointError, FileNotFoundError) as exc:
-            known = ", ".join(f.name for f in sorted(folder.glob("model_*.pt")))
-            raise SystemExit(f"value_check: {exc} (the run's models: {known or 'none'})") from None
+            known = ", ".join(f.name for f in saved)
+            raise SystemExit(f"value_check: {exc} (the run's models: {known})") from None
     return 0
 
 

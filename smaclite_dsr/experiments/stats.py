@@ -83,36 +83,34 @@ def _bootstrap(seed: int) -> Iterator[None]:
         np.random.set_state(saved)
 
 
-def iqm(scores: np.ndarray | Sequence[float], reps: int = REPS, seed: int = 0) -> Interval:
-    """IQM of the scores with a stratified bootstrap 95% interval."""
-    from rliable import library, metrics
+def _estimate(scores: np.ndarray | Sequence[float], aggregate, reps: int, seed: int) -> Interval:
+    """`aggregate` (a [runs, tasks] matrix -> a scalar) of the scores with a stratified bootstrap 95%
+    interval; one run gives its own value as the interval, none gives NaN."""
+    from rliable import library
 
     a = _matrix(scores)
     if a.shape[0] == 0:
         return Interval(float("nan"), float("nan"), float("nan"), 0)
     if a.shape[0] == 1:
-        v = float(metrics.aggregate_iqm(a))
+        v = float(aggregate(a))
         return Interval(v, v, v, 1)
     with _bootstrap(seed):
-        point, ci = library.get_interval_estimates({"x": a}, lambda x: np.array([metrics.aggregate_iqm(x)]),
-                                                   reps=reps, confidence_interval_size=CONFIDENCE,
+        point, ci = library.get_interval_estimates({"x": a}, lambda x: np.array([aggregate(x)]), reps=reps,
+                                                   confidence_interval_size=CONFIDENCE,
                                                    random_state=_random_state(seed))
     return Interval(float(point["x"][0]), float(ci["x"][0, 0]), float(ci["x"][1, 0]), a.shape[0])
+
+
+def iqm(scores: np.ndarray | Sequence[float], reps: int = REPS, seed: int = 0) -> Interval:
+    """IQM of the scores with a stratified bootstrap 95% interval."""
+    from rliable import metrics
+
+    return _estimate(scores, metrics.aggregate_iqm, reps, seed)
 
 
 def mean(scores: np.ndarray | Sequence[float], reps: int = REPS, seed: int = 0) -> Interval:
     """The mean of the scores with a stratified bootstrap 95% interval (a cell's mean slope, say)."""
-    from rliable import library
-
-    a = _matrix(scores)
-    if a.shape[0] <= 1:
-        v = float(a.mean()) if a.size else float("nan")
-        return Interval(v, v, v, a.shape[0])
-    with _bootstrap(seed):
-        point, ci = library.get_interval_estimates({"x": a}, lambda x: np.array([np.mean(x)]), reps=reps,
-                                                   confidence_interval_size=CONFIDENCE,
-                                                   random_state=_random_state(seed))
-    return Interval(float(point["x"][0]), float(ci["x"][0, 0]), float(ci["x"][1, 0]), a.shape[0])
+    return _estimate(scores, np.mean, reps, seed)
 
 
 def probability_of_improvement(x: np.ndarray | Sequence[float], y: np.ndarray | Sequence[float],

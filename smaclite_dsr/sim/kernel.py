@@ -77,6 +77,5 @@ _install()
 
 def kernel(fn: Any = None, **options: Any) -> Any:
     """`@kernel` or `@kernel(inline="always")`: `numba.njit(cache=True, **options)`, cached as above."""
-    if fn is None:
-        return lambda f: njit(cache=True, **options)(f)
-    return njit(cache=True, **options)(fn)
+    jit = njit(cache=True, **options)
+    return jit if fn is None else jit(fn)
