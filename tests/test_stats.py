@@ -182,3 +182,27 @@ def test_plateau_check_by_hand(tmp_path):
     level = next(line for line in text.splitlines() if line.startswith("| level |"))
     assert "no clear trend (the interval covers 0)" in level
     assert "| short | 200,000 | 1.000 [1.000, 1.000] (n=1 < 3: CI not meaningful) | 1 | too few seeds to say |" in text
+
+
+def test_statistics_say_which_seeds_have_not_finished(tmp_path):
+    """A reference's run stopped part-way is compared by its last test point: the tables say so."""
+    from smaclite_dsr.experiments.records import discover
+    from smaclite_dsr.experiments.report import UNFINISHED_NOTE, write_report
+    from smaclite_dsr.experiments.settings import group
+    from tests.test_experiments import fake_run
+
+    for seed, v in enumerate([0.2, 0.4, 0.9]):
+        fake_run(tmp_path, "lbf-8x8-2p-2f-coop", "qmix+sight=8", seed, v)
+        fake_run(tmp_path, "lbf-8x8-2p-2f-coop", "pymarlzooplus-qmix+sight=8", seed, v / 2,
+                 done=seed != 1, t_max=100 if seed != 1 else 200)  # seed 1 stopped at half its budget
+    settings = group(discover(tmp_path))
+    assert {s.method: s.unfinished("test/win_rate") for s in settings} == {
+        "qmix+sight=8": 0, "pymarlzooplus-qmix+sight=8": 1}
+    text = write_report(settings, tmp_path / "report", "t", expected_seeds=3).read_text()
+    assert "| pymarlzooplus-qmix+sight=8 | 0.250 [" in text and "| 3 (1 unfinished) |" in text
+    pair = next(line for line in text.splitlines() if line.startswith("| qmix+sight=8 | pymarlzooplus-qmix+sight=8 |"))
+    assert pair.endswith(" * |") and UNFINISHED_NOTE in text
+    (tmp_path / "lbf-8x8-2p-2f-coop" / "pymarlzooplus-qmix+sight=8" / "seed1" / "done.json").write_text(
+        '{"t_max": 200}')  # once it finishes, nothing is marked
+    text = write_report(group(discover(tmp_path)), tmp_path / "report", "t", expected_seeds=3).read_text()
+    assert "unfinished" not in text and UNFINISHED_NOTE not in text

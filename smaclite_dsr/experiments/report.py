@@ -211,6 +211,7 @@ def statistics_section(settings: Sequence[Setting], metric: str, folder: Path,
     scores = {m: v for m, v in ((s.method, s.finals(metric)) for s in settings) if v.size}
     if not scores:
         return [], [], []
+    unfinished = {s.method: s.unfinished(metric) for s in settings}
     scenario = settings[0].scenario
     methods = stats.method_rows(scores)
     pairs = stats.improvement_rows(scores, improvement_pairs(list(scores)))
@@ -224,7 +225,7 @@ def statistics_section(settings: Sequence[Setting], metric: str, folder: Path,
              f"{stats.REPS} resamples); an interval over fewer than {stats.MIN_SEEDS} seeds is not meaningful and "
              "is marked so.", "", "| method | IQM [95% CI] | seeds |", "|---|---|--:|"]
     lines += [f"| {r['method']} | {stats.Interval(r['iqm'], r['iqm_low'], r['iqm_high'], r['seeds']).text()} | "
-              f"{r['seeds']} |" for r in methods]
+              f"{seeds_cell(r['seeds'], unfinished[r['method']])} |" for r in methods]
     lines += ["", f"![IQM]({iqm_png.name}) ![performance profiles]({profile_png.name})", ""]
     if pairs:
         poi_png = figures.plot_improvement(pairs, folder / f"{scenario}_improvement{suffix}.png",
@@ -232,8 +233,11 @@ def statistics_section(settings: Sequence[Setting], metric: str, folder: Path,
         lines += ["Probability of improvement P(X > Y): the chance that a seed of X ends above a seed of Y "
                   "(ties count half), with its 95% bootstrap interval; 0.5 is no difference.", "",
                   "| X | Y | P(X > Y) [95% CI] |", "|---|---|---|"]
-        lines += [f"| {r['x']} | {r['y']} | {stats.Interval(r['p'], r['p_low'], r['p_high'], r['seeds']).text()} |"
-                  for r in pairs]
+        marked = [r for r in pairs if unfinished[r["x"]] or unfinished[r["y"]]]
+        lines += [f"| {r['x']} | {r['y']} | {stats.Interval(r['p'], r['p_low'], r['p_high'], r['seeds']).text()}"
+                  f"{' *' if r in marked else ''} |" for r in pairs]
+        if marked:
+            lines += ["", f"\\* {UNFINISHED_NOTE}"]
         lines += ["", f"![probability of improvement]({poi_png.name})", ""]
     early = {m: v for m, v in ((s.method, s.means_over_training(metric)) for s in settings) if v.size}
     early_rows = stats.method_rows(early)
@@ -241,13 +245,22 @@ def statistics_section(settings: Sequence[Setting], metric: str, folder: Path,
               "its learning curve; high for a method that learns early), IQM with 95% intervals:", "",
               "| method | IQM [95% CI] | seeds |", "|---|---|--:|"]
     lines += [f"| {r['method']} | {stats.Interval(r['iqm'], r['iqm_low'], r['iqm_high'], r['seeds']).text()} | "
-              f"{r['seeds']} |" for r in early_rows]
+              f"{seeds_cell(r['seeds'], unfinished[r['method']])} |" for r in early_rows]
     lines.append("")
     lines += plateau_lines(settings, metric)
     tag = {"scenario": scenario, "metric": name}
     rows = [{**tag, "score": "final", **r} for r in methods] + [{**tag, "score": "mean_over_training", **r}
                                                                   for r in early_rows]
     return lines, rows, [{**tag, **r} for r in pairs]
+
+
+UNFINISHED_NOTE = ("a side holds runs that have not reached their t_max: their last test point stands in for "
+                   "the final one, so the comparison is of unequal budgets until they finish.")
+
+
+def seeds_cell(seeds: int, unfinished: int) -> str:
+    """The seeds column of a statistics table: the count, and how many of them have not finished."""
+    return f"{seeds} ({unfinished} unfinished)" if unfinished else f"{seeds}"
 
 
 PLATEAU_WINDOW = 1_000_000

@@ -72,6 +72,11 @@ class Setting:
                 out.append(float(np.polyfit(r.steps[ok] / 1e6, r.metrics[metric][ok], 1)[0]))
         return np.array(out)
 
+    def unfinished(self, metric: str) -> int:
+        """How many of the seeds in `finals(metric)` have not reached their t_max (their last test point
+        stands in for a final one)."""
+        return sum(not r.finished for r in self.runs if metric in r.metrics and r.steps.size)
+
     @property
     def n_finished(self) -> int:
         return sum(r.finished for r in self.runs)
