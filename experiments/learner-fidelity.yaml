@@ -22,7 +22,8 @@
 #       --out ~/smaclite-runs/learner-fidelity; done     # then copy each run's record to runs/
 #   smaclite-train report docs/results/learner-fidelity/runs --out docs/results/learner-fidelity
 #
-# One reference run of 1M steps is about 1.5 hours of one core here, one of ours about 45 minutes.
+# One reference run of 1M steps is 42-110 minutes of one core here (2,512 s on a fast host, 6,629 s on a
+# slow one beside other studies), one of ours 29-45 minutes (1,729 s on the fast host).
 #
 # Group `mappo-lbf8`, the PPO task: MAPPO as trainers/mappo.yaml's LBF column (the paper's table C.5,
 # rewards not standardised) on the same task, the same conditions (every action available, a timeout
@@ -34,7 +35,8 @@
 #   smaclite-train lbf-8x8-2p-2f-coop mappo --seed 100 --t-max 1000000 --set env_args.avail_actions=all \
 #       --set timeout_as_terminal=true --set test_interval=50000 --set test_episodes=100   # 13 minutes
 # Its runs (ours by the sweep with --only mappo-lbf8, the reference as above with `mappo`) are made on
-# a commit after the QMIX group's; the header of docs/results/learner-fidelity/README.md names it.
+# commit 242c0df, after the QMIX group's frozen 0662764 (which has no such group); a MAPPO run of ours
+# is 4-6 minutes of one core here, the reference's about 20.
 #
 # Not yet in this file (decided by a one-seed pilot of ours, seed 100, before its study): QMIX on
 # Table 1's 10x10-4p-2f-10s at the smallest budget up to 2M at which the pilot passes a test return of
