@@ -1,0 +1,52 @@
+implementation: pymarlzooplus==1.1.0
+scenario: lbf-8x8-2p-2f-coop
+trainer: mappo
+seed: 2
+t_max: 1000000
+sight:
+  mode: fixed
+  ranges:
+  - 8.0
+reference_config: mappo
+algo_args:
+  critic_type: cv_critic
+  hidden_dim: 64
+  obs_agent_id: true
+  obs_last_action: false
+  lr: 0.0003
+  gamma: 0.99
+  batch_size: 10
+  buffer_size: 10
+  grad_norm_clip: 10.0
+  q_nstep: 5
+  epochs: 4
+  eps_clip: 0.2
+  entropy_coef: 0.001
+  target_update_interval_or_tau: 0.01
+  standardise_rewards: false
+  test_greedy: false
+  action_selector: soft_policies
+  learner: ppo_learner
+  agent_output_type: pi_logits
+  mask_before_softmax: true
+  standardise_returns: false
+  add_value_last_step: true
+  agent: rnn
+  use_rnn: true
+  t_max: 1000000
+  test_interval: 50000
+  test_nepisode: 100
+  log_interval: 10000
+  runner_log_interval: 10000
+  learner_log_interval: 10000
+  batch_size_run: 10
+  runner: parallel
+  seed: 2
+  use_cuda: false
+  save_model: false
+  use_tensorboard: false
+env_args:
+  key: lbforaging:Foraging-8x8-2p-2f-coop-v3
+  time_limit: 50
+  seed: 2
+  sight: 8
