@@ -38,9 +38,11 @@
 # commit 242c0df, after the QMIX group's frozen 0662764 (which has no such group); a MAPPO run of ours
 # is 4-6 minutes of one core here, the reference's about 20.
 #
-# Not yet in this file (decided by a one-seed pilot of ours, seed 100, before its study): QMIX on
-# Table 1's 10x10-4p-2f-10s at the smallest budget up to 2M at which the pilot passes a test return of
-# 0.8.
+# Not in this file: QMIX on Table 1's 10x10-4p-2f-10s. Its one-seed pilot of ours (seed 100, not a study
+# seed; 2026-12-24) did not pass a test return of 0.8 within 2M (0.451 at 2M, peak 0.517 at 1.95M), so
+# the task's budget would be the whole 2M, and a reference run of 2M there is at least 3.9 hours of one
+# uninterrupted process (141 env steps/s pinned to one core, `reference.py bench lbf-10x10-4p-2f qmix`),
+# longer than any process lives on this machine; the reference cannot be continued exactly after a stop.
 name: learner-fidelity
 description: QMIX against pymarlzooplus's (EPyMARL's) on identical LBF tasks, settings and budgets
 seeds: 3
