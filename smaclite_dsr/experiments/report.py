@@ -233,10 +233,10 @@ def statistics_section(settings: Sequence[Setting], metric: str, folder: Path,
         lines += ["Probability of improvement P(X > Y): the chance that a seed of X ends above a seed of Y "
                   "(ties count half), with its 95% bootstrap interval; 0.5 is no difference.", "",
                   "| X | Y | P(X > Y) [95% CI] |", "|---|---|---|"]
-        marked = [r for r in pairs if unfinished[r["x"]] or unfinished[r["y"]]]
+        starred = [bool(unfinished[r["x"]] or unfinished[r["y"]]) for r in pairs]
         lines += [f"| {r['x']} | {r['y']} | {stats.Interval(r['p'], r['p_low'], r['p_high'], r['seeds']).text()}"
-                  f"{' *' if r in marked else ''} |" for r in pairs]
-        if marked:
+                  f"{' *' if star else ''} |" for r, star in zip(pairs, starred)]
+        if any(starred):
             lines += ["", f"\\* {UNFINISHED_NOTE}"]
         lines += ["", f"![probability of improvement]({poi_png.name})", ""]
     early = {m: v for m, v in ((s.method, s.means_over_training(metric)) for s in settings) if v.size}
