@@ -45,9 +45,13 @@ class Setting:
             std = np.nanstd(table, axis=0) if runs else np.zeros(0)
         return steps, mean, std, count
 
+    def tested(self, metric: str) -> list[RunData]:
+        """The seeds with at least one test point of the metric: those `finals` reports."""
+        return [r for r in self.runs if metric in r.metrics and r.steps.size]
+
     def finals(self, metric: str) -> np.ndarray:
         """Each seed's last test value."""
-        return np.array([r.metrics[metric][-1] for r in self.runs if metric in r.metrics and r.steps.size])
+        return np.array([r.metrics[metric][-1] for r in self.tested(metric)])
 
     def means_over_training(self, metric: str) -> np.ndarray:
         """Each seed's mean test value over its test points after the first (taken before any learning):
@@ -64,9 +68,7 @@ class Setting:
         """Each seed's least-squares slope of the metric per 1M env steps over its test points in the
         last `window` steps it ran (at least 3 of them): above 0 while a curve still rises."""
         out = []
-        for r in self.runs:
-            if metric not in r.metrics or not r.steps.size:
-                continue
+        for r in self.tested(metric):
             ok = ~np.isnan(r.metrics[metric]) & (r.steps >= r.last_step - window)
             if ok.sum() >= 3:
                 out.append(float(np.polyfit(r.steps[ok] / 1e6, r.metrics[metric][ok], 1)[0]))
@@ -75,7 +77,7 @@ class Setting:
     def unfinished(self, metric: str) -> int:
         """How many of the seeds in `finals(metric)` have not reached their t_max (their last test point
         stands in for a final one)."""
-        return sum(not r.finished for r in self.runs if metric in r.metrics and r.steps.size)
+        return sum(not r.finished for r in self.tested(metric))
 
     @property
     def n_finished(self) -> int:
