@@ -36,7 +36,8 @@
 # does a repeat of 3m's three seeds, its records apart from the first ones.
 #
 # Cost here: a 3m run is about 15-30 minutes of one core at 300-570 env steps/s; a 2M run on 3s_vs_5z took
-# 7,268 s of one core beside another run (seed 1), and one on 8m_vs_9m is 3-8 hours. A process here is
+# 7,268 s of one core beside another run (seed 1), one on 3s5z about 4 hours (1.2M steps in 8,760 s beside
+# another run), and one on 8m_vs_9m 3-8 hours. A process here is
 # ended after 3 hours, so a 2M run starts first, one a core, where its folder does not survive a stop.
 name: combat-calibration
 description: QMIX at the paper's settings on combat maps, against the paper's QMIX column (Table 1, d = 9)
