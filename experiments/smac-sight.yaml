@@ -1,0 +1,74 @@
+# The paper's SMAC claim on the map where this simulator learns like StarCraft II (issue 49): on 3s_vs_5z
+# a full sight range hurts QMIX and DSR recovers it. The paper's Table 1 (test win rate, 5 seeds):
+#   -9s  (DSR over {3, 6, 9})          w/o 0.716 ± 0.143   w/ 0.676 ± 0.065
+#   -15s (DSR over {3, 6, ..., 15})    w/o 0.498 ± 0.409   w/ 0.660 ± 0.081
+#   -21s (DSR over {3, 6, ..., 21})    w/o 0.292 ± 0.260   w/ 0.712 ± 0.110
+#
+# Settings, fixed before any study run: QMIX exactly as the combat calibration's 3s_vs_5z runs
+# (experiments/combat-calibration.yaml, whose d = 9 seeds 0-2 are this study's d = 9 seeds 0-2):
+# trainers/qmix.yaml's SMAC column (the paper's table C.1), SMAC's action mask, EPyMARL's timeout rule
+# (`+timeout_terminal`), 2M env steps, 100 test episodes every 100k, float32 on the CPU, one thread.
+# DSR: SW-UCB with c = 2 and w = 5000 (the defaults) over the paper's set ending at the setting's d,
+# returns divided by the map's return_scale 20 (SMAC's won-battle reward) as the paper.
+#
+# Order of priority (groups): d21 (d = 21 and DSR over {3, ..., 21}), then d9 (seeds 3 and 4 of d = 9,
+# and DSR over {3, 6, 9}), then d15 (d = 15 and DSR over {3, ..., 15}). --order seed advances a group's
+# cells together.
+#
+# Check 1, do the ranges differ on this map? (`python benchmarks/sight_shares.py 3s_vs_5z`, 100 episodes
+# a policy, seed 4321; the share of the other live allies and of the live enemies inside a live agent's
+# sight, centre distance < d, mean over agent-steps, on the states each policy visits):
+#   policy (win rate)         allies in sight at d = 3 / 6 / 9 / 15 / 21       enemies in sight at d = 3 / 6 / 9 / 15 / 21
+#   random (0.00)             0.30 / 0.67 / 0.86 / 0.98 / 1.00             0.32 / 0.51 / 0.70 / 0.98 / 1.00
+#   stop (0.00)               1.00 / 1.00 / 1.00 / 1.00 / 1.00             0.67 / 0.79 / 0.87 / 0.99 / 1.00
+#   attack_nearest (0.00)     1.00 / 1.00 / 1.00 / 1.00 / 1.00             0.75 / 0.88 / 0.92 / 0.99 / 1.00
+#   focus_fire (0.00)         1.00 / 1.00 / 1.00 / 1.00 / 1.00             0.75 / 0.88 / 0.92 / 0.99 / 1.00
+#   kite (0.99)               0.47 / 0.54 / 0.66 / 0.91 / 0.94             0.35 / 0.68 / 0.84 / 0.94 / 0.96
+# The ranges differ here, most on the policy that wins (kiting, the behaviour the calibration's QMIX
+# learns from about 500k): d = 21 shows 0.96 of the enemies and 0.94 of the allies where d = 9 shows
+# 0.84 and 0.66. While the stalkers stand and trade (stop, attack_nearest, focus_fire, QMIX's first
+# 500k) d = 9 already sees every ally and 0.87-0.92 of the enemies, and d = 21 adds 0.08-0.13. d = 15
+# and d = 21 differ by at most 0.03 on every policy, so the -15s and -21s rows should look alike here.
+# At d = 21 the distance features (divided by 9, as SMAC) reach 2.3 where d = 9 keeps them below 1.
+# The calibration's trained d = 9 models are not on this machine (its run folders did not survive);
+# a trained model's row is added from the first finished 2M model of this study.
+# Check 2, does the study's commit play the calibration's games? QMIX at d = 9, seed 0, on the study's
+# commit to 200k: its test points at step 38 and 100,014 equal the
+# calibration's record exactly (return mean and std, episode length, win rate, training episodes), and
+# its config.yaml differs from the record's in t_max only (commit 3150ed9, after the scan-range mend,
+# which leaves 3s_vs_5z's zealots as they were).
+#
+# Cost here: a 2M run on 3s_vs_5z at d = 9 took 7,268-7,338 s of one core beside another run (the
+# calibration). A process here is ended after 3 hours, so a run starts only with more than that left,
+# two at a time, one a core.
+#
+#   smaclite-train sweep experiments/smac-sight.yaml --only d21 --order seed --workers 2 \
+#       --out ~/smaclite-runs/smac-sight --results docs/results/smac-sight/runs
+#   smaclite-train report docs/results/smac-sight/runs docs/results/combat-calibration/runs/3s_vs_5z \
+#       --out docs/results/smac-sight --metric test/win_rate --metric test/return_mean
+name: smac-sight
+description: QMIX on 3s_vs_5z at d = 9, 15 and 21 against DSR over the paper's sets (Table 1's 3s_vs_5z rows)
+seeds: 5
+overrides: {test_interval: 100000, test_episodes: 100}
+groups:
+  - name: d21
+    scenarios: [3s_vs_5z]
+    trainers: [qmix]
+    variants: [sight=21+timeout_terminal, sight=21+dsr+timeout_terminal]
+    t_max: 2000000
+  - name: d9
+    scenarios: [3s_vs_5z]
+    trainers: [qmix]
+    variants: [sight=9+timeout_terminal]
+    seeds: [3, 4]
+    t_max: 2000000
+  - name: d9-dsr
+    scenarios: [3s_vs_5z]
+    trainers: [qmix]
+    variants: [sight=9+dsr+timeout_terminal]
+    t_max: 2000000
+  - name: d15
+    scenarios: [3s_vs_5z]
+    trainers: [qmix]
+    variants: [sight=15+timeout_terminal, sight=15+dsr+timeout_terminal]
+    t_max: 2000000
