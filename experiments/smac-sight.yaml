@@ -24,17 +24,20 @@
 #   attack_nearest (0.00)     1.00 / 1.00 / 1.00 / 1.00 / 1.00             0.75 / 0.88 / 0.92 / 0.99 / 1.00
 #   focus_fire (0.00)         1.00 / 1.00 / 1.00 / 1.00 / 1.00             0.75 / 0.88 / 0.92 / 0.99 / 1.00
 #   kite (0.99)               0.47 / 0.54 / 0.66 / 0.91 / 0.94             0.35 / 0.68 / 0.84 / 0.94 / 0.96
-# The ranges differ here, most on the policy that wins (kiting, the behaviour the calibration's QMIX
-# learns from about 500k): d = 21 shows 0.96 of the enemies and 0.94 of the allies where d = 9 shows
-# 0.84 and 0.66. While the stalkers stand and trade (stop, attack_nearest, focus_fire, QMIX's first
-# 500k) d = 9 already sees every ally and 0.87-0.92 of the enemies, and d = 21 adds 0.08-0.13. d = 15
-# and d = 21 differ by at most 0.03 on every policy, so the -15s and -21s rows should look alike here.
-# At d = 21 the distance features (divided by 9, as SMAC) reach 2.3 where d = 9 keeps them below 1.
-# The calibration's trained d = 9 models are not on this machine (its run folders did not survive);
-# a trained model's row is added from the first finished 2M model of this study.
+#   QMIX d = 9, 200k (0.00)   0.26 / 0.45 / 0.62 / 0.81 / 0.92             0.34 / 0.52 / 0.67 / 0.85 / 0.93
+# (the last row: check 2's model at 200k, with the test epsilon 0.05 at its own d = 9.) The ranges
+# differ here. On the policy that wins (kiting, what the calibration's QMIX learns from about 500k)
+# d = 21 shows 0.96 of the enemies and 0.94 of the allies where d = 9 shows 0.84 and 0.66; QMIX's own
+# policy at 200k, spread wider than any scripted one, sees 0.67 of the enemies and 0.62 of the allies
+# at d = 9 and 0.93 and 0.92 at d = 21. Only while the stalkers stand and trade (stop,
+# attack_nearest, focus_fire) does d = 9 already see every ally and 0.87-0.92 of the enemies. d = 15
+# and d = 21 differ by 0.02-0.11, much less than d = 9 and d = 21, so the -15s and -21s rows should
+# look alike here. At d = 21 the distance features (divided by 9, as SMAC) reach 2.3 where d = 9
+# keeps them below 1. The calibration's trained 2M models are not on this machine (its run folders did
+# not survive); a trained model's row is added from the first finished 2M d = 9 model of this study.
 # Check 2, does the study's commit play the calibration's games? QMIX at d = 9, seed 0, on the study's
-# commit to 200k: its test points at step 38 and 100,014 equal the
-# calibration's record exactly (return mean and std, episode length, win rate, training episodes), and
+# commit to 200k: its test points at steps 38, 100,014 and 200,051 equal
+# the calibration's record exactly (return mean and std, episode length, win rate, training episodes), and
 # its config.yaml differs from the record's in t_max only (commit 3150ed9, after the scan-range mend,
 # which leaves 3s_vs_5z's zealots as they were).
 #
