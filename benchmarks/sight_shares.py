@@ -25,6 +25,9 @@ sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
 from smaclite_dsr.envs import make_vec_env  # noqa: E402
 from smaclite_dsr.envs.policies import POLICIES, RandomPolicy  # noqa: E402
+from smaclite_dsr.train import checkpoint  # noqa: E402
+from smaclite_dsr.train.policy import load_policy  # noqa: E402
+from smaclite_dsr.train.rollout import make_envs, step_values  # noqa: E402
 
 SCRIPTED = ["random", "stop", "attack_nearest", "focus_fire", "kite"]
 
@@ -79,11 +82,8 @@ def scripted(scenario: str, name: str, episodes: int, ranges: list[float], seed:
     return shares, wins / played
 
 
-def model(run_dir: Path, model_file: str | None, episodes: int, ranges: list[float], seed: int) -> tuple[Shares, float, str]:
-    from smaclite_dsr.train import checkpoint
-    from smaclite_dsr.train.policy import load_policy
-    from smaclite_dsr.train.rollout import make_envs, step_values
-
+def model(run_dir: Path, model_file: str | None, episodes: int, ranges: list[float],
+          seed: int) -> tuple[Shares, float, str]:
     path = checkpoint.checkpoint_dir(run_dir) / model_file if model_file else checkpoint.latest_model(run_dir)
     policy = load_policy(run_dir, path, "cpu", agent_only=False)
     learner, n_envs = policy.learner, min(10, episodes)
