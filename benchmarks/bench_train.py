@@ -22,8 +22,10 @@ CPU, einsum into bmm): elementwise work, softmaxes and the optimiser's own arith
 count but are in the time, so the GFLOP/s is a lower bound on the matmuls' own rate. It prints the
 batch's padded T and mean episode length (the batch is cut to its longest episode; the update skips
 most of the padding, `--set skip_padding=false` runs the plain padded one for comparison), then times
-`--updates` calls on that batch after one warm-up. The peak is a float32 square matmul, best of
-several, at one thread and at all cores, measured once per invocation.
+`--updates` calls on that batch after one warm-up. The peaks are square matmuls in float32 and in
+bfloat16 (oneDNN's, which accumulates in float32), best of several, at one thread and at all cores,
+measured once per invocation; the update's rate is given as a share of the float32 peak and, under
+`--set precision=bfloat16` (its products in bfloat16, `learners/precision.py`), of the bfloat16 one too.
 Not a test: numbers depend on the machine and its load.
 """
 from __future__ import annotations
@@ -57,15 +59,15 @@ def count_flops(fn: Callable[..., Any], *args: Any, **kwargs: Any) -> tuple[int,
 
 
 PEAK_N, PEAK_REPS = 1024, 10
-"""The peak's matmul: float32 PEAK_N x PEAK_N, best of PEAK_REPS (about 25 ms each at one thread here)."""
+"""The peak's matmul: PEAK_N x PEAK_N, best of PEAK_REPS (float32: about 25 ms each at one thread here)."""
 
 
-def matmul_peak(n: int = PEAK_N, reps: int = PEAK_REPS) -> dict[int, float]:
-    """GFLOP/s of a float32 n x n matmul (best of `reps`), at 1 thread and at os.cpu_count() threads.
+def matmul_peak(n: int = PEAK_N, reps: int = PEAK_REPS, dtype: torch.dtype = torch.float32) -> dict[int, float]:
+    """GFLOP/s of an n x n matmul in `dtype` (best of `reps`), at 1 thread and at os.cpu_count() threads.
     Leaves torch's thread count as it found it."""
     threads0 = torch.get_num_threads()
-    a, b = torch.randn(n, n), torch.randn(n, n)
-    out = torch.empty(n, n)
+    a, b = torch.randn(n, n).to(dtype), torch.randn(n, n).to(dtype)
+    out = torch.empty(n, n, dtype=dtype)
     peak = {}
     for threads in sorted({1, os.cpu_count() or 1}):
         torch.set_num_threads(threads)
@@ -172,10 +174,12 @@ def main() -> int:
     print(f"{args.trainer} training speed, {label}, torch threads {args.threads} of {os.cpu_count()} cores"
           + ("" if args.flops_only else f", {args.steps} timed steps")
           + (f", --set {' '.join(args.set)}" if args.set else ""))
-    peak = matmul_peak()
+    peak, peak16 = matmul_peak(), matmul_peak(dtype=torch.bfloat16)
     all_cores = os.cpu_count() or 1
-    print(f"  matmul peak (float32 {PEAK_N}x{PEAK_N}, best of {PEAK_REPS}): 1 thread {peak[1]:.1f} GFLOP/s"
-          + (f", {all_cores} threads {peak[all_cores]:.1f} GFLOP/s" if all_cores > 1 else ""))
+    for name, p in (("float32", peak), ("bfloat16", peak16)):
+        print(f"  matmul peak ({name} {PEAK_N}x{PEAK_N}, best of {PEAK_REPS}): 1 thread {p[1]:.1f} GFLOP/s"
+              + (f", {all_cores} threads {p[all_cores]:.1f} GFLOP/s" if all_cores > 1 else ""))
+    bf16 = any(s.replace(" ", "") == "precision=bfloat16" for s in args.set)
     for scenario in scenarios:
         steps = 0 if args.flops_only else args.steps
         try:
@@ -194,9 +198,11 @@ def main() -> int:
             if not r["updates"]:
                 print(f"  {'':<24} (no learner update in the timed steps: raise --steps)")
         gflops = r["flops"] / r["update_s"] / 1e9
-        ratio = f"{100 * gflops / peak[1]:.1f}% of the 1-thread peak"
+        ratio = f"{100 * gflops / peak[1]:.1f}% of the 1-thread float32 peak"
         if r["threads"] > 1:
-            ratio += f", {100 * gflops / peak[all_cores]:.1f}% of the {all_cores}-thread peak"
+            ratio += f", {100 * gflops / peak[all_cores]:.1f}% of the {all_cores}-thread float32 peak"
+        if bf16:
+            ratio += f"; {100 * gflops / peak16[1 if r['threads'] == 1 else all_cores]:.1f}% of the bfloat16 peak"
         print(f"  {scenario:<24} update {r['flops'] / 1e9:7.3f} GFLOP (batch {r['batch']}, padded T {r['padded_t']}, "
               f"mean length {r['mean_len']:.1f}: {100 * r['mean_len'] / r['padded_t']:.0f}% real steps), "
               f"{1000 * r['update_s']:.0f} ms -> {gflops:.2f} GFLOP/s = {ratio}  [{threads}]")

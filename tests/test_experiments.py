@@ -29,6 +29,14 @@ def test_timeout_terminal_switch_reaches_the_run_config():
     assert build_config(RunSpec("lbf-8x8-2p-2f-coop", "qmix+sight=8", 0, 1000, ())).timeout_as_terminal is False
 
 
+def test_bf16_switch_reaches_the_run_config():
+    assert parse_method("qmix+sight=8+timeout_terminal+bf16").sets == {"timeout_as_terminal": True,
+                                                                       "precision": "bfloat16"}
+    cfg = build_config(RunSpec("lbf-8x8-2p-2f-coop", "qmix+sight=8+bf16", 0, 1000, ()))
+    assert cfg.precision == "bfloat16" and cfg.sight.ranges == (8.0,)
+    assert build_config(RunSpec("lbf-8x8-2p-2f-coop", "qmix+sight=8", 0, 1000, ())).precision == "float32"
+
+
 def test_parse_methods():
     m = parse_method("im_qatten+cama")
     assert m.trainer == "im_qatten" and m.sets == {"cama_ranking": True} and m.mode == "fixed"

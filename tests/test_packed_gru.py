@@ -45,7 +45,7 @@ def test_recurrence_passes_gradcheck():
     gi = torch.randn(packing.offsets[-1], 12, dtype=torch.double, requires_grad=True)
     w = torch.randn(12, 4, dtype=torch.double, requires_grad=True)
     b = torch.randn(12, dtype=torch.double, requires_grad=True)
-    assert torch.autograd.gradcheck(lambda *a: _Recurrence.apply(*a, packing.offsets), (gi, w, b))
+    assert torch.autograd.gradcheck(lambda *a: _Recurrence.apply(*a, packing.offsets, None), (gi, w, b))
 
 
 def test_full_length_batch_matches_the_padded_gru_in_float32():
@@ -71,3 +71,31 @@ def test_multilayer_gru_is_rejected():
     packing = Packing(torch.tensor([2]), 2, "cpu")
     with pytest.raises(ValueError, match="one-layer"):
         packed_gru(nn.GRU(3, 3, num_layers=2), torch.zeros(2, 3), packing)
+
+
+def _outputs_and_grads(fn, rnn, x, weight):
+    out = fn()
+    return out, torch.autograd.grad((out * weight).sum(), [x, *rnn.parameters()])
+
+
+def test_under_autocast_it_follows_nn_grus_bfloat16_policy():
+    """Under autocast nn.GRU takes bfloat16 products and returns float32 states and gradients; so does
+    `packed_gru`, and both are as close to float32 as bfloat16's rounding (U = 2^-9) lets a 60-step
+    recurrence be: within 8U in norm, the same bound for both (measured: ours 0.7-2.2U, keeping the gates
+    and states in float32; nn.GRU's 1.5-5.9U)."""
+    torch.manual_seed(2)
+    rnn = nn.GRU(32, 32, batch_first=True)
+    x = torch.randn(16, 60, 32, requires_grad=True)
+    full = torch.full((16,), 60)
+    weight = torch.randn(16, 60, 32)
+    exact = _outputs_and_grads(lambda: rnn(x)[0], rnn, x, weight)
+    with torch.autocast("cpu", dtype=torch.bfloat16):
+        ours = _outputs_and_grads(lambda: run_packed(rnn, x, full), rnn, x, weight)
+        library = _outputs_and_grads(lambda: rnn(x)[0], rnn, x, weight)
+    bound = 8 * 2.0 ** -9
+    for got, lib, want in zip((ours[0], *ours[1]), (library[0], *library[1]), (exact[0], *exact[1])):
+        assert got.dtype == lib.dtype == torch.float32
+        assert not torch.equal(got, want)  # the products really ran in bfloat16
+        got, lib, want = got.detach(), lib.detach(), want.detach()
+        assert float((got - want).norm() / want.norm()) <= bound
+        assert float((lib - want).norm() / want.norm()) <= bound

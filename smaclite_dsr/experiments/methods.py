@@ -9,6 +9,7 @@
     im_qatten+cama       CAMA's attention-weight ranking on IM-Qatten (`cama_ranking: true`)
     im_qatten+qatten     Yang et al.'s Qatten mixer (`mixer: qatten`)
     qmix+timeout_terminal  a timeout stored as a terminal, as EPyMARL (`timeout_as_terminal: true`)
+    qmix+bf16            the networks' products in bfloat16 (`precision: bfloat16`; its runs apart from float32's)
     qmix+dsr+ucb_c=1     DSR with SW-UCB's exploration constant c = 1 (default 2)
     qmix+dsr+ucb_window=1000   DSR with a sliding window of 1000 episodes (default 5000)
     qmix+dsr+controller=ducb   DSR with another bandit (ducb, swts, exp3, halving, progress,
@@ -36,6 +37,7 @@ SWITCHES: dict[str, dict[str, Any]] = {
     "cama": {"cama_ranking": True},
     "qatten": {"mixer": "qatten"},
     "timeout_terminal": {"timeout_as_terminal": True},
+    "bf16": {"precision": "bfloat16"},
 }
 """Modifiers that are plain trainer settings."""
 OWNED = {"mode": "fixed", "controller": "swucb", "joint": False, "cost": "none", "cost_lambda": 0.0}

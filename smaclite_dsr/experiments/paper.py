@@ -42,9 +42,10 @@ TABLE1: dict[tuple[str, float], tuple[tuple[float, float], tuple[float, float]]]
 
 TABLE1_METRICS = {"lbf": "test/return_mean", "rware": "test/return_mean", "combat": "test/win_rate"}
 """What Table 1 reports for each kind of scenario (its SMAC rows are test win rates)."""
-TABLE1_SWITCHES = ("timeout_terminal",)
+TABLE1_SWITCHES = ("timeout_terminal", "bf16")
 """Trainer switches under which a run is still the paper's QMIX: EPyMARL stores a timeout as a terminal
-(gymma and SMAC report no truncation), so `qmix+timeout_terminal` is the paper's rule, not a variant."""
+(gymma and SMAC report no truncation), so `qmix+timeout_terminal` is the paper's rule, not a variant;
+`+bf16` changes the products' arithmetic, not the algorithm."""
 
 
 def table1_means(scenario: str, trainer: str, d: float | None) -> tuple[float, float] | None:

@@ -10,6 +10,9 @@ from dataclasses import dataclass
 
 from smaclite_dsr.nets import catalogue
 
+PRECISIONS = ("float32", "bfloat16")
+"""A run's `precision`: float32, or bfloat16 products with float32 everywhere else (`learners.precision`)."""
+
 
 @dataclass(frozen=True)
 class QLearningConfig:

@@ -36,6 +36,7 @@ from smaclite_dsr.learners.configs import ImQattenConfig
 from smaclite_dsr.learners.double_q import bootstrap_values
 from smaclite_dsr.learners.optim import gradient_step, make_optimiser
 from smaclite_dsr.learners.padding import drop_absent_slots, episode_steps, on_rows
+from smaclite_dsr.learners.precision import Precision
 from smaclite_dsr.learners.running_stats import RunningMeanStd
 from smaclite_dsr.nets import mixers
 from smaclite_dsr.nets.entity_agent import EntityAttentionAgent, InverseModel
@@ -60,16 +61,19 @@ class ImQattenLearner:
         return self.cfg.training_iters
 
     @classmethod
-    def from_env_info(cls, cfg: ImQattenConfig, info: dict, device: str | torch.device = "cpu") -> "ImQattenLearner":
+    def from_env_info(cls, cfg: ImQattenConfig, info: dict, device: str | torch.device = "cpu",
+                      precision: str = "float32") -> "ImQattenLearner":
         if "entity_shape" not in info:
             raise ValueError("IM-Qatten needs the entity view of a combat map (combat or dynamic-team scenarios)")
-        return cls(cfg, info["n_agents"], info["n_entities"], info["entity_shape"], info["n_actions"], device)
+        return cls(cfg, info["n_agents"], info["n_entities"], info["entity_shape"], info["n_actions"], device,
+                   precision)
 
     def __init__(self, cfg: ImQattenConfig, n_agents: int, n_entities: int, entity_dim: int, n_actions: int,
-                 device: str | torch.device = "cpu"):
+                 device: str | torch.device = "cpu", precision: str = "float32"):
         self.cfg = cfg
         self.n_agents, self.n_entities, self.entity_dim, self.n_actions = n_agents, n_entities, entity_dim, n_actions
         self.device = torch.device(device)
+        self.precision = Precision(precision, self.device)
         self.agent = EntityAttentionAgent(entity_dim, n_agents, n_actions, cfg.attn_embed_dim, cfg.attn_n_heads,
                                           cfg.hidden_dim).to(self.device)
         self.mixer: nn.Module = mixers.build(cfg.mixer, MixerDims(n_agents, n_entities=n_entities,
@@ -109,8 +113,8 @@ class ImQattenLearner:
         obs_mask = torch.as_tensor(inputs["obs_mask"], device=self.device)
         emask = torch.as_tensor(inputs["entity_mask"], device=self.device)
         last = self._one_hot_last(torch.as_tensor(acting.last_actions, device=self.device))
-        q, acting.hidden, _ = self.agent.step(ent, last, obs_mask, acting.hidden, emask[:, :self.n_agents],
-                                              self._top_k(emask))
+        q, acting.hidden, _ = self.precision.run(self.agent.step, ent, last, obs_mask, acting.hidden,
+                                                 emask[:, :self.n_agents], self._top_k(emask))
         epsilon = self.cfg.evaluation_epsilon if test_mode else self.epsilon(t_env)
         actions = epsilon_greedy(q.cpu().numpy(), avail, epsilon, rng)
         acting.last_actions = actions
@@ -125,14 +129,24 @@ class ImQattenLearner:
         last = torch.full((b, t1, n), -1, dtype=torch.long, device=self.device)
         last[:, 1:] = batch.actions
         valid = episode_steps(batch.filled)
-        return agent(batch.entities, self._one_hot_last(last), batch.obs_mask, batch.entity_mask[:, :n],
-                     valid, self._top_k(batch.entity_mask), packed=self.cfg.skip_padding)
+        return self.precision.run(agent, batch.entities, self._one_hot_last(last), batch.obs_mask,
+                                  batch.entity_mask[:, :n], valid, self._top_k(batch.entity_mask),
+                                  packed=self.cfg.skip_padding)
 
     def _mix(self, mixer: nn.Module, qs: torch.Tensor, entities: torch.Tensor, emask: torch.Tensor,
              filled: torch.Tensor) -> torch.Tensor:
         """qs [B, T, A], entities [B, T, n_ent, d], emask [B, n_ent] -> Q_tot [B, T], on real transitions only."""
         per_step = emask.unsqueeze(1).expand(-1, qs.shape[1], -1)
-        return on_rows(mixer, filled, qs, entities, per_step)
+        return on_rows(lambda *rows: self.precision.run(mixer, *rows), filled, qs, entities, per_step)
+
+    def td_targets(self, batch: EpisodeBatch, q: torch.Tensor, rewards: torch.Tensor) -> torch.Tensor:
+        """y(t) [B, T] from the live Q-values [B, T+1, A, n_actions] (double Q) and the target networks."""
+        with torch.no_grad():
+            target_q, _ = self._unroll(self.target_agent, batch)
+            target_max = bootstrap_values(q[:, 1:], target_q[:, 1:], batch.avail[:, 1:], self.cfg.double_q)
+            target_tot = self._mix(self.target_mixer, target_max, batch.entities[:, 1:], batch.entity_mask,
+                                   batch.filled)
+            return rewards + self.cfg.gamma * (1.0 - batch.terminated) * target_tot
 
     def train(self, batch: EpisodeBatch, episode: int) -> dict[str, float]:
         n = self.n_agents
@@ -145,17 +159,12 @@ class ImQattenLearner:
         q, f = self._unroll(self.agent, batch)
         chosen = q[:, :-1].gather(-1, batch.actions.unsqueeze(-1)).squeeze(-1)  # [B, T, A]
         q_tot = self._mix(self.mixer, chosen, batch.entities[:, :-1], batch.entity_mask, batch.filled)
-        with torch.no_grad():
-            target_q, _ = self._unroll(self.target_agent, batch)
-            target_max = bootstrap_values(q[:, 1:], target_q[:, 1:], batch.avail[:, 1:], self.cfg.double_q)
-            target_tot = self._mix(self.target_mixer, target_max, batch.entities[:, 1:], batch.entity_mask,
-                                   batch.filled)
-            targets = rewards + self.cfg.gamma * (1.0 - batch.terminated) * target_tot
+        targets = self.td_targets(batch, q, rewards)
         mask = batch.filled
         td_error = (q_tot - targets) * mask
         td_loss = td_error.square().sum() / mask.sum()
 
-        logits = self.inverse_model(f[:, :-1], f[:, 1:])  # [B, T, A, n_actions]
+        logits = self.precision.run(self.inverse_model, f[:, :-1], f[:, 1:])  # [B, T, A, n_actions]
         present = (batch.entity_mask[:, :n] < 0.5).float()
         im_mask = mask.unsqueeze(-1) * present.unsqueeze(1)
         ce = F.cross_entropy(logits.reshape(-1, self.n_actions), batch.actions.reshape(-1), reduction="none")

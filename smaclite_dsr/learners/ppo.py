@@ -36,6 +36,7 @@ from smaclite_dsr.learners.batch import EpisodeBatch
 from smaclite_dsr.learners.configs import PPOConfig
 from smaclite_dsr.learners.optim import gradient_step
 from smaclite_dsr.learners.padding import episode_steps, on_rows
+from smaclite_dsr.learners.precision import Precision
 from smaclite_dsr.learners.running_stats import RunningMeanStd
 from smaclite_dsr.nets.agents import AGENTS
 from smaclite_dsr.nets.critics import ObservationCritic, StateCritic
@@ -111,14 +112,16 @@ class PPOLearner:
     """Updates per collection of `parallel_envs` episodes (EPyMARL: one per batch of the parallel runner)."""
 
     @classmethod
-    def from_env_info(cls, cfg: PPOConfig, info: dict, device: str | torch.device = "cpu") -> "PPOLearner":
-        return cls(cfg, info["n_agents"], info["obs_shape"], info["state_shape"], info["n_actions"], device)
+    def from_env_info(cls, cfg: PPOConfig, info: dict, device: str | torch.device = "cpu",
+                      precision: str = "float32") -> "PPOLearner":
+        return cls(cfg, info["n_agents"], info["obs_shape"], info["state_shape"], info["n_actions"], device, precision)
 
     def __init__(self, cfg: PPOConfig, n_agents: int, obs_dim: int, state_dim: int, n_actions: int,
-                 device: str | torch.device = "cpu"):
+                 device: str | torch.device = "cpu", precision: str = "float32"):
         self.cfg = cfg
         self.n_agents, self.obs_dim, self.state_dim, self.n_actions = n_agents, obs_dim, state_dim, n_actions
         self.device = torch.device(device)
+        self.precision = Precision(precision, self.device)
         self.inputs = AgentInputs(n_agents, obs_dim, n_actions, cfg.obs_agent_id, cfg.obs_last_action, self.device)
         self.agent = AGENTS[cfg.agent](self.inputs.dim, cfg.hidden_dim, n_actions).to(self.device)
         if cfg.critic_type == "ac_critic":
@@ -155,7 +158,7 @@ class PPOLearner:
         obs_t = torch.as_tensor(obs, device=self.device)
         last = torch.as_tensor(acting.last_actions, device=self.device) if self.cfg.obs_last_action else None
         x = self.inputs(obs_t, last).reshape(n_envs * self.n_agents, self.inputs.dim)
-        logits, acting.hidden = self.agent.step(x, acting.hidden)
+        logits, acting.hidden = self.precision.run(self.agent.step, x, acting.hidden)
         ok = torch.as_tensor(avail, device=self.device).reshape(n_envs * self.n_agents, self.n_actions) > 0
         probs = masked_policy(logits, ok).reshape(n_envs, self.n_agents, self.n_actions).cpu().numpy()
         if test_mode and self.cfg.test_greedy:
@@ -170,16 +173,17 @@ class PPOLearner:
         """pi(. | history) at every step t = 0..T-1 of every episode: [B, T, n_agents, n_actions]."""
         b, t1 = batch.obs.shape[:2]
         lengths = self.inputs.episode_lengths(batch) if self.cfg.skip_padding else None
-        logits = self.agent(self.inputs.episodes(batch), lengths=lengths)  # [B*n, T+1, A]
+        logits = self.precision.run(self.agent, self.inputs.episodes(batch), lengths=lengths)  # [B*n, T+1, A]
         logits = logits.view(b, self.n_agents, t1, self.n_actions).permute(0, 2, 1, 3)[:, :-1]
         return masked_policy(logits, batch.avail[:, :-1])
 
     def values(self, critic: nn.Module, batch: EpisodeBatch) -> torch.Tensor:
         """V [B, T+1, n_agents] at every step; with `skip_padding`, at the steps of each episode only
         (0 after its final observation)."""
+        run = self.precision.run
         if not self.cfg.skip_padding:
-            return critic(batch.obs, batch.state)
-        return on_rows(critic, episode_steps(batch.filled), batch.obs, batch.state)
+            return run(critic, batch.obs, batch.state)
+        return on_rows(lambda obs, state: run(critic, obs, state), episode_steps(batch.filled), batch.obs, batch.state)
 
     def critic_targets(self, batch: EpisodeBatch, rewards: torch.Tensor) -> torch.Tensor:
         """n-step targets [B, T, n_agents] from the target critic (fixed during an update: computed once,

@@ -34,6 +34,7 @@ from smaclite_dsr.learners.configs import QLearningConfig
 from smaclite_dsr.learners.double_q import bootstrap_values
 from smaclite_dsr.learners.optim import gradient_step, make_optimiser
 from smaclite_dsr.learners.padding import on_rows
+from smaclite_dsr.learners.precision import Precision
 from smaclite_dsr.learners.running_stats import RunningMeanStd
 from smaclite_dsr.nets import mixers
 from smaclite_dsr.nets.agents import AGENTS
@@ -47,14 +48,16 @@ class QLearner:
     """Gradient steps per collection of `parallel_envs` episodes (EPyMARL: one per episode, 1 env)."""
 
     @classmethod
-    def from_env_info(cls, cfg: QLearningConfig, info: dict, device: str | torch.device = "cpu") -> "QLearner":
-        return cls(cfg, info["n_agents"], info["obs_shape"], info["state_shape"], info["n_actions"], device)
+    def from_env_info(cls, cfg: QLearningConfig, info: dict, device: str | torch.device = "cpu",
+                      precision: str = "float32") -> "QLearner":
+        return cls(cfg, info["n_agents"], info["obs_shape"], info["state_shape"], info["n_actions"], device, precision)
 
     def __init__(self, cfg: QLearningConfig, n_agents: int, obs_dim: int, state_dim: int, n_actions: int,
-                 device: str | torch.device = "cpu"):
+                 device: str | torch.device = "cpu", precision: str = "float32"):
         self.cfg = cfg
         self.n_agents, self.obs_dim, self.state_dim, self.n_actions = n_agents, obs_dim, state_dim, n_actions
         self.device = torch.device(device)
+        self.precision = Precision(precision, self.device)
         self.inputs = AgentInputs(n_agents, obs_dim, n_actions, cfg.obs_agent_id, cfg.obs_last_action, self.device)
         self.agent = AGENTS[cfg.agent](self.inputs.dim, cfg.hidden_dim, n_actions).to(self.device)
         self.mixer: nn.Module | None = (None if cfg.mixer is None else
@@ -84,7 +87,7 @@ class QLearner:
         obs_t = torch.as_tensor(obs, device=self.device)
         last = torch.as_tensor(acting.last_actions, device=self.device) if self.cfg.obs_last_action else None
         inputs = self.inputs(obs_t, last).reshape(n_envs * self.n_agents, self.inputs.dim)
-        q, acting.hidden = self.agent.step(inputs, acting.hidden)
+        q, acting.hidden = self.precision.run(self.agent.step, inputs, acting.hidden)
         q = q.reshape(n_envs, self.n_agents, self.n_actions).cpu().numpy()
         epsilon = self.cfg.evaluation_epsilon if test_mode else self.epsilon(t_env)
         actions = epsilon_greedy(q, avail, epsilon, rng)
@@ -98,17 +101,18 @@ class QLearner:
         b, t1 = batch.obs.shape[:2]
         inputs = self.inputs.episodes(batch)
         lengths = self.inputs.episode_lengths(batch) if self.cfg.skip_padding else None
-        q = self.agent(inputs, lengths=lengths)
+        q = self.precision.run(self.agent, inputs, lengths=lengths)
         with torch.no_grad():
-            target_q = self.target_agent(inputs, lengths=lengths)
+            target_q = self.precision.run(self.target_agent, inputs, lengths=lengths)
         return tuple(x.view(b, self.n_agents, t1, self.n_actions).permute(0, 2, 1, 3) for x in (q, target_q))
 
     def _mix(self, mixer: nn.Module, qs: torch.Tensor, states: torch.Tensor, filled: torch.Tensor) -> torch.Tensor:
         """Q_tot [B, T, 1] of qs [B, T, n] and states [B, T, s]; with `skip_padding`, on real
         transitions only (0 elsewhere)."""
+        run = self.precision.run
         if not self.cfg.skip_padding:
-            return mixer(qs, states)
-        return on_rows(lambda q, s: mixer(q.unsqueeze(0), s.unsqueeze(0)).squeeze(0), filled, qs, states)
+            return run(mixer, qs, states)
+        return on_rows(lambda q, s: run(mixer, q.unsqueeze(0), s.unsqueeze(0)).squeeze(0), filled, qs, states)
 
     def td_targets(self, batch: EpisodeBatch, q: torch.Tensor, target_q: torch.Tensor,
                    rewards: torch.Tensor) -> torch.Tensor:

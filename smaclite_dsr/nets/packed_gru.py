@@ -15,6 +15,11 @@ and gradients with `gradcheck`):
 
     r = sigmoid(W_ir x + b_ir + W_hr h + b_hr)      z = sigmoid(W_iz x + b_iz + W_hz h + b_hz)
     n = tanh(W_in x + b_in + r * (W_hn h + b_hn))   h' = (1 - z) * n + z * h
+
+Under `torch.autocast` (a learner's `precision: bfloat16`) it keeps `nn.GRU`'s policy there: the
+products (the input projection, each step's W_hh h, and in the backward each step's dL/d(gh) W_hh
+and the weight gradients) take bfloat16 operands, while the gates, the hidden states it returns
+and every gradient it returns stay float32.
 """
 from __future__ import annotations
 
@@ -60,23 +65,27 @@ class _Recurrence(torch.autograd.Function):
     tensor, so that each step's slice is contiguous."""
 
     @staticmethod
-    def forward(ctx, gi, w_hh, b_hh, offsets):
+    def forward(ctx, gi, w_hh, b_hh, offsets, low):
+        """`low`: the products' dtype (bfloat16), None for float32 throughout."""
         hidden = w_hh.shape[1]
         p = gi.shape[0]
         h_all, gh_all = gi.new_empty(p, hidden), gi.new_empty(p, 3 * hidden)
         rz_all, n_all = gi.new_empty(p, 2 * hidden), gi.new_empty(p, hidden)
+        w_low_t = None if low is None else w_hh.to(low).t()
         h = None
         for s, e in zip(offsets[:-1], offsets[1:]):
             gh, g = gh_all[s:e], gi[s:e]  # gh = W_h h + b_h
             if h is None:  # step 0: h = 0
                 gh.copy_(b_hh.expand_as(gh))
-            else:
+            elif low is None:
                 torch.addmm(b_hh, h[:e - s], w_hh.t(), out=gh)
+            else:  # the product in `low`, the bias added in float32
+                torch.add(torch.mm(h[:e - s].to(low), w_low_t), b_hh, out=gh)
             rz = torch.sigmoid(torch.add(g[:, :2 * hidden], gh[:, :2 * hidden]), out=rz_all[s:e])
             n = torch.tanh(torch.addcmul(g[:, 2 * hidden:], rz[:, :hidden], gh[:, 2 * hidden:]), out=n_all[s:e])
             z = rz[:, hidden:]
             h = torch.addcmul(n, z, -n if h is None else h[:e - s] - n, out=h_all[s:e])
-        ctx.offsets = offsets
+        ctx.offsets, ctx.low = offsets, low
         ctx.save_for_backward(w_hh, gh_all, rz_all, n_all, h_all)
         return h_all
 
@@ -84,7 +93,8 @@ class _Recurrence(torch.autograd.Function):
     @torch.autograd.function.once_differentiable
     def backward(ctx, grad_h):
         w_hh, gh_all, rz_all, n_all, h_all = ctx.saved_tensors
-        offsets, hidden = ctx.offsets, w_hh.shape[1]
+        offsets, low, hidden = ctx.offsets, ctx.low, w_hh.shape[1]
+        w_low = None if low is None else w_hh.to(low)
         steps = list(zip(offsets[:-1], offsets[1:]))
         first = offsets[1] if len(offsets) > 1 else 0  # no step at all: every sequence is empty
         # h before step t >= 1 is step t-1's output, in the same rows (the first sizes[t] of them): the
@@ -113,15 +123,24 @@ class _Recurrence(torch.autograd.Function):
             torch.mul(d_n, r[s:e], out=d_gh[:, 2 * hidden:])
             if k:
                 below = steps[k - 1][0]
-                d_h[below:below + e - s].add_(torch.addmm(dh * z[s:e], d_gh, w_hh))
-        d_w = d_gh_all.t() @ h_prev if ctx.needs_input_grad[1] else None
+                if low is None:
+                    d_h[below:below + e - s].add_(torch.addmm(dh * z[s:e], d_gh, w_hh))
+                else:
+                    d_h[below:below + e - s].add_(dh * z[s:e]).add_(torch.mm(d_gh.to(low), w_low))
+        d_w = None
+        if ctx.needs_input_grad[1]:
+            d_w = (d_gh_all.t() @ h_prev if low is None
+                   else (d_gh_all.t().to(low) @ h_prev.to(low)).to(w_hh.dtype))
         d_b = d_gh_all.sum(0) if ctx.needs_input_grad[2] else None
-        return torch.cat((d_gh_all[:, :2 * hidden], d_n_all), 1), d_w, d_b, None
+        return torch.cat((d_gh_all[:, :2 * hidden], d_n_all), 1), d_w, d_b, None, None
 
 
 def packed_gru(rnn: nn.GRU, x: torch.Tensor, packing: Packing) -> torch.Tensor:
     """One-layer `rnn` over packed inputs x [P, input] (`packing.pack`) from zero states -> [P, H]."""
     if rnn.num_layers != 1 or rnn.bidirectional or not rnn.bias:
         raise ValueError("packed_gru runs a one-layer, one-way GRU with biases")
-    gi = F.linear(x, rnn.weight_ih_l0, rnn.bias_ih_l0)
-    return _Recurrence.apply(gi, rnn.weight_hh_l0, rnn.bias_hh_l0, packing.offsets)
+    gi = F.linear(x, rnn.weight_ih_l0, rnn.bias_ih_l0)  # under autocast, a product in its dtype
+    device = gi.device.type
+    low = torch.get_autocast_dtype(device) if torch.is_autocast_enabled(device) else None
+    with torch.autocast(device, enabled=False):  # the recurrence casts its own operands
+        return _Recurrence.apply(gi.to(rnn.weight_hh_l0.dtype), rnn.weight_hh_l0, rnn.bias_hh_l0, packing.offsets, low)

@@ -31,7 +31,7 @@ def _serve(conn: Any, cfg: Any, fields: tuple[str, ...]) -> None:
         env = make_envs(cfg, cfg.parallel_envs, seed=0)
         env.reset(seed=0)  # the step fields' shapes (every segment resets again from its own seed)
         info = env.get_env_info()
-        learner = LEARNERS[cfg.learner].cls.from_env_info(cfg.algo, info, torch.device("cpu"))
+        learner = LEARNERS[cfg.learner].cls.from_env_info(cfg.algo, info, torch.device("cpu"), cfg.precision)
         recorder = EpisodeRecorder(env.n_envs, info["episode_limit"], fields_of(step_values(env, fields)),
                                    info["n_agents"], info["n_actions"])
         ids = np.arange(env.n_envs)

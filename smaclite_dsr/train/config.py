@@ -28,6 +28,7 @@ from typing import Any, Mapping
 
 import yaml
 
+from smaclite_dsr.learners.configs import PRECISIONS
 from smaclite_dsr.learners.registry import LEARNERS
 from smaclite_dsr.paths import trainer_path
 from smaclite_dsr.scenario import load_scenario, scenario_label
@@ -62,6 +63,9 @@ class TrainConfig:
     """Torch device: cpu or cuda."""
     torch_threads: int = 1
     """torch.set_num_threads for the run."""
+    precision: str = "float32"
+    """The networks' matrix products: float32, or bfloat16 (mixed precision: weights, gradients, optimiser
+    state, TD targets, losses and reward statistics stay float32; docs/training.md#precision)."""
     parallel_envs: int = 1
     """Training envs stepped together (EPyMARL's batch_size_run); one learner update per this many episodes."""
     timeout_as_terminal: bool = False
@@ -237,6 +241,8 @@ def _check(cfg: TrainConfig, source: str) -> None:
         fail("seed", f"an integer in 0..{MAX_SEED} (2^64 - 1, torch's largest seed)")
     if cfg.device not in ("cpu", "cuda") and not cfg.device.startswith("cuda:"):
         fail("device", "cpu or cuda")
+    if cfg.precision not in PRECISIONS:
+        fail("precision", " or ".join(PRECISIONS))
     if cfg.runner not in RUNNERS:
         fail("runner", " or ".join(RUNNERS))
     if cfg.overlap_collection and cfg.runner != "parallel":

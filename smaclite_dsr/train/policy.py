@@ -40,7 +40,7 @@ class Policy:
         """New parts for `env` (an env of the run's scenario, reset, so its agents' types are known);
         `seed` seeds the randomised controllers."""
         info = env.get_env_info()
-        learner = LEARNERS[cfg.learner].cls.from_env_info(cfg.algo, info, device)
+        learner = LEARNERS[cfg.learner].cls.from_env_info(cfg.algo, info, device, cfg.precision)
         groups = (AgentGroups(tuple(cfg.sight.groups), env.unit_type_names, env.n_agents, scenario_label(cfg.scenario))
                   if cfg.sight.per_type else None)
         shares = groups.shares(env.agent_type_ids()) if groups else None
