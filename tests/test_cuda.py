@@ -20,6 +20,10 @@ SMALL = ["batch_size=4", "buffer_size=8", "test_episodes=2", "test_parallel_envs
     ("lbf-8x8-2p-2f-coop", "ippo", ["batch_size=2", "buffer_size=2", "parallel_envs=2"]),
     ("dt-sz", "im_qatten", ["parallel_envs=2", "training_iters=1", "attn_embed_dim=16", "hypernet_embed=16",
                             "env_args.episode_limit=30"]),
+    ("3m", "qmix", ["precision=bfloat16"]),  # padded episodes: the packed GRU under CUDA's autocast
+    ("lbf-8x8-2p-2f-coop", "mappo", ["batch_size=2", "buffer_size=2", "parallel_envs=2", "precision=bfloat16"]),
+    ("dt-sz", "im_qatten", ["parallel_envs=2", "training_iters=1", "attn_embed_dim=16", "hypernet_embed=16",
+                            "env_args.episode_limit=30", "precision=bfloat16"]),
 ])
 def test_learner_trains_on_cuda_and_loads_on_cpu(tmp_path, scenario, trainer, extra):
     cfg = resolve_sight(resolve_config(scenario, trainer, parse_set(SMALL + extra), {"t_max": 400}))
