@@ -8,6 +8,7 @@ matmul peak, so "how far is the update from the limit" is a number, not a guess.
     python benchmarks/bench_train.py --trainer mappo --scenario lbf-10x10-4p-2f-coop --steps 2000
     python benchmarks/bench_train.py --trainer qmix --scenario 8m_vs_9m --flops-only --threads 2
     python benchmarks/bench_train.py --epymarl-defaults      # EPyMARL's qmix.yaml network (MLP, hidden 64)
+    python benchmarks/bench_train.py --scenario 3s_vs_5z --compare-precision --flops-only   # float32 vs bfloat16
 
 Every trainer works (qmix, vdn, iql, mappo, ippo, im_qatten), with its trainers/<trainer>.yaml. Each
 measurement first runs until the replay buffer holds `batch_size` episodes (learning has started),
@@ -26,6 +27,10 @@ most of the padding, `--set skip_padding=false` runs the plain padded one for co
 bfloat16 (oneDNN's, which accumulates in float32), best of several, at one thread and at all cores,
 measured once per invocation; the update's rate is given as a share of the float32 peak and, under
 `--set precision=bfloat16` (its products in bfloat16, `learners/precision.py`), of the bfloat16 one too.
+With `--compare-precision` it also builds the learner in float32 and in bfloat16 from the same weights
+and times their updates on that batch alternately, `--updates` rounds, best of each: the speed-up of
+`precision: bfloat16` measured where a host's slow spells hit both alike (separate invocations on a
+shared host can differ by 1.5x).
 Not a test: numbers depend on the machine and its load.
 """
 from __future__ import annotations
@@ -46,6 +51,7 @@ from torch.utils.flop_counter import FlopCounterMode
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
 from smaclite_dsr.envs import make_vec_env  # noqa: E402
+from smaclite_dsr.learners.registry import LEARNERS  # noqa: E402
 from smaclite_dsr.train.config import parse_set, resolve_config  # noqa: E402
 from smaclite_dsr.train.loop import Run, resolve_sight  # noqa: E402
 
@@ -115,7 +121,29 @@ def env_only(scenario: str, n_envs: int, steps: int, seed: int = 0) -> float:
     return rate
 
 
-def train_speed(scenario: str, trainer: str, steps: int, sets: list[str], threads: int, updates: int) -> dict:
+def precision_race(run: Run, rounds: int) -> dict[str, float]:
+    """Best seconds of one update in float32 and in bfloat16 on one batch, from the run's weights,
+    alternating the two `rounds` times after a warm-up of each."""
+    cfg = run.cfg
+    batch = run.buffer.sample(cfg.algo.batch_size, run.rng, run.device)
+    info, state = run.env.get_env_info(), run.learner.state_dict()
+    learners = {}
+    for precision in ("float32", "bfloat16"):
+        learner = LEARNERS[cfg.learner].cls.from_env_info(cfg.algo, info, run.device, precision)
+        learner.load_state_dict(state)
+        learner.train(batch, run.counters.episodes)  # warm-up
+        learners[precision] = learner
+    best = {p: float("inf") for p in learners}
+    for _ in range(rounds):
+        for precision, learner in learners.items():
+            t0 = time.perf_counter()
+            learner.train(batch, run.counters.episodes)
+            best[precision] = min(best[precision], time.perf_counter() - t0)
+    return best
+
+
+def train_speed(scenario: str, trainer: str, steps: int, sets: list[str], threads: int, updates: int,
+                race: bool = False) -> dict:
     """Steps 0 skips the timed loop (only the warm-up that fills the buffer, then the update's cost)."""
     overrides = parse_set(["test_interval=1000000000", "log_interval=1000000000", "save_interval=1000000000",
                            "test_episodes=1", "test_parallel_envs=1", "save_buffer=false", *sets])
@@ -149,6 +177,8 @@ def train_speed(scenario: str, trainer: str, steps: int, sets: list[str], thread
                       "updates": run.counters.updates - updates_start, "seconds": dt,
                       "episodes": run.counters.episodes - episodes_start, "learn_s": learn_s[0]}
         result.update(update_cost(run, updates))
+        if race:
+            result["race"] = precision_race(run, updates)
         result["threads"], result["n_envs"] = torch.get_num_threads(), run.n_envs
         run.close()
     return result
@@ -161,6 +191,8 @@ def main() -> int:
     p.add_argument("--steps", type=int, default=4000, help="timed env steps per scenario")
     p.add_argument("--threads", type=int, default=1, help="torch threads")
     p.add_argument("--updates", type=int, default=3, help="timed learner updates for the GFLOP/s (after one warm-up)")
+    p.add_argument("--compare-precision", action="store_true",
+                   help="also time float32 and bfloat16 updates alternately on the same batch")
     p.add_argument("--flops-only", action="store_true",
                    help="only the update's FLOPs and GFLOP/s: skip the timed loop and the env-alone timing")
     p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="config override (repeatable)")
@@ -183,7 +215,8 @@ def main() -> int:
     for scenario in scenarios:
         steps = 0 if args.flops_only else args.steps
         try:
-            r = train_speed(scenario, args.trainer, steps, sets, args.threads, max(args.updates, 1))
+            r = train_speed(scenario, args.trainer, steps, sets, args.threads, max(args.updates, 1),
+                            args.compare_precision)
         except ValueError as exc:  # e.g. im_qatten on a map without the entity view
             sys.exit(f"bench_train: {args.trainer} on {scenario}: {exc}")
         threads = f"{r['threads']} thread" + ("s" if r["threads"] > 1 else "")
@@ -206,6 +239,10 @@ def main() -> int:
         print(f"  {scenario:<24} update {r['flops'] / 1e9:7.3f} GFLOP (batch {r['batch']}, padded T {r['padded_t']}, "
               f"mean length {r['mean_len']:.1f}: {100 * r['mean_len'] / r['padded_t']:.0f}% real steps), "
               f"{1000 * r['update_s']:.0f} ms -> {gflops:.2f} GFLOP/s = {ratio}  [{threads}]")
+        if "race" in r:
+            f32, b16 = r["race"]["float32"], r["race"]["bfloat16"]
+            print(f"  {scenario:<24} update float32 {1000 * f32:.0f} ms, bfloat16 {1000 * b16:.0f} ms: "
+                  f"{f32 / b16:.2f}x (best of {max(args.updates, 1)} alternations on one batch)  [{threads}]")
     return 0
 
 

@@ -81,8 +81,8 @@ def _outputs_and_grads(fn, rnn, x, weight):
 def test_under_autocast_it_follows_nn_grus_bfloat16_policy():
     """Under autocast nn.GRU takes bfloat16 products and returns float32 states and gradients; so does
     `packed_gru`, and both are as close to float32 as bfloat16's rounding (U = 2^-9) lets a 60-step
-    recurrence be: within 8U in norm, the same bound for both (measured: ours 0.7-2.2U, keeping the gates
-    and states in float32; nn.GRU's 1.5-5.9U)."""
+    recurrence be: within 8U in norm, the same bound for both (measured: ours 0.7-2.2U, its gates and
+    states in float32; nn.GRU's 1.5-5.9U)."""
     torch.manual_seed(2)
     rnn = nn.GRU(32, 32, batch_first=True)
     x = torch.randn(16, 60, 32, requires_grad=True)

@@ -16,10 +16,10 @@ and gradients with `gradcheck`):
     r = sigmoid(W_ir x + b_ir + W_hr h + b_hr)      z = sigmoid(W_iz x + b_iz + W_hz h + b_hz)
     n = tanh(W_in x + b_in + r * (W_hn h + b_hn))   h' = (1 - z) * n + z * h
 
-Under `torch.autocast` (a learner's `precision: bfloat16`) it keeps `nn.GRU`'s policy there: the
-products (the input projection, each step's W_hh h, and in the backward each step's dL/d(gh) W_hh
-and the weight gradients) take bfloat16 operands, while the gates, the hidden states it returns
-and every gradient it returns stay float32.
+Under `torch.autocast` (a learner's `precision: bfloat16`) it follows `nn.GRU`'s policy there: every
+product takes bfloat16 operands (the input projection and its backward, each step's W_hh h + b_hh and
+dL/d(gh) W_hh, the recurrent weights' gradient), while the gates, the hidden states and every gradient
+it returns stay float32; each step casts its new state once for the next step's product.
 """
 from __future__ import annotations
 
@@ -66,25 +66,28 @@ class _Recurrence(torch.autograd.Function):
 
     @staticmethod
     def forward(ctx, gi, w_hh, b_hh, offsets, low):
-        """`low`: the products' dtype (bfloat16), None for float32 throughout."""
+        """`low`: the products' dtype (bfloat16), None for gi's dtype throughout."""
         hidden = w_hh.shape[1]
         p = gi.shape[0]
         h_all, gh_all = gi.new_empty(p, hidden), gi.new_empty(p, 3 * hidden)
         rz_all, n_all = gi.new_empty(p, 2 * hidden), gi.new_empty(p, hidden)
-        w_low_t = None if low is None else w_hh.to(low).t()
-        h = None
+        if low is not None:
+            w_low_t, b_low = w_hh.to(low).t(), b_hh.to(low)
+        h = h_low = None
         for s, e in zip(offsets[:-1], offsets[1:]):
             gh, g = gh_all[s:e], gi[s:e]  # gh = W_h h + b_h
             if h is None:  # step 0: h = 0
                 gh.copy_(b_hh.expand_as(gh))
             elif low is None:
                 torch.addmm(b_hh, h[:e - s], w_hh.t(), out=gh)
-            else:  # the product in `low`, the bias added in float32
-                torch.add(torch.mm(h[:e - s].to(low), w_low_t), b_hh, out=gh)
+            else:  # the product in `low`, its result kept in float32 for the gates
+                gh.copy_(torch.addmm(b_low, h_low[:e - s], w_low_t))
             rz = torch.sigmoid(torch.add(g[:, :2 * hidden], gh[:, :2 * hidden]), out=rz_all[s:e])
             n = torch.tanh(torch.addcmul(g[:, 2 * hidden:], rz[:, :hidden], gh[:, 2 * hidden:]), out=n_all[s:e])
             z = rz[:, hidden:]
             h = torch.addcmul(n, z, -n if h is None else h[:e - s] - n, out=h_all[s:e])
+            if low is not None:
+                h_low = h.to(low)
         ctx.offsets, ctx.low = offsets, low
         ctx.save_for_backward(w_hh, gh_all, rz_all, n_all, h_all)
         return h_all
@@ -126,9 +129,9 @@ class _Recurrence(torch.autograd.Function):
                 if low is None:
                     d_h[below:below + e - s].add_(torch.addmm(dh * z[s:e], d_gh, w_hh))
                 else:
-                    d_h[below:below + e - s].add_(dh * z[s:e]).add_(torch.mm(d_gh.to(low), w_low))
+                    d_h[below:below + e - s].addcmul_(dh, z[s:e]).add_(torch.mm(d_gh.to(low), w_low))
         d_w = None
-        if ctx.needs_input_grad[1]:
+        if ctx.needs_input_grad[1]:  # one product over every step
             d_w = (d_gh_all.t() @ h_prev if low is None
                    else (d_gh_all.t().to(low) @ h_prev.to(low)).to(w_hh.dtype))
         d_b = d_gh_all.sum(0) if ctx.needs_input_grad[2] else None
