@@ -6,6 +6,7 @@ from hypothesis import strategies as st
 from torch import nn
 
 from smaclite_dsr.nets.packed_gru import Packing, _Recurrence, packed_gru
+from smaclite_dsr.nets.row_buckets import bucket, pad_rows
 
 
 def per_sequence(rnn: nn.GRU, x: torch.Tensor, lengths: torch.Tensor) -> torch.Tensor:
@@ -45,7 +46,7 @@ def test_recurrence_passes_gradcheck():
     gi = torch.randn(packing.offsets[-1], 12, dtype=torch.double, requires_grad=True)
     w = torch.randn(12, 4, dtype=torch.double, requires_grad=True)
     b = torch.randn(12, dtype=torch.double, requires_grad=True)
-    assert torch.autograd.gradcheck(lambda *a: _Recurrence.apply(*a, packing.offsets, None), (gi, w, b))
+    assert torch.autograd.gradcheck(lambda *a: _Recurrence.apply(*a, packing.offsets, None, packing.real), (gi, w, b))
 
 
 def test_full_length_batch_matches_the_padded_gru_in_float32():
@@ -99,3 +100,32 @@ def test_under_autocast_it_follows_nn_grus_bfloat16_policy():
         got, lib, want = got.detach(), lib.detach(), want.detach()
         assert float((got - want).norm() / want.norm()) <= bound
         assert float((lib - want).norm() / want.norm()) <= bound
+
+
+def test_row_buckets_by_hand():
+    assert [bucket(n) for n in (1, 16, 17, 100, 5000, 5120, 5121)] == [1, 16, 18, 104, 5120, 5120, 5632]
+    sizes = {bucket(n) for n in range(1024, 2048)}
+    assert sizes == {1024 + 128 * k for k in range(9)}  # 8 sizes an octave, and its end
+    assert all(n <= bucket(n) <= n * 9 / 8 for n in range(1, 5000))
+    x = torch.ones(3, 2)
+    assert pad_rows(x, 3) is x and pad_rows(x, 5).tolist() == [[1, 1]] * 3 + [[0, 0]] * 2
+
+
+def test_bucketed_rows_change_no_real_output_or_gradient():
+    """Under autocast the packed form carries zero rows up to a bucketed count; the outputs and every
+    gradient are those of the exact count."""
+    torch.manual_seed(3)
+    rnn = nn.GRU(8, 16, batch_first=True)
+    x = torch.randn(7, 12, 8, requires_grad=True)
+    lengths = torch.tensor([12, 3, 9, 1, 12, 5, 7])
+    weight = torch.randn(7, 12, 16)
+    results = []
+    for bucketed in (False, True):
+        packing = Packing(lengths, 12, "cpu", bucketed=bucketed)
+        with torch.autocast("cpu", dtype=torch.bfloat16):
+            packed = packed_gru(rnn, packing.pack(x), packing)
+            out = packing.unpack(packed)
+        assert packed.shape[0] == packing.rows and (packing.rows > packing.real) == bucketed
+        results.append((out, *torch.autograd.grad((out * weight).sum(), [x, *rnn.parameters()])))
+    for exact, padded in zip(*results):
+        torch.testing.assert_close(padded, exact, rtol=1e-6, atol=1e-7)

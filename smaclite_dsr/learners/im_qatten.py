@@ -137,7 +137,8 @@ class ImQattenLearner:
              filled: torch.Tensor) -> torch.Tensor:
         """qs [B, T, A], entities [B, T, n_ent, d], emask [B, n_ent] -> Q_tot [B, T], on real transitions only."""
         per_step = emask.unsqueeze(1).expand(-1, qs.shape[1], -1)
-        return on_rows(lambda *rows: self.precision.run(mixer, *rows), filled, qs, entities, per_step)
+        return on_rows(lambda *rows: self.precision.run(mixer, *rows), filled, qs, entities, per_step,
+                       bucketed=self.precision.enabled)
 
     def td_targets(self, batch: EpisodeBatch, q: torch.Tensor, rewards: torch.Tensor) -> torch.Tensor:
         """y(t) [B, T] from the live Q-values [B, T+1, A, n_actions] (double Q) and the target networks."""
@@ -164,7 +165,11 @@ class ImQattenLearner:
         td_error = (q_tot - targets) * mask
         td_loss = td_error.square().sum() / mask.sum()
 
-        logits = self.precision.run(self.inverse_model, f[:, :-1], f[:, 1:])  # [B, T, A, n_actions]
+        if self.precision.enabled:  # on real transitions, their count bucketed (`nets.row_buckets`)
+            logits = on_rows(lambda now, nxt: self.precision.run(self.inverse_model, now, nxt), mask,
+                             f[:, :-1], f[:, 1:], bucketed=True)
+        else:
+            logits = self.inverse_model(f[:, :-1], f[:, 1:])  # [B, T, A, n_actions]
         present = (batch.entity_mask[:, :n] < 0.5).float()
         im_mask = mask.unsqueeze(-1) * present.unsqueeze(1)
         ce = F.cross_entropy(logits.reshape(-1, self.n_actions), batch.actions.reshape(-1), reduction="none")

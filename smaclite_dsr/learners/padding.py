@@ -21,6 +21,7 @@ from typing import Callable
 import torch
 
 from smaclite_dsr.learners.batch import EpisodeBatch
+from smaclite_dsr.nets.row_buckets import bucket, pad_rows
 
 
 def episode_steps(filled: torch.Tensor) -> torch.Tensor:
@@ -34,12 +35,16 @@ def sequence_lengths(filled: torch.Tensor) -> torch.Tensor:
     return filled.sum(dim=1).to(torch.long) + 1
 
 
-def on_rows(fn: Callable[..., torch.Tensor], rows: torch.Tensor, *tensors: torch.Tensor) -> torch.Tensor:
+def on_rows(fn: Callable[..., torch.Tensor], rows: torch.Tensor, *tensors: torch.Tensor,
+            bucketed: bool = False) -> torch.Tensor:
     """fn applied to the rows of `tensors` (each [B, T, ...]) where `rows` [B, T] is true; zeros elsewhere.
-    `fn` maps [N, ...] inputs to an [N, ...] output."""
+    `fn` maps [N, ...] inputs to an [N, ...] output, row by row. With `bucketed` (bfloat16 products) fn
+    runs on zero rows appended up to a bucketed count too (`nets.row_buckets`), their outputs dropped."""
     b, t = rows.shape
     flat = rows.reshape(-1).bool()
-    out_rows = fn(*(x.reshape(b * t, *x.shape[2:])[flat] for x in tensors))
+    real = int(flat.sum())
+    n = bucket(real) if bucketed else real
+    out_rows = fn(*(pad_rows(x.reshape(b * t, *x.shape[2:])[flat], n) for x in tensors))[:real]
     out = out_rows.new_zeros(b * t, *out_rows.shape[1:])
     out[flat] = out_rows
     return out.view(b, t, *out_rows.shape[1:])

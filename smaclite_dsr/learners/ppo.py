@@ -183,7 +183,8 @@ class PPOLearner:
         run = self.precision.run
         if not self.cfg.skip_padding:
             return run(critic, batch.obs, batch.state)
-        return on_rows(lambda obs, state: run(critic, obs, state), episode_steps(batch.filled), batch.obs, batch.state)
+        return on_rows(lambda obs, state: run(critic, obs, state), episode_steps(batch.filled), batch.obs, batch.state,
+                       bucketed=self.precision.enabled)
 
     def critic_targets(self, batch: EpisodeBatch, rewards: torch.Tensor) -> torch.Tensor:
         """n-step targets [B, T, n_agents] from the target critic (fixed during an update: computed once,

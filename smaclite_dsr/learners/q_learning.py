@@ -112,7 +112,8 @@ class QLearner:
         run = self.precision.run
         if not self.cfg.skip_padding:
             return run(mixer, qs, states)
-        return on_rows(lambda q, s: run(mixer, q.unsqueeze(0), s.unsqueeze(0)).squeeze(0), filled, qs, states)
+        return on_rows(lambda q, s: run(mixer, q.unsqueeze(0), s.unsqueeze(0)).squeeze(0), filled, qs, states,
+                       bucketed=self.precision.enabled)
 
     def td_targets(self, batch: EpisodeBatch, q: torch.Tensor, target_q: torch.Tensor,
                    rewards: torch.Tensor) -> torch.Tensor:

@@ -38,7 +38,8 @@ class GRUAgent(nn.Module):
         if lengths is not None and hidden is not None:
             raise ValueError("lengths are for sequences from zero hidden states")
         if lengths is not None and bool((lengths < inputs.shape[1]).any()):
-            packing = Packing(lengths, inputs.shape[1], inputs.device)
+            packing = Packing(lengths, inputs.shape[1], inputs.device,
+                              bucketed=torch.is_autocast_enabled(inputs.device.type))
             h = packed_gru(self.rnn, F.relu(self.fc1(packing.pack(inputs))), packing)
             return packing.unpack(self.fc2(h))
         x = F.relu(self.fc1(inputs))

@@ -17,6 +17,7 @@ from torch.nn import functional as F
 
 from smaclite_dsr.nets.entity_attention import EntityAttention
 from smaclite_dsr.nets.packed_gru import Packing, packed_gru
+from smaclite_dsr.nets.row_buckets import bucket, pad_rows
 
 
 class EntityAttentionAgent(nn.Module):
@@ -66,16 +67,22 @@ class EntityAttentionAgent(nn.Module):
         b, t, n = *entities.shape[:2], last_actions.shape[2]
         rows = valid.reshape(-1).bool()
         k = None if top_k is None else top_k.unsqueeze(1).expand(b, t).reshape(-1)[rows]
-        f_rows = self.features(entities.reshape(b * t, *entities.shape[2:])[rows],
-                               last_actions.reshape(b * t, *last_actions.shape[2:])[rows],
-                               obs_mask.reshape(b * t, *obs_mask.shape[2:])[rows], k)
+        real = int(rows.sum())
+        # under autocast, zero rows up to a bucketed count (`row_buckets`): the attention of a zero row
+        # is finite (every entity visible, k of the first row) and sliced off
+        padded = bucket(real) if torch.is_autocast_enabled(entities.device.type) else real
+        f_rows = self.features(pad_rows(entities.reshape(b * t, *entities.shape[2:])[rows], padded),
+                               pad_rows(last_actions.reshape(b * t, *last_actions.shape[2:])[rows], padded),
+                               pad_rows(obs_mask.reshape(b * t, *obs_mask.shape[2:])[rows], padded),
+                               None if k is None else torch.cat((k, k[:1].expand(padded - real))))[:real]
         f = f_rows.new_zeros(b * t, n, f_rows.shape[-1])
         f[rows] = f_rows
         f = f.view(b, t, n, -1)
         per_agent = f.permute(0, 2, 1, 3).reshape(b * n, t, -1)  # one sequence per agent of each episode
         lengths = valid.sum(dim=1)
         if packed and bool((lengths < t).any()):  # with no padding at all nn.GRU is faster
-            packing = Packing(lengths.repeat_interleave(n), t, f.device)
+            packing = Packing(lengths.repeat_interleave(n), t, f.device,
+                              bucketed=torch.is_autocast_enabled(f.device.type))
             h = packed_gru(self.rnn, F.relu(self.fc2(packing.pack(per_agent))), packing)
             q = packing.unpack(self.fc3(h))
         else:

@@ -27,15 +27,18 @@ import torch
 from torch import nn
 from torch.nn import functional as F
 
+from smaclite_dsr.nets.row_buckets import bucket, pad_rows
+
 
 class Packing:
     """Where the real steps of a batch of sequences [N, T] are, packed time-major.
 
     `index` [P]: each packed step's position in the flattened [N * T] batch; `sizes[t]`: how many
     sequences are longer than t (non-increasing: step t's rows are the first sizes[t] of step t-1's);
-    `offsets`: where each step starts in the packed order."""
+    `offsets`: where each step starts in the packed order. With `bucketed` (bfloat16 products) the
+    packed form has `rows` >= P rows, zeros after the real ones (`nets.row_buckets`)."""
 
-    def __init__(self, lengths: torch.Tensor, steps: int, device: torch.device | str):
+    def __init__(self, lengths: torch.Tensor, steps: int, device: torch.device | str, bucketed: bool = False):
         lengths = lengths.to(torch.long).cpu()
         order = torch.argsort(lengths, descending=True, stable=True)
         sorted_lengths = lengths[order]
@@ -48,13 +51,16 @@ class Packing:
         self.offsets: list[int] = [0, *torch.tensor(self.sizes, dtype=torch.long).cumsum(0).tolist()]
         self.index = (order.unsqueeze(0) * steps + t)[real].to(device)
         self.n, self.steps = len(lengths), steps
+        self.real = self.offsets[-1]
+        self.rows = bucket(self.real) if bucketed else self.real
 
     def pack(self, x: torch.Tensor) -> torch.Tensor:
-        """[N, T, ...] -> [P, ...]."""
-        return x.reshape(self.n * self.steps, *x.shape[2:]).index_select(0, self.index)
+        """[N, T, ...] -> [rows, ...]."""
+        return pad_rows(x.reshape(self.n * self.steps, *x.shape[2:]).index_select(0, self.index), self.rows)
 
     def unpack(self, packed: torch.Tensor) -> torch.Tensor:
-        """[P, ...] -> [N, T, ...], 0 past each sequence's length."""
+        """[rows or P, ...] -> [N, T, ...], 0 past each sequence's length."""
+        packed = packed[:self.real]
         out = packed.new_zeros(self.n * self.steps, *packed.shape[1:])
         return out.index_copy(0, self.index, packed).view(self.n, self.steps, *packed.shape[1:])
 
@@ -65,8 +71,9 @@ class _Recurrence(torch.autograd.Function):
     tensor, so that each step's slice is contiguous."""
 
     @staticmethod
-    def forward(ctx, gi, w_hh, b_hh, offsets, low):
-        """`low`: the products' dtype (bfloat16), None for gi's dtype throughout."""
+    def forward(ctx, gi, w_hh, b_hh, offsets, low, rows):
+        """`low`: the products' dtype (bfloat16), None for gi's dtype throughout; `rows` >= P: the row
+        count of the weight gradient's product (`nets.row_buckets`)."""
         hidden = w_hh.shape[1]
         p = gi.shape[0]
         h_all, gh_all = gi.new_empty(p, hidden), gi.new_empty(p, 3 * hidden)
@@ -88,7 +95,7 @@ class _Recurrence(torch.autograd.Function):
             h = torch.addcmul(n, z, -n if h is None else h[:e - s] - n, out=h_all[s:e])
             if low is not None:
                 h_low = h.to(low)
-        ctx.offsets, ctx.low = offsets, low
+        ctx.offsets, ctx.low, ctx.rows = offsets, low, rows
         ctx.save_for_backward(w_hh, gh_all, rz_all, n_all, h_all)
         return h_all
 
@@ -132,18 +139,23 @@ class _Recurrence(torch.autograd.Function):
                     d_h[below:below + e - s].addcmul_(dh, z[s:e]).add_(torch.mm(d_gh.to(low), w_low))
         d_w = None
         if ctx.needs_input_grad[1]:  # one product over every step
-            d_w = (d_gh_all.t() @ h_prev if low is None
-                   else (d_gh_all.t().to(low) @ h_prev.to(low)).to(w_hh.dtype))
+            if low is None:
+                d_w = d_gh_all.t() @ h_prev
+            else:
+                d_w = (pad_rows(d_gh_all.to(low), ctx.rows).t() @ pad_rows(h_prev.to(low), ctx.rows)).to(w_hh.dtype)
         d_b = d_gh_all.sum(0) if ctx.needs_input_grad[2] else None
-        return torch.cat((d_gh_all[:, :2 * hidden], d_n_all), 1), d_w, d_b, None, None
+        return torch.cat((d_gh_all[:, :2 * hidden], d_n_all), 1), d_w, d_b, None, None, None
 
 
 def packed_gru(rnn: nn.GRU, x: torch.Tensor, packing: Packing) -> torch.Tensor:
-    """One-layer `rnn` over packed inputs x [P, input] (`packing.pack`) from zero states -> [P, H]."""
+    """One-layer `rnn` over packed inputs x [rows, input] (`packing.pack`) from zero states -> [rows, H]
+    (0 on the rows after the real ones)."""
     if rnn.num_layers != 1 or rnn.bidirectional or not rnn.bias:
         raise ValueError("packed_gru runs a one-layer, one-way GRU with biases")
     gi = F.linear(x, rnn.weight_ih_l0, rnn.bias_ih_l0)  # under autocast, a product in its dtype
     device = gi.device.type
     low = torch.get_autocast_dtype(device) if torch.is_autocast_enabled(device) else None
     with torch.autocast(device, enabled=False):  # the recurrence casts its own operands
-        return _Recurrence.apply(gi.to(rnn.weight_hh_l0.dtype), rnn.weight_hh_l0, rnn.bias_hh_l0, packing.offsets, low)
+        h = _Recurrence.apply(gi[:packing.real].to(rnn.weight_hh_l0.dtype), rnn.weight_hh_l0, rnn.bias_hh_l0,
+                              packing.offsets, low, packing.rows)
+    return pad_rows(h, packing.rows)
