@@ -213,6 +213,15 @@ def test_ours_are_compared_with_a_reference_implementations_runs_of_the_same_tra
         ("mappo+sight=8", "pymarlzooplus-mappo+sight=8")]
 
 
+def test_bfloat16_runs_are_compared_with_their_float32_twins_and_not_across():
+    from smaclite_dsr.experiments.report import improvement_pairs
+
+    methods = ["qmix+sight=10", "qmix+sight=10+dsr", "qmix+sight=10+bf16", "qmix+sight=10+dsr+bf16"]
+    assert improvement_pairs(methods) == [
+        ("qmix+sight=10+dsr", "qmix+sight=10"), ("qmix+sight=10+dsr+bf16", "qmix+sight=10+bf16"),
+        ("qmix+sight=10+bf16", "qmix+sight=10"), ("qmix+sight=10+dsr+bf16", "qmix+sight=10+dsr")]
+
+
 def test_range_shares_leave_no_bin_empty_when_intervals_end_late():
     from smaclite_dsr.experiments.figures import range_shares
 

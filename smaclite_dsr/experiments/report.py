@@ -147,7 +147,9 @@ def improvement_pairs(methods: Sequence[str]) -> list[tuple[str, str]]:
     every per-type DSR method X against every shared-range DSR method Y; and every shared-range DSR
     method with another controller X (`+controller=rising`, ...) against every one with the paper's
     SW-UCB Y. Methods of different trainers are never paired: DSR is measured against the learner it
-    runs on, not against another learner. And every method of ours X against a reference
+    runs on, not against another learner, nor across precisions. Every `+bf16` method X against its
+    float32 twin Y (the same label without `+bf16`): P(bfloat16 > float32), the equivalence check. And
+    every method of ours X against a reference
     implementation's run of the same trainer and range Y (`pymarlzooplus-qmix+sight=8`): P(ours > theirs)."""
     def parsed(m: str):
         try:
@@ -163,8 +165,20 @@ def improvement_pairs(methods: Sequence[str]) -> list[tuple[str, str]]:
     paper = [m for m in shared if m not in other]
     pairs = ([(x, y) for x in dsr for y in methods if y not in dsr] + [(x, y) for x in per_type for y in shared]
              + [(x, y) for x in other for y in paper])
-    ours = [(x, y) for x, y in pairs if trainer_of(x) == trainer_of(y)]
-    return ours + [(x, y) for y in methods if reference_of(y) for x in methods if mirrors(x, reference_of(y)[1])]
+    ours = [(x, y) for x, y in pairs if trainer_of(x) == trainer_of(y) and in_bfloat16(x) == in_bfloat16(y)]
+    twins = [(x, y) for x in methods for y in methods if in_bfloat16(x) and without_bfloat16(x) == y]
+    return (ours + [(x, y) for y in methods if reference_of(y) for x in methods if mirrors(x, reference_of(y)[1])]
+            + twins)
+
+
+def in_bfloat16(method: str) -> bool:
+    """Whether a method's label carries the `+bf16` switch (bfloat16 products)."""
+    return "bf16" in str(method).split("+")[1:]
+
+
+def without_bfloat16(method: str) -> str:
+    """The float32 twin of a `+bf16` method's label."""
+    return "+".join(p for i, p in enumerate(str(method).split("+")) if i == 0 or p != "bf16")
 
 
 def mirrors(ours: str, theirs: str) -> bool:
