@@ -44,7 +44,7 @@ from benchmarl.experiment.callback import Callback  # noqa: E402
 from benchmarl.models.gru import GruConfig  # noqa: E402
 from benchmarl.models.mlp import MlpConfig  # noqa: E402
 
-from smaclite_dsr.benchmarl_task import SmacliteTask  # noqa: E402
+from smaclite_dsr.adapters.benchmarl_task import SmacliteTask  # noqa: E402
 from smaclite_dsr.envs import make_vec_env  # noqa: E402
 from smaclite_dsr.envs.torchrl_env import TorchRLEnv  # noqa: E402
 

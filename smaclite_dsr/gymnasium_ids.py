@@ -32,7 +32,7 @@ from smaclite_dsr.validate import load_yaml
 ID_PREFIX = "smaclite_dsr/"
 ANY_SCENARIO_ID = f"{ID_PREFIX}scenario-v0"
 FIXED_ENTRY = "smaclite_dsr.envs.gymnasium_env:GymnasiumEnv"
-CHOOSING_ENTRY = "smaclite_dsr.sight_choosing_env:SightChoosingEnv"
+CHOOSING_ENTRY = "smaclite_dsr.adapters.sight_choosing_env:SightChoosingEnv"
 """The ids' entry points (`tests/test_gymnasium.py` checks that they name the classes)."""
 
 

@@ -119,5 +119,5 @@ def check_replay_path(path: str | Path) -> None:
         try:
             import imageio_ffmpeg  # noqa: F401
         except ImportError:
-            raise RuntimeError(f"writing {path} needs imageio-ffmpeg: pip install 'smaclite-dsr[video]' "
+            raise RuntimeError(f"writing {path} needs imageio-ffmpeg: pip install -e '.[video]' (the checkout's extra) "
                                "(or write a .gif)") from None

@@ -246,7 +246,7 @@ def experiment(tmp_path_factory):
 
 @pytest.fixture(scope="module")
 def cluster():
-    pytest.importorskip("ray", reason="the cluster tests need ray (pip install 'smaclite-dsr[ray]')")
+    pytest.importorskip("ray", reason="the cluster tests need ray (pip install -e '.[ray]')")
     c = LoopbackCluster()
     try:
         c.start("head", HEAD)
@@ -404,3 +404,58 @@ def test_a_lost_node_costs_a_retry_and_spent_retries_a_rerun(cluster, experiment
     assert re.search(r"resumed +#1 ", text) and "two: 1 resumed" in text
 
     same_run(folder, LONG.run_dir(experiment.local_pool()))  # bit for bit the uninterrupted run
+
+
+FOUR = f"""\
+name: four
+seeds: 4
+overrides: {TINY}
+groups:
+  - {{name: g, scenarios: [{LBF}], trainers: [vdn], variants: [sight=4], t_max: 3000}}
+"""
+
+
+@pytest.mark.cluster
+def test_a_one_cpu_node_runs_one_run_at_a_time_and_a_lost_node_leaves_the_progress_lines(tmp_path):
+    """A head and a worker of one CPU each, four runs of one CPU: no node ever runs two at once (by the
+    runs' own start and end times and nodes, in the plan file), and once the driver sees the worker
+    dead its lines never name it again."""
+    pytest.importorskip("ray", reason="the cluster tests need ray (pip install -e '.[ray]')")
+    (tmp_path / "four.yaml").write_text(FOUR)
+    c = LoopbackCluster()
+    try:
+        c.start("head", HEAD.replace("--num-cpus 0", "--num-cpus 1"))
+        c.wait_started(["head"])
+        c.ensure_workers(1)
+        out, log = tmp_path / "out", tmp_path / "four.log"
+        driver = c.popen(sweep_command(tmp_path / "four.yaml", out, "--cpus-per-run", "1", "--status-every", "1"),
+                         log)
+        try:
+            # two runs started, one on each node: lose the worker while its run is going
+            wait_for(lambda: len(re.findall(r"\bstart #\d+ \S+ on node", log.read_text())) >= 2, "two starts", 200,
+                     driver, log)
+            holding = [d for d in (s.run_dir(out) for s in (RunSpec(LBF, "vdn+sight=4", k, 3000) for k in range(4)))
+                       if (d / "run.lock").is_file() and c.node_holding(d) == "w1"]
+            assert holding, log.read_text()[-3000:]
+            freeze_writer(holding[0])
+            c.lose("w1")
+            assert driver.wait(timeout=400) == 0, log.read_text()[-3000:]
+        finally:
+            if driver.poll() is None:
+                driver.kill()
+    finally:
+        c.stop()
+    text = log.read_text()
+    lost = re.search(r"node (\S+) lost: .* queued for a retry", text)
+    assert lost, text[-3000:]
+    after = text[lost.end():]
+    assert f"node {lost.group(1)}:" not in after and "retry #" in after, text[-3000:]
+    runs = json.loads((out / "sweep_four.json").read_text())["runs"]
+    assert [r["state"] for r in runs].count("done") + [r["state"] for r in runs].count("resumed") == 4
+    by_node: dict[str, list[tuple[float, float]]] = {}
+    for r in runs:
+        by_node.setdefault(r["node"], []).append((r["started"], r["ended"]))
+    for node, spans in by_node.items():
+        spans.sort()
+        for (_, end), (start, _) in zip(spans, spans[1:]):
+            assert start >= end, f"node {node} ran two runs at once: {spans}"

@@ -14,11 +14,11 @@ from gymnasium.utils.env_checker import check_env
 from gymnasium.wrappers import TimeLimit
 
 import smaclite_dsr
+from smaclite_dsr.adapters.sight_choosing_env import SightChoosingEnv
 from smaclite_dsr.envs import GymnasiumEnv
 from smaclite_dsr.gymnasium_ids import shipped_scenarios
 from smaclite_dsr.scenario import known_scenarios, load_scenario, scenario_path
 from smaclite_dsr.sight import SlidingWindowUCB
-from smaclite_dsr.sight_choosing_env import SightChoosingEnv
 
 # gymnasium's checker warns that `seed()` exists; it does because gymma calls env.unwrapped.seed(seed)
 pytestmark = pytest.mark.filterwarnings("ignore:.*Official support for the `seed` function is dropped")

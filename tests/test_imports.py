@@ -11,16 +11,14 @@ import pytest
 import smaclite_dsr
 
 ROOT = Path(smaclite_dsr.__file__).parent
-LAYERS = ("sim", "scenario", "envs", "sight", "nets", "learners", "train", "experiments", "cli")
-"""DESIGN.md's order: each layer imports only those before it (and its own modules)."""
-TOP_LEVEL = {"smaclite_dsr.validate": -1, "smaclite_dsr.paths": -1, "smaclite_dsr.gymnasium_ids": LAYERS.index("sight"),
-             "smaclite_dsr.sight_choosing_env": LAYERS.index("sight"),
-             "smaclite_dsr.benchmarl_task": LAYERS.index("sight")}
+LAYERS = ("sim", "scenario", "envs", "sight", "adapters", "nets", "learners", "train", "experiments", "cli")
+"""DESIGN.md's order: each layer imports only those before it (and its own modules); `adapters` (the env
+that runs DSR itself and the BenchMARL tasks, whose envs can run DSR) joins `envs` and `sight`."""
+TOP_LEVEL = {"smaclite_dsr.validate": -1, "smaclite_dsr.paths": -1, "smaclite_dsr.gymnasium_ids": LAYERS.index("sight")}
 """The package's own top-level modules: validate and paths below every layer; the gymnasium ids (they
-name a sight range or DSR), the env that runs DSR itself with the sight controllers, and the BenchMARL
-tasks (whose envs can run DSR)."""
+name a sight range or DSR)."""
 EXTRA_ADAPTERS = {"smaclite_dsr.envs.torchrl_env": {"torchrl", "tensordict"},
-                  "smaclite_dsr.benchmarl_task": {"torchrl", "tensordict", "benchmarl"}}
+                  "smaclite_dsr.adapters.benchmarl_task": {"torchrl", "tensordict", "benchmarl"}}
 """The modules of the `torchrl` and `benchmarl` extras and the libraries they may import."""
 
 

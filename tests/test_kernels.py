@@ -4,6 +4,7 @@ import importlib
 import io
 import logging
 import os
+import re
 import shutil
 import subprocess
 import sys
@@ -36,7 +37,11 @@ def test_first_combat_reset_of_a_cold_cache_says_once_that_it_compiles(monkeypat
     smaclite_dsr.make_env("3m", seed=0).reset()
     smaclite_dsr.make_env("5m_vs_6m", seed=0).reset()
     err = capsys.readouterr().err
-    assert err.count("compiling the simulator's numba kernels (first run only: about 10 s of one core") == 1
+    assert err.count("compiling the simulator's numba kernels (first run only: 10-20 s of one core on an idle "
+                     "machine, a minute or more on a busy one") == 1
+    stages = re.findall(r"^  (\d)/4 (.+): (\d+) s$", err, re.M)  # each stage as it ends, with the time so far
+    assert [int(k) for k, _, _ in stages] == [1, 2, 3, 4] and stages[0][1] == "3m reset and observations"
+    assert [int(t) for _, _, t in stages] == sorted(int(t) for _, _, t in stages)
     assert err.count("kernels compiled in") == 1
 
 

@@ -82,3 +82,36 @@ def test_the_installed_wheel_runs_from_outside_the_checkout(wheel, tmp_path):
     assert "step 200: test return" in out
     run_dir = work / "runs" / "lbf-8x8-2p-2f-coop" / "qmix" / "sight8" / "seed0"
     assert (run_dir / "config.yaml").is_file() and (run_dir / "checkpoints" / "model_200.pt").is_file()
+
+
+def _extras_commands() -> list[str]:
+    """The install page's commands that install an extra from the checkout or from the wheel."""
+    import re
+
+    text = (ROOT / "docs" / "index.md").read_text()
+    block = re.search(r"```bash\n(pip install torch==2.13.0 -e \"\.\[ray\]\".*?)```", text, re.S)
+    assert block, "docs/index.md has no block of extras' install commands"
+    return [line.split("  #")[0].strip() for line in block.group(1).splitlines() if line.strip()]
+
+
+def test_the_docs_extras_commands_resolve_as_printed(wheel, tmp_path):
+    """`pip install -e ".[ray]"` and the wheel's `...whl[ray]`, as the install page prints them: the extra
+    exists in the wheel's metadata, the printed wheel's name is the one `pip wheel` builds, and pip
+    takes each command (here without installing: --dry-run, no index, no dependencies, no build isolation)."""
+    checkout, from_wheel = _extras_commands()
+    metadata = next(n for n in zipfile.ZipFile(wheel).namelist() if n.endswith(".dist-info/METADATA"))
+    assert "Provides-Extra: ray" in zipfile.ZipFile(wheel).read(metadata).decode().splitlines()
+    build, install = from_wheel.split(" && ")
+    assert build == "pip wheel . --no-deps -w dist"
+    printed = install.split('"')[1]
+    assert printed == f"./dist/{wheel.name}[ray]"
+    (tmp_path / "dist").mkdir()
+    shutil.copy(wheel, tmp_path / "dist" / wheel.name)
+    for command, cwd in ((checkout, ROOT), (install, tmp_path)):
+        args = [a.strip('"') for a in command.split()]
+        assert args[:2] == ["pip", "install"]
+        out = subprocess.run([sys.executable, "-m", "pip", "install", "--dry-run", "--no-deps", "--no-index",
+                              "--no-build-isolation",
+                              *[a for a in args[2:] if not a.startswith("torch==")]], cwd=cwd,
+                             capture_output=True, text=True, timeout=300)
+        assert out.returncode == 0 and "does not provide the extra" not in out.stderr, out.stderr[-2000:]

@@ -278,7 +278,7 @@ def test_sweep_command_goes_on_past_a_failing_run_and_resumes(tmp_path):
 
 
 def test_ray_backend_runs_two_tiny_runs(tmp_path):
-    ray = pytest.importorskip("ray", reason="the Ray backend needs ray (pip install 'smaclite-dsr[ray]')")
+    ray = pytest.importorskip("ray", reason="the Ray backend needs ray (pip install -e '.[ray]')")
     specs = [RunSpec(LBF, "qmix", 0, 200, tuple(TINY.items())), RunSpec(LBF, "iql+dsr", 0, 200, tuple(TINY.items()))]
     ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False)
     try:

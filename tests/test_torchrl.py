@@ -1,4 +1,4 @@
-"""The TorchRL env (`envs/torchrl_env.py`) and the BenchMARL tasks (`benchmarl_task.py`): TorchRL's own spec
+"""The TorchRL env (`envs/torchrl_env.py`) and the BenchMARL tasks (`adapters/benchmarl_task.py`): TorchRL's own spec
 check on every env kind, episodes equal to `VecEnv`'s for the same seeds and actions (partial resets
 included), sight ranges set per env and chosen by DSR, and BenchMARL's MAPPO and QMIX run on 3m and LBF.
 
@@ -164,7 +164,7 @@ def _benchmarl():
 
 def test_task_family_covers_every_shipped_scenario_and_checks_its_config():
     _benchmarl()
-    from smaclite_dsr.benchmarl_task import SmacliteTask
+    from smaclite_dsr.adapters.benchmarl_task import SmacliteTask
     from smaclite_dsr.scenario import known_scenarios
 
     assert {SmacliteTask.member(s).get_task().scenario.name for s in known_scenarios()} == set(known_scenarios())
@@ -187,7 +187,7 @@ def _tiny_experiment(algorithm: str, member: str, task_config: dict, folder):
     from benchmarl.experiment import Experiment, ExperimentConfig
     from benchmarl.models.mlp import MlpConfig
 
-    from smaclite_dsr.benchmarl_task import SmacliteTask
+    from smaclite_dsr.adapters.benchmarl_task import SmacliteTask
 
     cfg = ExperimentConfig.get_from_yaml()
     cfg.loggers, cfg.render, cfg.save_folder, cfg.checkpoint_at_end = ["csv"], False, str(folder), True
@@ -244,3 +244,4 @@ def test_the_docs_examples_run(tmp_path, monkeypatch):
     experiment = namespace["experiment"]
     assert experiment.n_iters_performed == 3 and experiment.folder_name.parent == tmp_path
     assert list(experiment.folder_name.glob("*.json"))
+    assert (experiment.folder_name / "checkpoints" / "checkpoint_1200.pt").is_file()  # as the comment says

@@ -12,9 +12,10 @@ from smaclite_dsr.train.buffer import EpisodeRecorder, ReplayBuffer
 from smaclite_dsr.train.config import load_run_config, parse_set, resolve_config
 from smaclite_dsr.train.evaluation import run_test_episodes
 from smaclite_dsr.train.logger import read_metrics
-from smaclite_dsr.train.loop import TEST, Run, derive_seed, resolve_sight
+from smaclite_dsr.train.loop import Run, resolve_sight
 from smaclite_dsr.train.policy import load_policy
 from smaclite_dsr.train.rollout import make_envs
+from smaclite_dsr.train.seeding import TEST, derive_seed
 from smaclite_dsr.validate import ConfigError
 
 LBF = "lbf-8x8-2p-2f-coop"

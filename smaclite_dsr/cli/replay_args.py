@@ -2,7 +2,7 @@
 scripted policy: unit types as letters, attack and heal lines, sight circles, a header and a legend.
 
   smaclite-train replay 3s5z --out replay.gif --policy focus_fire --sight 6 --seed 0
-  smaclite-train replay MMM2 --out replay.mp4          # needs: pip install 'smaclite-dsr[video]'
+  smaclite-train replay MMM2 --out replay.mp4          # needs the video extra: pip install -e '.[video]'
 """
 # (The docstring above is the command's `-h`.) The arguments live apart from the run (`cli.replay`), which
 # loads the simulator, so `-h`, a bad --out and a grid-world scenario are answered in a fraction of a second.

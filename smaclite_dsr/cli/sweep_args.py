@@ -18,8 +18,8 @@ records alone (`smaclite-train report DIR` reads them). --order seed runs seed 0
 intervals, epsilon_anneal_time, the SW-UCB window), so a shortened sweep keeps the shape of the full
 one; settings given with --set are taken as they are. Test points keep their number, so on a short
 sweep --set test_episodes=20 keeps testing cheap. Backends: a local process pool (default) or Ray
-(`pip install smaclite-dsr[ray]`; one training run per Ray task, every node writing to OUT, which
-must be a folder they share). At the end the report is written (`smaclite-train report OUT`).
+(the `ray` extra: `pip install -e ".[ray]"` from a checkout; one training run per Ray task, every
+node writing to OUT, which must be a folder they share). At the end the report is written (`smaclite-train report OUT`).
 """
 # (The docstring above is the command's `-h`.) The arguments live apart from the run (`cli.sweep`), which
 # loads torch and the simulators, so `-h` and a mistyped option are answered in a fraction of a second.

@@ -1,7 +1,8 @@
 """Multi-agent environments behind one interface (`VecEnv`, `SingleEnv`, PettingZoo)."""
-from smaclite_dsr.envs.base import SingleEnv, VecEnv, check_sight_range
+from smaclite_dsr.envs.base import VecEnv, check_sight_range
 from smaclite_dsr.envs.combat import CombatVecEnv
 from smaclite_dsr.envs.factory import ENV_KINDS, make_env, make_vec_env, parallel_env, register_env_kind
+from smaclite_dsr.envs.single_env import SingleEnv
 
 register_env_kind("combat", CombatVecEnv, CombatVecEnv.OPTIONS)
 register_env_kind("dynamic_team", CombatVecEnv, CombatVecEnv.OPTIONS)

@@ -9,8 +9,9 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Callable
 
-from smaclite_dsr.envs.base import SingleEnv, VecEnv, check_flag, check_n_envs, check_seed
+from smaclite_dsr.envs.base import VecEnv, check_flag, check_n_envs, check_seed
 from smaclite_dsr.envs.pettingzoo import PettingZooEnv
+from smaclite_dsr.envs.single_env import SingleEnv
 from smaclite_dsr.scenario import load_scenario
 
 

@@ -47,8 +47,9 @@ import gymnasium
 import numpy as np
 from gymnasium import spaces
 
-from smaclite_dsr.envs.base import SingleEnv, check_seed, reset_options
+from smaclite_dsr.envs.base import check_seed, reset_options
 from smaclite_dsr.envs.factory import make_env
+from smaclite_dsr.envs.single_env import SingleEnv
 
 OBS_BOUND = np.float32(1e6)
 """Observation boxes are (-1e6, 1e6): features are bounded, but not by one shared constant."""

@@ -13,7 +13,8 @@ import numpy as np
 from gymnasium import spaces
 from pettingzoo import ParallelEnv
 
-from smaclite_dsr.envs.base import SingleEnv, reset_options
+from smaclite_dsr.envs.base import reset_options
+from smaclite_dsr.envs.single_env import SingleEnv
 
 
 class PettingZooEnv(ParallelEnv):

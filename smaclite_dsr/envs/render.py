@@ -229,7 +229,7 @@ def write_mp4(frames: Iterable[np.ndarray], path: str | Path, fps: int = 8) -> P
     try:
         import imageio_ffmpeg
     except ImportError:
-        raise RuntimeError(f"writing {path} needs imageio-ffmpeg: pip install 'smaclite-dsr[video]' "
+        raise RuntimeError(f"writing {path} needs imageio-ffmpeg: pip install -e '.[video]' (the checkout's extra) "
                            "(or write a .gif)") from None
     frames = list(frames)
     if not frames:

@@ -37,7 +37,7 @@ episode boundary); a reset tensordict may carry `sight_range` ([N] or [N, 1]) fo
 With `sight_controller` (a `smaclite_dsr.sight` controller, e.g. DSR's `SlidingWindowUCB`, built with
 the scenario's `return_scale`), the env chooses each episode's d itself: `select(t_env)` at every
 episode start, `update(d, return)` at every episode end, an episode cut by a reset included (the
-`-dsr` gymnasium ids' behaviour, `smaclite_dsr.sight_choosing_env`).
+`-dsr` gymnasium ids' behaviour, `smaclite_dsr.adapters.sight_choosing_env`).
 """
 from __future__ import annotations
 

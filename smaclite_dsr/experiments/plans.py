@@ -44,6 +44,9 @@ def record_results(out: str | Path, experiment: str, records: Sequence[dict]) ->
         rec = by_name.get(run["name"])
         if rec is not None:
             run["state"] = rec["state"]
+            for key in ("started", "ended", "node"):  # when and where it ran (a skipped run: not now)
+                if key in rec and rec["state"] != "skipped":
+                    run[key] = rec[key]
             if rec["state"] == "failed":
                 run["error"] = rec.get("error", "")
             else:

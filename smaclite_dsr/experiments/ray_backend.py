@@ -1,5 +1,6 @@
 """The Ray backend of `run_all`: one training run per Ray task, every task writing its run folder
-under the shared output folder (`pip install smaclite-dsr[ray]`; docs/experiments.md, "On a cluster").
+under the shared output folder (the `ray` extra: `pip install -e ".[ray]"` from a checkout;
+docs/experiments.md, "On a cluster").
 
     smaclite-train sweep experiments/paper-table1.yaml --backend ray --address HEAD:6379 --out /shared/runs
 
@@ -16,6 +17,11 @@ under the shared output folder (`pip install smaclite-dsr[ray]`; docs/experiment
   Ray's reason, and its checkpoints stay for the next sweep.
 - Each task says on which node it starts (to a log held by an actor on the head, which the driver
   reads without consuming), so the progress lines show the runs of each node, and a retry where it went.
+  The task sends its note without waiting for it: a Ray task blocked in `ray.get` lends its CPU to
+  another task, so a node of N CPUs would run more than N runs at once. A node Ray reports dead is
+  dropped from the progress lines at once, its runs shown as waiting for their retry.
+- Each record says on which node (its id) the run ran, beside the start and end times the runner
+  records, and the sweep's plan file keeps them: a node's runs can be checked never to overlap.
 - Results come back in the specs' order, like the local pool's. Nothing outlives the driver: a driver
   stopped and started again submits afresh, and finished runs are skipped, partial ones continued.
 """
@@ -37,35 +43,29 @@ def _import_ray():
     try:
         import ray
     except ImportError:
-        raise ImportError("the Ray backend needs Ray: pip install 'smaclite-dsr[ray]' (or pip install 'ray[default]')"
-                          ) from None
+        raise ImportError("the Ray backend needs Ray: pip install -e '.[ray]' in the checkout, or the wheel with "
+                          "[ray] (or pip install 'ray[default]')") from None
     return ray
-
-
-NOTE_TRIES = 3
-"""Attempts at a start note (a node lost elsewhere can make one actor call fail)."""
 
 
 def _task(execute: Callable[..., dict[str, Any]], spec: dict, out: str, results: str | None, resources: dict,
           notes, index: int) -> dict[str, Any]:
-    """One run on a Ray worker: say where it starts (progress only: a lost note never fails the run),
-    then run it."""
+    """One run on a Ray worker: say where it starts (progress only, sent without waiting: a task that
+    waits on `ray.get` gives its CPU to another task, and a lost note never fails the run), then run it."""
     import ray
 
-    for attempt in range(NOTE_TRIES):
-        try:
-            ray.get(notes.add.remote((index, ray.get_runtime_context().get_node_id())), timeout=30)
-            break
-        except Exception:  # noqa: BLE001
-            if attempt + 1 < NOTE_TRIES:  # no wait after the last try: the run starts at once
-                time.sleep(0.5 * (attempt + 1))
+    node = ray.get_runtime_context().get_node_id()
+    try:
+        notes.add.remote((index, node))
+    except Exception:  # noqa: BLE001
+        pass
     try:
         hosts = {n.get("NodeManagerHostname") for n in ray.nodes() if n.get("Alive")}
         run_dir = RunSpec(**{**spec, "sets": tuple(tuple(p) for p in spec["sets"])}).run_dir(out)
         clear_lost_lock(run_dir, hosts)
     except Exception:  # noqa: BLE001 - the run's own lock check still speaks
         pass
-    return execute(spec, out, results, resources)
+    return {**execute(spec, out, results, resources), "node": node}
 
 
 class StartNotes:
@@ -140,6 +140,15 @@ def _start_notes(ray, nodes: list[dict]):
     return ray.remote(num_cpus=0)(StartNotes).options(scheduling_strategy=strategy).remote()
 
 
+def dead_nodes(ray, node_ids: set[str]) -> list[str]:
+    """Those of `node_ids` that Ray reports dead (none when it cannot answer now)."""
+    try:
+        alive = {n["NodeID"] for n in ray.nodes() if n.get("Alive")}
+    except Exception:  # noqa: BLE001
+        return []
+    return sorted(node_ids - alive)
+
+
 def _read_notes(ray, notes, seen: int) -> list[tuple[int, str]]:
     """The notes after the first `seen`; none when the actor cannot answer now (they stay for later)."""
     try:
@@ -178,7 +187,8 @@ def run_on_ray(specs: list[RunSpec], out: str | Path, address: str | None, progr
             refs[task.options(name=spec.name).remote(execute, asdict(spec), out, results, asdict(resources),
                                                      notes, i)] = i
         records: dict[int, dict[str, Any]] = {}
-        where: dict[int, str] = {}  # a started run's node, until it ends
+        where: dict[int, str] = {}  # a started run's node id, until it ends or its node is lost
+        started: set[int] = set()
         waiting = list(refs)
         last_line = time.time()
         while waiting:
@@ -188,9 +198,10 @@ def run_on_ray(specs: list[RunSpec], out: str | Path, address: str | None, progr
             for i, node_id in new_notes:
                 if i in records:
                     continue
-                verb = "retry" if i in where else "start"  # a second start: its first node or worker was lost
-                where[i] = nodes.label(node_id)
-                progress.start(specs[i], verb, where=where[i])
+                verb = "retry" if i in started else "start"  # a second start: its first node or worker was lost
+                started.add(i)
+                where[i] = node_id
+                progress.start(specs[i], verb, where=nodes.label(node_id))
             for ref in ready:
                 i = refs[ref]
                 try:
@@ -204,8 +215,15 @@ def run_on_ray(specs: list[RunSpec], out: str | Path, address: str | None, progr
                 where.pop(i, None)
                 progress.end(specs[i], rec)
             if time.time() - last_line >= progress.every_s and where:
-                progress.running_on_nodes({i_: (specs[i_], node) for i_, node in where.items()},
-                                          queued=len(waiting) - len(where))
+                dead = dead_nodes(ray, set(where.values()))
+                for node_id in dead:  # Ray reports it dead: its runs wait for their retry
+                    lost = [i_ for i_, n in where.items() if n == node_id]
+                    progress.node_lost(nodes.label(node_id), [specs[i_] for i_ in lost])
+                    for i_ in lost:
+                        del where[i_]
+                if where:
+                    progress.running_on_nodes({i_: (specs[i_], nodes.label(n)) for i_, n in where.items()},
+                                              queued=len(waiting) - len(where))
                 last_line = time.time()
         return [records[i] for i in range(len(specs))]
     except BaseException:

@@ -7,7 +7,7 @@ and lives in OUT/<scenario>/<method>/seed<k>/.
 The default backend is local processes (one `spawn`ed process per run, as many torch threads as the
 run's `RunResources` give it CPUs; a worker killed from outside fails only its own run); `ray` runs one
 training run per Ray task, on any node of a cluster, against a shared output folder
-(`pip install smaclite-dsr[ray]`).
+(the `ray` extra: `pip install -e ".[ray]"` from a checkout).
 """
 from __future__ import annotations
 
@@ -65,7 +65,7 @@ def execute(spec: RunSpec, out: str | Path, results: str | Path | None = None,
     run with those of the task that resumes it)."""
     t0 = time.time()
     run_dir = spec.run_dir(out)
-    record: dict[str, Any] = {"run": spec.name, "run_dir": str(run_dir)}
+    record: dict[str, Any] = {"run": spec.name, "run_dir": str(run_dir), "started": t0}
     try:
         check_free(run_dir)  # another sweep writing this run: neither delete nor join it
         state = run_state(spec, out, results)
@@ -85,7 +85,7 @@ def execute(spec: RunSpec, out: str | Path, results: str | Path | None = None,
                              json.dumps({"t_max": spec.t_max, "result": result}, indent=1).encode())])
         keep_record(spec, out, results)
         return {**record, "state": "resumed" if state == "partial" else "done", "result": result,
-                "seconds": time.time() - t0}
+                "seconds": time.time() - t0, "ended": time.time()}
     except BaseException as exc:  # noqa: BLE001 - a failed run is reported, not fatal to the others
         if isinstance(exc, KeyboardInterrupt):
             raise

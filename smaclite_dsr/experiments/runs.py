@@ -94,6 +94,12 @@ class SweepProgress:
         print(f"[{self.finished}/{self.total}] running on {len(by_node)} node{'s' if len(by_node) != 1 else ''}, "
               f"{queued} queued: " + " | ".join(parts), file=self.stream, flush=True)
 
+    def node_lost(self, node: str, specs: list[RunSpec]) -> None:
+        """Ray reports `node` dead: the runs it held wait for their retry on another node."""
+        runs = ", ".join(f"{self.label(s)}{s.name}" for s in specs)
+        print(f"[{self.finished}/{self.total}] node {node} lost: {runs} queued for a retry", file=self.stream,
+              flush=True)
+
     def start(self, spec: RunSpec, verb: str = "start", where: str | None = None) -> None:
         """`where`: the node a Ray task started on."""
         on = f" on node {where}" if where else ""

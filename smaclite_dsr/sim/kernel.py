@@ -7,7 +7,7 @@ helper's old machine code after the helper is edited (`game_loop.tick` went on r
 `enemy_ai.choose_orders` after it was changed, with no recompilation and no warning). So every kernel
 is stamped instead with one digest of the sources it can reach: the modules of its own package and the
 simulator's (layers import downwards, so `envs/combat`'s kernels reach `sim`'s and never the reverse).
-An edit anywhere there recompiles them all once (about 10 s of one core); an unchanged tree loads.
+An edit anywhere there recompiles them all once (10-20 s of one core on an idle machine); an unchanged tree loads.
 """
 from __future__ import annotations
 

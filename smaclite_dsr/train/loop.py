@@ -30,7 +30,6 @@ import dataclasses
 import math
 import time
 import warnings
-from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -44,30 +43,14 @@ from smaclite_dsr.train import checkpoint, files
 from smaclite_dsr.train.buffer import EpisodeRecorder, ReplayBuffer, fields_of
 from smaclite_dsr.train.collector import CollectorProcess
 from smaclite_dsr.train.config import TrainConfig, write_run_config
+from smaclite_dsr.train.counters import Counters, Summaries, range_counts, stat_label
 from smaclite_dsr.train.evaluation import run_test_episodes
 from smaclite_dsr.train.logger import RunLogger, read_metrics
 from smaclite_dsr.train.policy import Policy
 from smaclite_dsr.train.progress import Progress
 from smaclite_dsr.train.rollout import finished_episode, make_envs, play_step, step_values
 from smaclite_dsr.train.run_lock import RunLock
-
-SEGMENT, TEST, EXPLORE, SIGHT, TEST_GEN, COLLECT = 1, 2, 3, 4, 5, 6
-"""Stream ids of the seeds derived from the run seed."""
-
-
-def derive_seed(seed: int, stream: int, index: int = 0) -> int:
-    return int(np.random.SeedSequence([seed, stream, index]).generate_state(1)[0])
-
-
-def stat_label(key: Any) -> str:
-    """A controller statistic's key as text: a range (9 -> '9') or a per-type key as it is."""
-    return key if isinstance(key, str) else f"{key:g}"
-
-
-def range_counts(ranges) -> dict[str, int]:
-    """{'2': 14, '4': 3}: how many episodes played each range, keyed by the range as text."""
-    values, counts = np.unique(np.asarray(ranges, dtype=np.float64), return_counts=True)
-    return {f"{v:g}": int(n) for v, n in zip(values, counts)}
+from smaclite_dsr.train.seeding import COLLECT, EXPLORE, SEGMENT, SIGHT, TEST, TEST_GEN, derive_seed
 
 
 def resolve_sight(cfg: TrainConfig) -> TrainConfig:
@@ -87,34 +70,6 @@ def resolve_sight(cfg: TrainConfig) -> TrainConfig:
     finally:
         env.close()
     return dataclasses.replace(cfg, sight=spec)
-
-
-@dataclass
-class Counters:
-    t_env: int = 0
-    episodes: int = 0
-    updates: int = 0
-    segments: int = 0
-    tests: int = 0
-    episodes_since_update: int = 0
-    next_test: int = 0
-    next_log: int = 0
-    next_save: int = 0
-    last_test_step: int = -1
-
-
-@dataclass
-class Summaries:
-    """What happened since the last log line (saved in checkpoints, so resumed logs match)."""
-
-    returns: list = field(default_factory=list)
-    lengths: list = field(default_factory=list)
-    wins: list = field(default_factory=list)
-    sights: list = field(default_factory=list)
-    areas: list = field(default_factory=list)
-    choices: list = field(default_factory=list)
-    """Per-type DSR: each episode's ranges, one per group (empty when the range is shared)."""
-    losses: list = field(default_factory=list)
 
 
 class Run:

@@ -1,6 +1,7 @@
-"""Whether the combat envs' numba kernels are in numba's on-disk cache. A first run compiles them (about
-10 s of one core) and every later process loads them in a fraction of a second, so the first combat
-reset of a process says that it is compiling instead of sitting silent."""
+"""Whether the combat envs' numba kernels are in numba's on-disk cache. A first run compiles them (10-16 s
+of one core on this project's idle 2-core machine, 77 s seen on a loaded one) and every later process
+loads them in a fraction of a second, so the first combat reset of a process says that it is compiling,
+and each stage as it ends, instead of sitting silent."""
 from __future__ import annotations
 
 import importlib
@@ -37,17 +38,26 @@ def kernels_cached() -> bool:
     return True
 
 
-def warm_up() -> None:
+STAGES = 4
+"""What `warm_up` reports as it goes: a combat map's reset and observations, its step, then a
+dynamic-team map's (its entity kernels) reset and step."""
+
+
+def warm_up(done=None) -> None:
     """Compile (or load) every kernel a combat or dynamic-team run uses, by stepping one small env of
     each with valid actions: done once before a pool of runs starts, so the workers load the cache
-    instead of each compiling the same kernels at once."""
+    instead of each compiling the same kernels at once. `done(stage)` is called as each of the
+    `STAGES` ends."""
+    done = done or (lambda stage: None)
     for name in ("3m", "dt-sz"):
         env = make_vec_env(name, 1, seed=0)
         env.reset()
         env.get_entities()
         env.get_obs_mask()
+        done(f"{name} reset and observations")
         for _ in range(3):
             env.step(env.get_avail_actions().argmax(-1))
+        done(f"{name} step")
         env.close()
 
 
@@ -62,7 +72,13 @@ def compile_with_notice(stream=None) -> None:
         return
     stream = sys.stderr if stream is None else stream
     t0 = time.perf_counter()
-    print("compiling the simulator's numba kernels (first run only: about 10 s of one core; cached for every "
-          "later run) ...", file=stream, flush=True)
-    warm_up()
+    print("compiling the simulator's numba kernels (first run only: 10-20 s of one core on an idle machine, a "
+          "minute or more on a busy one; cached for every later run) ...", file=stream, flush=True)
+    ended = [0]
+
+    def done(stage: str) -> None:
+        ended[0] += 1
+        print(f"  {ended[0]}/{STAGES} {stage}: {time.perf_counter() - t0:.0f} s", file=stream, flush=True)
+
+    warm_up(done)
     print(f"kernels compiled in {time.perf_counter() - t0:.0f} s", file=stream, flush=True)

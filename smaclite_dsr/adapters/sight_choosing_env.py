@@ -16,7 +16,7 @@ from smaclite_dsr.sight.registry import DEFAULT_UCB_C, DEFAULT_UCB_WINDOW
 def dsr_controller(ranges: Sequence[float], return_scale: float, ucb_c: float = DEFAULT_UCB_C,
                    ucb_window: int = DEFAULT_UCB_WINDOW) -> SlidingWindowUCB:
     """The controller of an env that runs DSR itself (this env, and the TorchRL env of the BenchMARL
-    tasks in `smaclite_dsr.benchmarl_task`): SW-UCB over `ranges` on returns divided by the scenario's
+    tasks in `smaclite_dsr.adapters.benchmarl_task`): SW-UCB over `ranges` on returns divided by the scenario's
     `return_scale`, with the package's DSR constants."""
     return SlidingWindowUCB(check_ranges(ranges), c=ucb_c, window=ucb_window, return_scale=return_scale)
 

@@ -7,7 +7,7 @@ chooses each episode's sight range itself by DSR's SW-UCB, as the `-dsr` gymnasi
     from benchmarl.algorithms import MappoConfig
     from benchmarl.experiment import Experiment, ExperimentConfig
     from benchmarl.models.mlp import MlpConfig
-    from smaclite_dsr.benchmarl_task import SmacliteTask
+    from smaclite_dsr.adapters.benchmarl_task import SmacliteTask
 
     task = SmacliteTask.MAP_8M_VS_9M.get_task({"sight_range": 21, "dsr": True})
     Experiment(task=task, algorithm_config=MappoConfig.get_from_yaml(), model_config=MlpConfig.get_from_yaml(),
@@ -33,6 +33,7 @@ from tensordict import TensorDictBase
 from torchrl.data import Composite
 from torchrl.envs import EnvBase
 
+from smaclite_dsr.adapters.sight_choosing_env import dsr_controller
 from smaclite_dsr.envs.base import shown
 from smaclite_dsr.envs.factory import make_vec_env
 from smaclite_dsr.envs.torchrl_env import GROUP, TorchRLEnv
@@ -40,7 +41,6 @@ from smaclite_dsr.scenario import known_scenarios, load_scenario
 from smaclite_dsr.sight.base import check_ranges
 from smaclite_dsr.sight.registry import DEFAULT_UCB_C, DEFAULT_UCB_WINDOW
 from smaclite_dsr.sight.spec import PAPER_LARGEST, paper_set
-from smaclite_dsr.sight_choosing_env import dsr_controller
 
 
 @dataclass
