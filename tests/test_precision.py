@@ -233,7 +233,8 @@ def test_a_bfloat16_run_resumes_exactly_and_its_checkpoint_is_float32(tmp_path, 
     for net in ("agent", "mixer"):
         for key, value in a["learner"][net].items():
             assert value.dtype == torch.float32 and torch.equal(value, b["learner"][net][key]), key
-    # and a float32 learner loads it as it is
+    # eval plays it (in the run's own precision), and a float32 learner loads it as it is
+    assert main(["eval", str(full), "--episodes", "2", "--envs", "2", "--json"]) == 0
     info = make_vec_env("3m", 1).get_env_info()
     run_cfg = resolve_config("3m", "qmix", {"hidden_dim": 16, "hypernet_embed": 16, "mixing_embed_dim": 8})
     learner = q_learning.QLearner.from_env_info(run_cfg.algo, info, "cpu", "float32")
