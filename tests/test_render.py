@@ -100,7 +100,7 @@ def test_mp4_replay_has_one_frame_per_frame(tmp_path):
 
 def test_mp4_without_imageio_ffmpeg_says_what_to_install(monkeypatch, tmp_path):
     monkeypatch.setitem(sys.modules, "imageio_ffmpeg", None)  # as if it were not installed
-    with pytest.raises(RuntimeError, match=r"needs imageio-ffmpeg: pip install 'smaclite-dsr\[video\]'"):
+    with pytest.raises(RuntimeError, match=r"needs imageio-ffmpeg: pip install -e '\.\[video\]'"):
         render.check_replay_path(tmp_path / "x.mp4")
     with pytest.raises(ValueError, match=r"a replay is a \.gif or an \.mp4 file, got suffix '\.avi'"):
         render.check_replay_path(tmp_path / "x.avi")
