@@ -11,9 +11,10 @@
 # DSR: SW-UCB with c = 2 and w = 5000 (the defaults) over the paper's set ending at the setting's d,
 # returns divided by the map's return_scale 20 (SMAC's won-battle reward) as the paper.
 #
-# Order of priority (groups): d21 (d = 21 and DSR over {3, ..., 21}), then d9 (seeds 3 and 4 of d = 9,
-# and DSR over {3, 6, 9}), then d15 (d = 15 and DSR over {3, ..., 15}). --order seed advances a group's
-# cells together.
+# Order of priority (groups): d21 (d = 21 and DSR over {3, ..., 21}), then d9 (seeds 3 and 4 of d = 9:
+# its seeds 0-2 are the combat calibration's 3s_vs_5z records, copied into this study's runs/, which a
+# sweep with --results skips) and d9-dsr (DSR over {3, 6, 9}), then d15 (d = 15 and DSR over
+# {3, ..., 15}). --order seed advances a group's cells together.
 #
 # Check 1, do the ranges differ on this map? (`python benchmarks/sight_shares.py 3s_vs_5z`, 100 episodes
 # a policy, seed 4321; the share of the other live allies and of the live enemies inside a live agent's
@@ -59,11 +60,10 @@ groups:
     trainers: [qmix]
     variants: [sight=21+timeout_terminal, sight=21+dsr+timeout_terminal]
     t_max: 2000000
-  - name: d9
+  - name: d9  # seeds 0-2 are the calibration's records (in docs/results/smac-sight/runs): a sweep skips them
     scenarios: [3s_vs_5z]
     trainers: [qmix]
     variants: [sight=9+timeout_terminal]
-    seeds: [3, 4]
     t_max: 2000000
   - name: d9-dsr
     scenarios: [3s_vs_5z]
