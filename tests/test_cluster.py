@@ -446,10 +446,16 @@ def test_a_one_cpu_node_runs_one_run_at_a_time_and_a_lost_node_leaves_the_progre
     finally:
         c.stop()
     text = log.read_text()
-    lost = re.search(r"node (\S+) lost: .* queued for a retry", text)
-    assert lost, text[-3000:]
-    after = text[lost.end():]
-    assert f"node {lost.group(1)}:" not in after and "retry #" in after, text[-3000:]
+    # the run on the lost node: retried elsewhere; from the driver's first sight of the loss (its
+    # 'lost' line, or the retry's start when Ray moved the run before the driver saw the node dead)
+    # no line names the dead node
+    retry = re.search(r"retry #(\d+) \S+ on node (\S+)", text)
+    assert retry, text[-3000:]
+    dead = re.search(rf"start #{retry.group(1)} \S+ on node (\S+)", text).group(1)
+    assert dead != retry.group(2)
+    lost = re.search(rf"node {re.escape(dead)} lost: .* queued for a retry", text)
+    seen = min(m.start() for m in (lost, retry) if m is not None)
+    assert f"node {dead}:" not in text[seen:], text[-3000:]
     runs = json.loads((out / "sweep_four.json").read_text())["runs"]
     assert [r["state"] for r in runs].count("done") + [r["state"] for r in runs].count("resumed") == 4
     by_node: dict[str, list[tuple[float, float]]] = {}

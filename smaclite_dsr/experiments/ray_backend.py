@@ -193,6 +193,12 @@ def run_on_ray(specs: list[RunSpec], out: str | Path, address: str | None, progr
         last_line = time.time()
         while waiting:
             ready, waiting = ray.wait(waiting, num_returns=1, timeout=1.0)
+            for node_id in dead_nodes(ray, set(where.values())) if where else ():
+                # Ray reports it dead (before a retry's note can move its runs): they wait for a retry
+                lost = [i_ for i_, n in where.items() if n == node_id]
+                progress.node_lost(nodes.label(node_id), [specs[i_] for i_ in lost])
+                for i_ in lost:
+                    del where[i_]
             new_notes = _read_notes(ray, notes, seen)
             seen += len(new_notes)
             for i, node_id in new_notes:
@@ -215,12 +221,6 @@ def run_on_ray(specs: list[RunSpec], out: str | Path, address: str | None, progr
                 where.pop(i, None)
                 progress.end(specs[i], rec)
             if time.time() - last_line >= progress.every_s and where:
-                dead = dead_nodes(ray, set(where.values()))
-                for node_id in dead:  # Ray reports it dead: its runs wait for their retry
-                    lost = [i_ for i_, n in where.items() if n == node_id]
-                    progress.node_lost(nodes.label(node_id), [specs[i_] for i_ in lost])
-                    for i_ in lost:
-                        del where[i_]
                 if where:
                     progress.running_on_nodes({i_: (specs[i_], nodes.label(n)) for i_, n in where.items()},
                                               queued=len(waiting) - len(where))
