@@ -221,9 +221,8 @@ def run_on_ray(specs: list[RunSpec], out: str | Path, address: str | None, progr
                 where.pop(i, None)
                 progress.end(specs[i], rec)
             if time.time() - last_line >= progress.every_s and where:
-                if where:
-                    progress.running_on_nodes({i_: (specs[i_], nodes.label(n)) for i_, n in where.items()},
-                                              queued=len(waiting) - len(where))
+                progress.running_on_nodes({i_: (specs[i_], nodes.label(n)) for i_, n in where.items()},
+                                          queued=len(waiting) - len(where))
                 last_line = time.time()
         return [records[i] for i in range(len(specs))]
     except BaseException:
