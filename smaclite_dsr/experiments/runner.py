@@ -84,8 +84,9 @@ def execute(spec: RunSpec, out: str | Path, results: str | Path | None = None,
         files.write_atomic([(run_dir / DONE_FILE,
                              json.dumps({"t_max": spec.t_max, "result": result}, indent=1).encode())])
         keep_record(spec, out, results)
+        ended = time.time()
         return {**record, "state": "resumed" if state == "partial" else "done", "result": result,
-                "seconds": time.time() - t0, "ended": time.time()}
+                "seconds": ended - t0, "ended": ended}
     except BaseException as exc:  # noqa: BLE001 - a failed run is reported, not fatal to the others
         if isinstance(exc, KeyboardInterrupt):
             raise
