@@ -37,7 +37,26 @@ COMMANDS = {
     "eval -h": ["-m", "smaclite_dsr.cli", "eval", "-h"],
     "sweep: bad experiment file": ["-m", "smaclite_dsr.cli", "sweep", str(BAD_EXPERIMENT)],
     "--resume with a changed flag": ["-m", "smaclite_dsr.cli", "--resume", "runs/none/seed0", "--seed", "1"],
+    # issue 53's classes, one example each: refused before torch, numba or an env loads
+    "eval --episodes 10^100": ["-m", "smaclite_dsr.cli", "eval", "runs/none/seed0", "--episodes", "1" + "0" * 100],
+    "eval: not a run folder": ["-m", "smaclite_dsr.cli", "eval", "runs/none/seed0"],
+    "replay --fps 0": ["-m", "smaclite_dsr.cli", "replay", "3m", "--fps", "0"],
+    "replay --sight nan": ["-m", "smaclite_dsr.cli", "replay", "3m", "--sight", "nan"],
+    "sweep --scale inf": ["-m", "smaclite_dsr.cli", "sweep", "experiments/cpu-dilemma.yaml", "--scale", "inf"],
+    "sweep --only ''": ["-m", "smaclite_dsr.cli", "sweep", "experiments/cpu-dilemma.yaml", "--only", ""],
+    "sweep --set t_max=-1": ["-m", "smaclite_dsr.cli", "sweep", "experiments/cpu-dilemma.yaml", "--set", "t_max=-1"],
+    "compare qmix,qmix": ["-m", "smaclite_dsr.cli", "compare", "3m", "--methods", "qmix,qmix", "--t-max", "10"],
+    "compare qmix+cama": ["-m", "smaclite_dsr.cli", "compare", "3m", "--methods", "qmix+cama", "--t-max", "10"],
+    "demo --seeds 10^9": ["-m", "smaclite_dsr.cli", "demo", "--seeds", "1000000000"],
+    "--out under /proc": ["-m", "smaclite_dsr.cli", "3m", "qmix", "--out", "/proc/x"],
+    "--out ''": ["-m", "smaclite_dsr.cli", "3m", "qmix", "--out", ""],
+    "report --out under a file": ["-m", "smaclite_dsr.cli", "report", "docs/results/smac-sight/runs", "--out",
+                                  f"{BAD_EXPERIMENT}/x"],
+    "report --metric bogus/x": ["-m", "smaclite_dsr.cli", "report", "docs/results/smac-sight/runs", "--metric",
+                                "bogus/x"],
+    "scenario ../scenarios/3m": ["-m", "smaclite_dsr.cli", "../scenarios/3m", "qmix"],
 }
+"""Run from the checkout's root (the experiment file and the study records are its own)."""
 
 
 def main() -> None:

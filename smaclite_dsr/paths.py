@@ -1,7 +1,8 @@
 """Where the package's data files live: `smaclite_dsr/data/scenarios` and `data/trainers`. In a source
 checkout these are links to the top-level `scenarios/` and `trainers/` folders; a wheel holds the files
 themselves (pyproject.toml's package-data). A trainer is found by name here (light: the CLI checks a
-name before it loads torch); a scenario by `scenario.loader.scenario_path`."""
+name before it loads torch); a scenario by `scenario.loader.scenario_path`. The paths a command writes:
+`output_paths`."""
 from __future__ import annotations
 
 import os
@@ -34,90 +35,38 @@ def known_trainers() -> list[str]:
     return sorted(p.stem for p in trainer_dir().glob("*.yaml"))
 
 
-def trainer_path(name_or_path: str | Path) -> Path:
-    p = Path(name_or_path)
-    if p.suffix in (".yaml", ".yml"):
-        if (kind := file_kind(p)) is not None:
-            raise ConfigError(f"{p}: {kind}, not a trainer file (a YAML file)")
+def is_path(name_or_path: str | Path) -> bool:
+    """The one rule that tells a file's path from a name among the package's own files: a path has a
+    folder separator or a YAML suffix (`./my-map`, `maps/3m.yaml`); anything else is a name, looked up
+    only among the package's files, whatever the working folder holds (a folder `3m` there changes nothing)."""
+    text = str(name_or_path)
+    return isinstance(name_or_path, Path) or "/" in text or os.sep in text or text.endswith((".yaml", ".yml"))
+
+
+def _shown(text: str | Path, quote: bool = False) -> str:
+    """A name or path as an error shows it: as typed where printable, else escaped (a terminal escape is shown,
+    not played), at most 300 characters."""
+    text = str(text)
+    cut = text if len(text) <= 300 else text[:294] + "..."
+    return repr(cut) if quote or not cut.isprintable() else cut
+
+
+def data_file(kind: str, name_or_path: str | Path, folder: Path, known: list[str]) -> Path:
+    """The file of a `kind` ("scenario", "trainer") given by name (one of `known`, a file of `folder`) or
+    by path (which must be a regular file); a ConfigError says what is wrong and lists the known names."""
+    if is_path(name_or_path):
+        p = Path(name_or_path)
+        if (what := file_kind(p)) is not None:
+            raise ConfigError(f"{_shown(p)}: {what}, not a {kind} file (a YAML file)")
         if not p.is_file():
-            raise ConfigError(f"{p}: no such trainer file")
+            raise ConfigError(f"{_shown(p)}: no such {kind} file")
         return p
-    path = trainer_dir() / f"{name_or_path}.yaml"
-    if not path.is_file():
-        raise ConfigError(f"unknown trainer {str(name_or_path)!r}; known trainers: {', '.join(known_trainers())} "
-                          "(or give the path of a YAML file)")
-    return path
+    name = str(name_or_path)
+    if name not in known:
+        raise ConfigError(f"unknown {kind} {_shown(name, quote=True)}; known {kind}s: {', '.join(known)} (or the path "
+                          f"of a YAML file of your own, e.g. ./my-{kind}.yaml)")
+    return folder / f"{name}.yaml"
 
 
-# ----- paths a command will write ---------------------------------------------------------------------
-def _existing_ancestor(path: Path) -> Path:
-    """The nearest of `path` and its parents that exists (the filesystem a new path would be made on)."""
-    for p in (path, *path.parents):
-        try:
-            if p.exists() or p.is_symlink():
-                return p
-        except OSError:  # a name too long to even look up: its parent decides
-            continue
-    return Path(".")
-
-
-def _limit(folder: Path, name: str, default: int) -> int:
-    try:
-        return os.pathconf(folder if folder.is_dir() else folder.parent, name)
-    except (OSError, ValueError):
-        return default
-
-
-def folder_name_problem(name: str) -> str | None:
-    """What is wrong with `name` as one folder name (a run's variant), or None: it must be one path
-    component that stays where it is put (no '/', not '.' or '..', no leading '.', no NUL)."""
-    if not name.strip():
-        return "an empty name"
-    if "/" in name or (os.sep != "/" and os.sep in name):
-        return "a name with '/' (a path, not one folder name)"
-    if "\0" in name:
-        return "a name with a NUL character"
-    if name.startswith("."):
-        return "a name starting with '.' ('..' would leave the folder of runs; '.x' is hidden)"
-    return None
-
-
-def check_new_path(path: str | Path, what: str = "path", folder: bool = False) -> Path:
-    """Refuse, before anything is written, a path that cannot be made: one through a regular file (or,
-    with `folder`, itself one; without, itself a folder), a component longer than the filesystem's
-    NAME_MAX bytes, or the whole over PATH_MAX. `what` names the argument in the error (ValueError)."""
-    path = Path(path)
-    base = _existing_ancestor(path.absolute())
-    if base == path.absolute():
-        if folder and not base.is_dir():
-            raise ValueError(f"{what} {path}: a file, not a folder")
-        if not folder and base.is_dir():
-            raise ValueError(f"{what} {path}: a folder, not a file")
-    elif not base.is_dir():
-        raise ValueError(f"{what} {path}: {base} is a file, not a folder")
-    name_max = _limit(base, "PC_NAME_MAX", 255)
-    for part in path.parts:
-        size = len(os.fsencode(part))
-        if size > name_max:
-            shown = part if len(part) <= 40 else f"{part[:30]}...{part[-6:]}"
-            raise ValueError(f"{what} {shown!r}: a file or folder name of {size:,} bytes, over this filesystem's "
-                             f"limit of {name_max} (NAME_MAX)")
-    path_max = _limit(base, "PC_PATH_MAX", 4096)
-    size = len(os.fsencode(str(path.absolute())))
-    if size >= path_max:
-        raise ValueError(f"{what}: a path of {size:,} bytes, over this filesystem's limit of {path_max} (PATH_MAX)")
-    return path
-
-
-def check_replay_path(path: str | Path) -> None:
-    """Fail before an episode is played: the path must be a .gif, or an .mp4 with imageio-ffmpeg installed."""
-    suffix = Path(path).suffix.lower()
-    if suffix not in (".gif", ".mp4"):
-        raise ValueError(f"{path}: a replay is a .gif or an .mp4 file, got suffix {suffix or '(none)'!r}")
-    check_new_path(path, "--out")
-    if suffix == ".mp4":
-        try:
-            import imageio_ffmpeg  # noqa: F401
-        except ImportError:
-            raise RuntimeError(f"writing {path} needs imageio-ffmpeg: pip install -e '.[video]' (the checkout's extra) "
-                               "(or write a .gif)") from None
+def trainer_path(name_or_path: str | Path) -> Path:
+    return data_file("trainer", name_or_path, trainer_dir(), known_trainers())

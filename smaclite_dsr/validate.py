@@ -7,8 +7,11 @@ Every YAML file of the package (scenarios, unit tables, trainers, experiments) i
 """
 from __future__ import annotations
 
+import copy
+import functools
 import math
 import os
+import re
 import stat
 from pathlib import Path
 from typing import Any, Callable, Iterable
@@ -220,6 +223,11 @@ def _construct_error(root: Any, loader: Any, exc: Exception) -> ConfigError:
     return ConfigError(f"{head}: expected {expected}, got {got}{tail}", where or None)
 
 
+
+_UniqueKeyLoader.add_implicit_resolver(  # YAML 1.2's floats without a dot (1e-3, 5E4): PyYAML's 1.1 rules read
+    _TAGS + "float", re.compile(r"^[-+]?(?:\.[0-9]+|[0-9]+(?:\.[0-9]*)?)[eE][-+]?[0-9]+$"),  # them as strings
+    list("-+0123456789."))
+
 def parse_yaml(text: str) -> Any:
     """YAML text -> data, within the bounds of `check_yaml_bounds`, rejecting duplicate keys (errors
     are `yaml.YAMLError` or `ConfigError`; a value YAML cannot build names its field and line)."""
@@ -277,6 +285,13 @@ def load_yaml(path: str | Path) -> dict:
         raise ConfigError(f"{path}: cannot read file ({exc.strerror})") from None
     except UnicodeDecodeError:
         raise ConfigError(f"{path}: not a text file (not UTF-8)") from None
+    return copy.deepcopy(_parsed(str(path), text))
+
+
+@functools.lru_cache(maxsize=256)
+def _parsed(path: str, text: str) -> dict:
+    """The mapping of one file's text, parsed once per text (a sweep's check reads the same scenario and
+    trainer files for every cell: parsing is most of its time); `load_yaml` hands out copies."""
     try:
         data = parse_yaml(text)
     except ConfigError as exc:

@@ -149,8 +149,8 @@ def test_pettingzoo_fuzzed_actions_step_or_are_refused(values, extra):
 
 # ----- the CLI ---------------------------------------------------------------------------------------
 @pytest.mark.parametrize("args,message", [
-    (["--t-max", "-5"], "command line: field 't_max': expected a positive integer, got -5"),
-    (["--seed", str(2 ** 64)], "command line: field 'seed': expected an integer in 0..18446744073709551615"),
+    (["--t-max", "-5"], "argument --t-max: expected a positive integer in 1..1,000,000,000,000, got -5"),
+    (["--seed", str(2 ** 64)], "argument --seed: expected a seed in 0..18,446,744,073,709,551,615, got 18,446,"),
     (["--set", "lr=-1"], "--set lr: field 'lr': expected a positive number, got -1.0"),
 ])
 def test_cli_blames_the_source_of_a_bad_value(capsys, args, message):

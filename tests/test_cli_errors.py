@@ -14,9 +14,10 @@ CASES = [  # argv ({t}: a folder that must stay unwritten), the start of the err
      "smaclite-train replay: error: replay draws combat maps; lbf-8x8-2p-2f-coop is a lbf scenario"),
     ("replay 3m --out {t}/r.txt", "smaclite-train replay: error: "),
     ("replay nosuch --out {t}/r.gif", "smaclite-train replay: error: unknown scenario 'nosuch'"),
-    ("compare 3m --methods ; --t-max 100 --out {t}", "smaclite-train compare: error: --methods: give at least one"),
-    ("compare 3m --methods qmix --t-max 0 --out {t}", "smaclite-train compare: error: --t-max: expected"),
-    ("sweep experiments/cpu-dilemma.yaml --seeds 0 --out {t}", "smaclite-train sweep: error: --seeds must be"),
+    ("compare 3m --methods ; --t-max 100 --out {t}", "smaclite-train compare: error: --methods ' ': give at least one"),
+    ("compare 3m --methods qmix --t-max 0 --out {t}", "smaclite-train compare: error: argument --t-max: expected"),
+    ("sweep experiments/cpu-dilemma.yaml --seeds 0 --out {t}",
+     "smaclite-train sweep: error: argument --seeds: expected"),
     ("sweep {t}/none.yaml --out {t}", "smaclite-train sweep: error: "),
     ("eval {t}/norun", "smaclite-train eval: error: "),
 ]

@@ -35,9 +35,7 @@ def test_top_level_help_shows_the_train_form_trainers_and_subcommands(capsys):
 
 @pytest.mark.parametrize("scenario, anneal, ranges", [("5m_vs_6m", 50000, "[9.0]"), (LBF, 200000, "[8.0]")])
 def test_scenario_trainer_help_lists_every_key_with_its_value(capsys, scenario, anneal, ranges):
-    with pytest.raises(SystemExit) as stop:
-        main([scenario, "qmix", "-h"])
-    assert stop.value.code == 0
+    assert main([scenario, "qmix", "-h"]) == 0
     lines = capsys.readouterr().out.splitlines()
     values = dict(line.strip().split("  ")[0].split(" = ", 1) for line in lines if " = " in line and
                   line.startswith("  ") and not line.startswith("  smaclite-train"))
@@ -49,8 +47,7 @@ def test_scenario_trainer_help_lists_every_key_with_its_value(capsys, scenario, 
 
 
 def test_help_for_an_unknown_scenario_says_why(capsys):
-    with pytest.raises(SystemExit):
-        main(["nowhere", "qmix", "-h"])
+    assert main(["nowhere", "qmix", "-h"]) == 0
     assert "cannot list the settings of qmix on nowhere: unknown scenario 'nowhere'" in capsys.readouterr().out
 
 
@@ -102,8 +99,8 @@ print(rcs, "subcommands (smaclite-train SUBCOMMAND -h for each)" in out.getvalue
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
     assert out.stdout.strip() == "[2, 2, 2, 2, 2, 2, 2] True [] []", out.stderr[-2000:]
     lines = out.stderr.splitlines()
-    assert lines[0].startswith("usage: smaclite-train compare")  # argparse's usage, then its error
     missing = lines.index("smaclite-train compare: error: the following arguments are required: --methods")
+    assert not any(line.startswith("usage:") for line in lines)  # argparse's refusal too is the one line
     lines = lines[missing + 1:]
     assert lines[0].startswith("smaclite-train: error: --set lrr: no such setting; settable keys: agent, ")
     assert lines[1] == "smaclite-train: error: --set lr: field 'lr': expected a positive number, got -1.0"

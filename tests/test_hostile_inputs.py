@@ -19,6 +19,7 @@ import smaclite_dsr
 from smaclite_dsr.cli import main
 from smaclite_dsr.envs.factory import parallel_env
 from smaclite_dsr.scenario import load_scenario
+from smaclite_dsr.sight.swucb import SlidingWindowUCB
 from smaclite_dsr.train.config import available_memory
 from smaclite_dsr.validate import ConfigError, load_yaml, parse_yaml
 
@@ -26,29 +27,31 @@ ROOT = Path(__file__).resolve().parents[1]
 SEEDS_FILE = "name: many\nseeds: 1000000000\ngroups:\n  - scenarios: [3m]\n    trainers: [qmix]\n"
 
 CASES = [  # argv ({t}: the folder that must stay unwritten, {f}: a folder of fixtures), the error line holds
-    ("3m qmix --threads 100000 --out {t}", "command line: field 'torch_threads': expected an integer in 1.."),
+    ("3m qmix --threads 100000 --out {t}", "argument --threads: expected a number of threads in 1..4,096"),
+    ("3m qmix --threads 3000 --out {t}", "command line: field 'torch_threads': expected an integer in 1.."),
     ("3m qmix --t-max " + "1" + "0" * 30 + " --out {t}",
-     "field 't_max': expected a budget of at most 1,000,000,000,000 env steps"),
+     "argument --t-max: expected a positive integer in 1..1,000,000,000,000, got a number of 31 digits"),
     ("3m qmix --dsr 1:100000000 --out {t}", "a sight-range set holds at most 1,024 ranges; 1:100000000 has "
                                             "100,000,000"),
     ("3m qmix --schedule 1:1000000:0.0001 --out {t}", "1:1000000:0.0001 has 9,999,990,001"),
     ("3m qmix --dsr 1:1e300 --out {t}", "1:1e300 has more than 10^18"),
     ("3m qmix --dsr 2,,4 --out {t}", "--dsr: expected positive distinct numbers separated by commas"),
-    ("3m qmix --dsr 1:1024 --out {t}", "a file or folder name of 4,015 bytes, over this filesystem's limit of"),
-    ("3m qmix --variant " + "v" * 5000 + " --out {t}", "a file or folder name of 5,000 bytes"),
+    ("3m qmix --dsr 1:1024 --out {t}", "a name of 4,015 bytes, over the usual filesystem limit of 255 (NAME_MAX) "
+                                            "(named for the sight setting: give "),
+    ("3m qmix --variant " + "v" * 5000 + " --out {t}", "--variant 'vvvvvvvvvv"),
     ("3m qmix --variant ../../../escape --out {t}", "--variant '../../../escape': a name with '/'"),
     ("3m qmix --variant a/b --out {t}", "--variant 'a/b': a name with '/'"),
     ("3m qmix --variant .. --out {t}", "--variant '..': a name starting with '.'"),
     ("3m qmix --variant .hidden --out {t}", "--variant '.hidden': a name starting with '.'"),
     ("3m qmix --set buffer_size=1000000000000 --out {t}",
      "--set buffer_size: field 'buffer_size': 1,000,000,000,000 episodes would take over"),
-    ("3m qmix --out {f}/afile/runs", "the run folder {f}/afile/runs/3m/qmix: {f}/afile is a file, not a folder"),
-    ("replay 3m --out {f}/afile/x.gif", "--out {f}/afile/x.gif: {f}/afile is a file, not a folder"),
-    ("replay 3m --out {f}/dir.gif", "--out {f}/dir.gif: a folder, not a file"),
+    ("3m qmix --out {f}/afile/runs", "argument --out: {f}/afile/runs: {f}/afile is a file, not a folder"),
+    ("replay 3m --out {f}/afile/x.gif", "argument --out: {f}/afile/x.gif: {f}/afile is a file, not a folder"),
+    ("replay 3m --out {f}/dir.gif", "argument --out: {f}/dir.gif: a folder, not a file"),
     ("sweep {f}/seeds.yaml --list --out {t}", "field 'seeds': expected a number of seeds in 1..10,000"),
     ("sweep experiments/cpu-dilemma.yaml --seeds 1000000000 --list --out {t}",
-     "--seeds: expected a number of seeds in 1..10,000"),
-    ("sweep experiments/cpu-dilemma.yaml --workers -1 --out {t}", "--workers: expected a number of processes in 1.."),
+     "argument --seeds: expected a number of seeds in 1..10,000"),
+    ("sweep experiments/cpu-dilemma.yaml --workers -1 --out {t}", "argument --workers: expected a number of processes"),
     ("compare 3m --methods qmix --seeds 1000000000 --t-max 100 --out {t}", "--seeds: expected a number of seeds"),
     ("compare 3m --methods qmix --t-max 100 --workers 0 --out {t}", "--workers: expected a number of processes"),
     ("/dev/zero qmix --out {t}", "/dev/zero: a character device, not a scenario file"),
@@ -83,7 +86,7 @@ def test_a_hostile_command_line_is_one_error_line_in_under_2_s(tmp_path, fixture
 
 
 def test_an_empty_or_nul_variant_is_refused(tmp_path, capsys):
-    for variant, needle in (("", "an empty name"), ("a\0b", "a NUL character")):
+    for variant, needle in (("", "an empty name"), ("a\0b", "the control character '\\x00'")):
         assert main(["3m", "qmix", "--variant", variant, "--out", str(tmp_path / "t")]) == 2
         assert needle in capsys.readouterr().err
     assert not (tmp_path / "t").exists()
@@ -166,7 +169,8 @@ def test_reset_options_and_agent_indices_are_checked():
         reset(options={"sight_range": 3})
     with pytest.raises(ValueError, match=r"unknown reset option\(s\) \['d'\]"):
         gym_env.reset(options={"d": 3})
-    pz.reset(options={"d": 3})  # PettingZoo's own API test resets with options of its own
+    with pytest.warns(UserWarning, match=r"reset: unknown option\(s\) \['d'\] ignored"):
+        pz.reset(options={"d": 3})  # PettingZoo's own API test resets with options of its own: not silently
     env = smaclite_dsr.make_env("3m", seed=0)
     env.reset()
     for bad in (5, 3, -1, True, 1.0):
@@ -235,3 +239,16 @@ def _error(call) -> str:
     except ConfigError as exc:
         return str(exc)
     return "no error"
+
+
+def test_a_return_scale_that_would_overflow_is_refused_and_a_controller_takes_only_finite_returns(tmp_path):
+    path = tmp_path / "tiny.yaml"
+    path.write_text((ROOT / "scenarios" / "3m.yaml").read_text().replace("return_scale: 20", "return_scale: 1.0e-308"))
+    with pytest.raises(ConfigError, match=r"field 'return_scale': expected a number >= 1e-06, got 1e-308"):
+        load_scenario(path)
+    controller = SlidingWindowUCB((3.0, 6.0, 9.0))
+    for bad in (float("inf"), float("nan")):
+        with pytest.raises(ValueError, match="not a finite number"):
+            controller.update(3.0, bad)
+    controller.update(3.0, 1.0)
+    assert controller.stats()[3.0] == (1.0, 1)  # the refused returns left nothing behind

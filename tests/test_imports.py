@@ -14,7 +14,8 @@ ROOT = Path(smaclite_dsr.__file__).parent
 LAYERS = ("sim", "scenario", "envs", "sight", "adapters", "nets", "learners", "train", "experiments", "cli")
 """DESIGN.md's order: each layer imports only those before it (and its own modules); `adapters` (the env
 that runs DSR itself and the BenchMARL tasks, whose envs can run DSR) joins `envs` and `sight`."""
-TOP_LEVEL = {"smaclite_dsr.validate": -1, "smaclite_dsr.paths": -1, "smaclite_dsr.gymnasium_ids": LAYERS.index("sight")}
+TOP_LEVEL = {"smaclite_dsr.validate": -1, "smaclite_dsr.paths": -1, "smaclite_dsr.output_paths": -1,
+             "smaclite_dsr.gymnasium_ids": LAYERS.index("sight")}
 """The package's own top-level modules: validate and paths below every layer; the gymnasium ids (they
 name a sight range or DSR)."""
 EXTRA_ADAPTERS = {"smaclite_dsr.envs.torchrl_env": {"torchrl", "tensordict"},
@@ -66,7 +67,7 @@ def _rank(module: str) -> int:
 def test_graph_reads_the_real_package():
     graph = _graph()
     assert {"smaclite_dsr.train.loop", "smaclite_dsr.cli.evaluate", "smaclite_dsr.sim.world"} <= set(graph)
-    assert {"smaclite_dsr.train.policy", "smaclite_dsr.train.config", "smaclite_dsr.train"} <= \
+    assert {"smaclite_dsr.train.policy", "smaclite_dsr.train.rollout", "smaclite_dsr.train"} <= \
         graph["smaclite_dsr.cli.evaluate"]
     assert "smaclite_dsr.train" not in graph["smaclite_dsr.train.loop"]  # its own package's __init__
 

@@ -17,7 +17,7 @@ import pytest
 import yaml
 
 from smaclite_dsr.cli import main as cli_main
-from smaclite_dsr.experiments import experiment_file, sweep
+from smaclite_dsr.experiments import experiment_file, runner, sweep
 from smaclite_dsr.experiments.records import discover
 from smaclite_dsr.experiments.runner import run_all
 from smaclite_dsr.experiments.runs import RunSpec, run_state
@@ -124,7 +124,7 @@ print(rcs, [m for m in ("torch", "numba", "pymunk", "lbforaging", "rware") if m 
     lines = out.stderr.splitlines()
     assert lines[0] == f"smaclite-train sweep: error: {bad_error.value}"
     assert lines[1].startswith(f"smaclite-train sweep: error: {tmp_path / 'none.yaml'}: cannot read file")
-    assert lines[2] == "smaclite-train sweep: error: --seeds must be positive"
+    assert lines[2] == "smaclite-train sweep: error: argument --seeds: expected a number of seeds in 1..10,000, got 0"
     assert lines[3].startswith("smaclite-train sweep: error: --set lrr: no such setting")
 
 
@@ -190,8 +190,8 @@ def test_a_killed_run_continues_from_its_checkpoint_and_a_finished_one_is_skippe
     assert [r["state"] for r in run_all([spec, other], tmp_path, workers=1)] == ["skipped", "skipped"]
     # asking again with other settings keeps the run as it is, and the sweep says in what it differs
     changed = RunSpec(LBF, "qmix", 1, 200, tuple({**TINY, "lr": 0.1}.items()))
-    assert sweep.config_drift(other, tmp_path) == []
-    assert [d for d in sweep.config_drift(changed, tmp_path) if d.startswith("lr:")] == ["lr: 0.0003 there, 0.1 asked"]
+    assert runner.config_drift(other, tmp_path) == []
+    assert [d for d in runner.config_drift(changed, tmp_path) if d.startswith("lr:")] == ["lr: 0.0003 there, 0.1 asked"]
 
 
 def test_killing_one_worker_fails_only_its_own_run(tmp_path):
@@ -355,8 +355,8 @@ def test_a_run_given_a_gpu_asks_torch_for_cuda(tmp_path):
                               "--set device=cuda trains every run on this machine's GPU"),
     (["--set", "torch_threads=2"], "--set torch_threads: a sweep gives each run --cpus-per-run CPUs and as many "
                                    "torch threads"),
-    (["--backend", "ray", "--retries", "-1"], "--retries: expected a whole number >= 0, got -1"),
-    (["--status-every", "0"], "--status-every: expected a positive number of seconds, got 0"),
+    (["--backend", "ray", "--retries", "-1"], "argument --retries: expected a number of retries in 0..1,000, got -1"),
+    (["--status-every", "0"], "argument --status-every: expected seconds in (0, 86400], got '0'"),
 ])
 def test_sweep_resource_flags_are_checked(tmp_path, capsys, flags, message):
     path = write_file(tmp_path, f"groups: [{{scenarios: [{LBF}], trainers: [qmix], t_max: 200}}]")

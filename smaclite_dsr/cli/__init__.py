@@ -13,7 +13,7 @@ import argparse
 import importlib
 import sys
 
-from smaclite_dsr.cli.errors import fail
+from smaclite_dsr.cli.errors import PROG, fail
 from smaclite_dsr.validate import ConfigError
 
 SUBCOMMANDS = {
@@ -23,7 +23,7 @@ SUBCOMMANDS = {
     "eval": ("evaluate_args", "evaluate", "run test episodes from a run's latest checkpoint"),
     "compare": ("compare_args", "compare", "compare methods over seeds on one scenario, with a report"),
     "sweep": ("sweep_args", "sweep", "run an experiment file's grid (local pool or Ray), resumably"),
-    "report": ("report", "report", "tables (Table 1 form) and figures of the runs under a folder"),
+    "report": ("report_args", "report", "tables (Table 1 form) and figures of the runs under a folder"),
 }
 """name -> (its arguments' module, its run's module, one-line help), modules of `smaclite_dsr.cli`;
 `train` is the default when the first argument is a scenario."""
@@ -40,11 +40,19 @@ def _module(name: str):
     return importlib.import_module(f"{__name__}.{name}")
 
 
+class Parser(argparse.ArgumentParser):
+    """argparse's parser, except that a refusal is the CLI's one line (`errors.fail`: no usage block above
+    it), so every refusal of every command reads the same, whoever found it."""
+
+    def error(self, message: str):
+        sys.exit(fail(message, self.prog.removeprefix(PROG).strip()))
+
+
 def _parser(name: str, module: str, help_text: str) -> argparse.ArgumentParser:
     """The command's parser, from its arguments' module; its `check(args)`, where it has one, reads what
     the command line names (a run's config, an experiment file) and stores it on `args` for the run."""
     mod = _module(module)
-    parser = argparse.ArgumentParser(prog=f"smaclite-train {name}".strip(), description=(mod.__doc__ or help_text),
+    parser = Parser(prog=f"smaclite-train {name}".strip(), description=(mod.__doc__ or help_text),
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     mod.add_arguments(parser)
     parser.set_defaults(_check=getattr(mod, "check", None))
@@ -71,7 +79,10 @@ def main(argv: list[str] | None = None) -> int:
         parser = _parser("", args_module, help_text)
         if "-h" in argv or "--help" in argv:  # with a SCENARIO and a TRAINER: that run's settings and values
             _module(run_module).explain(parser, argv)
-    args = parser.parse_args(rest)
+    try:
+        args = parser.parse_args(rest)
+    except SystemExit as exc:  # argparse's refusal (exit 2, its line printed) or -h (exit 0): a status to return
+        return int(exc.code or 0) if not isinstance(exc.code, str) else 2
     if args._check is not None:  # the config or file the command line names, read before torch and the
         try:  # simulators load: a bad name, key, value or field is answered in a fraction of a second
             args._check(args)

@@ -17,10 +17,13 @@ from __future__ import annotations
 import argparse
 import re
 
-from smaclite_dsr.cli.sweep_args import check_workers
-from smaclite_dsr.experiments.experiment_file import check_seed_count
+from smaclite_dsr.cli.sweep_args import WORKERS, check_workers
+from smaclite_dsr.cli.values import COUNT, integer, output_folder
+from smaclite_dsr.experiments.experiment_file import MAX_RUNS, check_seed_count
 from smaclite_dsr.experiments.methods import parse_method
-from smaclite_dsr.train.config import MAX_T_MAX
+from smaclite_dsr.experiments.runs import RunSpec, spec_config
+from smaclite_dsr.output_paths import check_name, shown
+from smaclite_dsr.train.config import MAX_T_MAX, parse_set
 from smaclite_dsr.validate import ConfigError
 
 
@@ -28,10 +31,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("scenario", help="scenario name or YAML path")
     parser.add_argument("--methods", required=True, metavar="M1,M2,..",
                         help="comma-separated methods, e.g. im_qatten,im_qatten+cama,im_qatten+dsr")
-    parser.add_argument("--seeds", type=int, default=3, metavar="N", help="seeds 0..N-1 per method (default 3)")
-    parser.add_argument("--t-max", type=int, required=True, metavar="T", help="training env steps per run")
-    parser.add_argument("--out", default="runs/compare", metavar="DIR", help="folder of runs (default runs/compare)")
-    parser.add_argument("--workers", type=int, metavar="N", help="runs at a time (default: the CPU count)")
+    parser.add_argument("--seeds", type=integer(1, MAX_RUNS, "a number of seeds"), default=3, metavar="N",
+                        help="seeds 0..N-1 per method (default 3)")
+    parser.add_argument("--t-max", type=COUNT, required=True, metavar="T", help="training env steps per run")
+    parser.add_argument("--out", type=output_folder, default="runs/compare", metavar="DIR",
+                        help="folder of runs (default runs/compare)")
+    parser.add_argument("--workers", type=WORKERS, metavar="N", help="runs at a time (default: the CPU count)")
     parser.add_argument("--set", action="extend", nargs="+", default=[], metavar="KEY=VALUE",
                         help="override settings of every run (as smaclite-train --set)")
     parser.add_argument("--report-only", action="store_true", help="write the report from existing runs")
@@ -43,8 +48,16 @@ def check(args: argparse.Namespace) -> None:
     if not 1 <= args.t_max <= MAX_T_MAX:
         raise ConfigError(f"--t-max: expected an integer in 1..{MAX_T_MAX:,} (10^12 env steps), got {args.t_max}")
     check_workers(args.workers)
-    for method in split_methods(args.methods):  # the modifiers (a set's size too); the run checks the rest
+    methods = split_methods(args.methods)
+    if not methods:
+        raise ConfigError(f"--methods {shown(args.methods)}: give at least one method, e.g. qmix,qmix+dsr")
+    sets = tuple(parse_set(args.set).items())
+    for k, method in enumerate(methods):  # every method's config, checked (its ranges meet the env in the run)
+        if method in methods[:k]:
+            raise ConfigError(f"--methods: {method!r} is given twice (each method is one folder of runs)")
         parse_method(method)
+        check_name(method, "--methods: method")
+        spec_config(RunSpec(args.scenario, method, 0, args.t_max, sets))
 
 
 def split_methods(text: str) -> list[str]:

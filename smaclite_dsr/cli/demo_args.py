@@ -16,9 +16,34 @@ from __future__ import annotations
 
 import argparse
 
+from smaclite_dsr.cli import compare_args
+from smaclite_dsr.cli.sweep_args import WORKERS
+from smaclite_dsr.cli.values import COUNT, integer, output_folder
+from smaclite_dsr.experiments.experiment_file import MAX_RUNS
+from smaclite_dsr.validate import ConfigError
+
+SCENARIO = "lbf-8x8-2p-2f-coop"
+METHODS = "mappo+sight=2,mappo+sight=8,mappo+sight=8+dsr"
+SETS = ("standardise_rewards=true", "test_interval=10000", "test_episodes=50", "log_interval=10000")
+
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--seeds", type=int, default=2, metavar="N", help="seeds per method (default 2)")
-    parser.add_argument("--t-max", type=int, default=100_000, metavar="T", help="env steps per run (default 100,000)")
-    parser.add_argument("--out", default="runs/demo", metavar="DIR", help="folder of runs (default runs/demo)")
-    parser.add_argument("--workers", type=int, default=2, metavar="N", help="runs at a time (default 2)")
+    parser.add_argument("--seeds", type=integer(1, MAX_RUNS, "a number of seeds"), default=2, metavar="N",
+                        help="seeds per method (default 2)")
+    parser.add_argument("--t-max", type=COUNT, default=100_000, metavar="T", help="env steps per run (default 100,000)")
+    parser.add_argument("--out", type=output_folder, default="runs/demo", metavar="DIR",
+                        help="folder of runs (default runs/demo)")
+    parser.add_argument("--workers", type=WORKERS, default=2, metavar="N", help="runs at a time (default 2)")
+
+
+def check(args: argparse.Namespace) -> None:
+    """The compare command the demo is (`args.compare`), checked as `compare` checks its own, before torch loads."""
+    argv = [SCENARIO, "--methods", METHODS, "--seeds", str(args.seeds), "--t-max", str(args.t_max), "--out",
+            args.out, "--workers", str(args.workers), "--set", *SETS]
+    parser = argparse.ArgumentParser(prog="smaclite-train demo", exit_on_error=False)
+    compare_args.add_arguments(parser)
+    try:
+        args.compare = parser.parse_args(argv)
+    except argparse.ArgumentError as exc:
+        raise ConfigError(str(exc)) from None
+    compare_args.check(args.compare)

@@ -3,15 +3,13 @@ text: `cli.evaluate_args`)."""
 from __future__ import annotations
 
 import argparse
-import dataclasses
 import json
 
 import torch
 
 from smaclite_dsr.cli.errors import fail
-from smaclite_dsr.envs.render import check_replay_path, write_replay
+from smaclite_dsr.envs.render import write_replay
 from smaclite_dsr.sight import check_ranges
-from smaclite_dsr.train.config import load_run_config
 from smaclite_dsr.train.evaluation import record_episode, run_test_episodes
 from smaclite_dsr.train.policy import load_policy
 from smaclite_dsr.train.rollout import make_envs
@@ -19,22 +17,7 @@ from smaclite_dsr.validate import ConfigError
 
 
 def run(args: argparse.Namespace) -> int:
-    if args.gif:
-        try:
-            check_replay_path(args.gif)
-        except (ValueError, RuntimeError) as exc:
-            return fail(f"--gif: {exc}", "eval")
-    try:
-        cfg = load_run_config(args.run_dir)
-    except ConfigError as exc:
-        return fail(str(exc), "eval")
-    if args.epsilon is not None:
-        if "evaluation_epsilon" not in {f.name for f in dataclasses.fields(cfg.algo)}:
-            return fail(f"--epsilon: trainer {cfg.trainer} ({cfg.learner}) has no epsilon: it samples from its "
-                        "policy", "eval")
-        if not 0 <= args.epsilon <= 1:
-            return fail(f"--epsilon must be in [0, 1], got {args.epsilon}", "eval")
-        cfg = dataclasses.replace(cfg, algo=dataclasses.replace(cfg.algo, evaluation_epsilon=args.epsilon))
+    cfg = args.config  # read and checked, with --model, --gif and --epsilon, by `evaluate_args.check`
     try:
         policy = load_policy(args.run_dir, args.model, args.device, cfg=cfg)  # a damaged file: the newest intact one
     except (ConfigError, FileNotFoundError, ValueError) as exc:

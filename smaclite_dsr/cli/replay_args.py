@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import argparse
 
-from smaclite_dsr.paths import check_replay_path
+from smaclite_dsr.cli.values import FPS, SEED, SIGHT, replay_file
 from smaclite_dsr.scenario import load_scenario
 
 POLICY_NAMES = ("attack_nearest", "focus_fire", "kite", "random", "stop")
@@ -19,20 +19,17 @@ POLICY_NAMES = ("attack_nearest", "focus_fire", "kite", "random", "stop")
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("scenario", help="scenario name (see `smaclite-train scenarios`) or YAML path")
-    parser.add_argument("--out", default="replay.gif", help="file to write, .gif or .mp4 (default: replay.gif)")
+    parser.add_argument("--out", type=replay_file, default="replay.gif",
+                        help="file to write, .gif or .mp4 (default: replay.gif)")
     parser.add_argument("--policy", default="focus_fire", choices=POLICY_NAMES,
                         help="scripted policy of the agents (default: focus_fire)")
-    parser.add_argument("--sight", type=float, default=None, help="sight range d (default: the scenario's)")
-    parser.add_argument("--seed", type=int, default=0, help="episode seed (default: 0)")
-    parser.add_argument("--fps", type=int, default=8, help="frames per second (default: 8)")
+    parser.add_argument("--sight", type=SIGHT, default=None, help="sight range d (default: the scenario's)")
+    parser.add_argument("--seed", type=SEED, default=0, help="episode seed (default: 0)")
+    parser.add_argument("--fps", type=FPS, default=8, help="frames per second (default: 8)")
 
 
 def check(args: argparse.Namespace) -> None:
-    """The --out path and the scenario (`args.scenario_loaded`), before the simulator loads."""
-    try:
-        check_replay_path(args.out)
-    except RuntimeError as exc:  # the mp4 writer missing
-        raise ValueError(str(exc)) from None
+    """The scenario (`args.scenario_loaded`), before the simulator loads (--out: checked as it parses)."""
     scen = load_scenario(args.scenario)
     if scen.kind not in ("combat", "dynamic_team"):
         raise ValueError(f"replay draws combat maps; {scen.name} is a {scen.kind} scenario")

@@ -6,16 +6,14 @@ import argparse
 import sys
 from pathlib import Path
 
-from smaclite_dsr.experiments import plans, sweep
+from smaclite_dsr.experiments import plans
 from smaclite_dsr.experiments.report import write_sweep_report
-from smaclite_dsr.experiments.runner import run_all, summary_line
+from smaclite_dsr.experiments.runner import config_drift, run_all, summary_line
 from smaclite_dsr.experiments.runs import run_state
 
 
 def run(args: argparse.Namespace) -> int:
-    exp = args.experiment  # read and checked by `sweep_args.check`
-    grid = sweep.expand(exp, scale=args.scale, sets=args.sets)
-    chosen = sweep.select(grid, args.only)
+    exp, grid, chosen = args.experiment, args.grid, args.chosen  # read and checked by `sweep_args.check`
     out = Path(args.out or Path("runs") / exp.name)
     results = Path(args.results) if args.results else None
     if args.order == "seed":
@@ -27,7 +25,7 @@ def run(args: argparse.Namespace) -> int:
         state = run_state(r.spec, out, results)
         print(f"  #{r.index:<{width}} {state:<7} {r.name}  t_max {r.spec.t_max:,}", file=sys.stderr)
         if state != "new":
-            for diff in sweep.config_drift(r.spec, out):
+            for diff in config_drift(r.spec, out):
                 print(f"  {'':<{width + 1}} warning: the existing run differs ({diff}); it is kept as it is",
                       file=sys.stderr)
     if args.list or not chosen:

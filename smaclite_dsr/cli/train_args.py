@@ -25,12 +25,15 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from smaclite_dsr.paths import check_new_path, folder_name_problem, known_trainers
+from smaclite_dsr.cli.values import COUNT, SEED, device, integer, number, output_folder
+from smaclite_dsr.output_paths import check_new_path, name_problem
+from smaclite_dsr.paths import known_trainers
 from smaclite_dsr.scenario import known_scenarios, load_scenario, scenario_label
 from smaclite_dsr.sight import CONTROLLERS
 from smaclite_dsr.sight.cost import COSTS
 from smaclite_dsr.sight.grammar import CLI_SPELLING, as_items, cli_modifiers, parse_sight
 from smaclite_dsr.train import config as config_mod
+from smaclite_dsr.train.checkpoint_files import resume_step
 from smaclite_dsr.validate import ConfigError
 
 USAGE = ("smaclite-train SCENARIO TRAINER [options]\n"
@@ -50,8 +53,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                                                     "and must be the set's largest range")
     sight.add_argument("--dsr", metavar="D1,D2,..", help="DSR: SW-UCB chooses each episode's range from this set")
     sight.add_argument("--schedule", metavar="D1,D2,..", help="fixed schedule: the ranges in turn over equal phases")
-    sight.add_argument("--ucb-c", type=float, metavar="C", help="SW-UCB exploration constant (default 2)")
-    sight.add_argument("--ucb-window", type=int, metavar="W", help="SW-UCB window in episodes (default 5000)")
+    sight.add_argument("--ucb-c", type=number(0.0, 1e6, what="an exploration constant"), metavar="C",
+                       help="SW-UCB exploration constant (default 2)")
+    sight.add_argument("--ucb-window", type=integer(1, 10 ** 9, "a window of episodes"), metavar="W",
+                       help="SW-UCB window in episodes (default 5000)")
     sight.add_argument("--dsr-per-type", nargs="+", metavar="GROUP=D1,D2,..",
                        help="per-type DSR: one SW-UCB per group, a group being a unit type or agent<i> "
                             "(e.g. marine=3,6,9 medivac=6,9,12)")
@@ -61,14 +66,17 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                                                                        "paper's); its constants: --set sight.KEY=VALUE")
     sight.add_argument("--sight-cost", choices=COSTS, help="sensing cost in the DSR objective: range (d), area (d^2) "
                                                            "or table (--set sight.cost_table={3: 0.1, ...})")
-    sight.add_argument("--cost-lambda", type=float, metavar="L", help="weight of the sensing cost: the controller "
-                                                                      "maximises scaled return - L * cost(d)")
-    parser.add_argument("--t-max", type=int, metavar="N", help="training env steps (also extends a resumed run)")
-    parser.add_argument("--seed", type=int, metavar="K", help="run seed (default 0)")
-    parser.add_argument("--out", default="runs", metavar="DIR", help="folder of runs (default: runs)")
+    sight.add_argument("--cost-lambda", type=number(0.0, 1e6, what="a cost weight"), metavar="L",
+                       help="weight of the sensing cost: the controller "
+                            "maximises scaled return - L * cost(d)")
+    parser.add_argument("--t-max", type=COUNT, metavar="N", help="training env steps (also extends a resumed run)")
+    parser.add_argument("--seed", type=SEED, metavar="K", help="run seed (default 0)")
+    parser.add_argument("--out", type=output_folder, default="runs", metavar="DIR",
+                        help="folder of runs (default: runs)")
     parser.add_argument("--variant", metavar="NAME", help="run folder name instead of the sight setting's")
-    parser.add_argument("--device", choices=["cpu", "cuda"], help="torch device (default cpu)")
-    parser.add_argument("--threads", type=int, metavar="N", help="torch threads (default: the config's, 1)")
+    parser.add_argument("--device", type=device, choices=["cpu", "cuda"], help="torch device (default cpu)")
+    parser.add_argument("--threads", type=integer(1, 4096, "a number of threads"), metavar="N",
+                        help="torch threads (default: the config's, 1)")
     parser.add_argument("--set", action="extend", nargs="+", default=[], metavar="KEY=VALUE",
                         help="override settings (one or more, repeatable; values are YAML); keys are listed below")
     parser.add_argument("--resume", metavar="RUN_DIR", help="continue the run in RUN_DIR from its last checkpoint "
@@ -85,7 +93,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def check(args: argparse.Namespace) -> None:
     """The run's config (`args.config`), before torch and the simulators load: a new run's resolved from
     its command line, a resumed run's read from its folder; a new run's folder must be one it can make."""
-    if args.variant is not None and (problem := folder_name_problem(args.variant)) is not None:
+    if args.variant is not None and (problem := name_problem(args.variant)) is not None:
         raise ConfigError(f"--variant {args.variant[:60]!r}{'...' if len(args.variant) > 60 else ''}: {problem}; "
                           "a variant is one folder name, e.g. --variant dsr-wide")
     args.config = resumed_config(args) if args.resume else new_config(args)
@@ -97,8 +105,8 @@ def check_run_folder(cfg, out: str, variant: str | None) -> Path:
     """OUT/<scenario>/<trainer>/<variant>/seed<k>, refused when it cannot be made (a name over the OS's
     limit, OUT under a file); the variant is the sight setting's where the command line gives the set
     (a bare fixed range is named once the scenario's default is known, `cli.train.run`)."""
-    run_dir = config_mod.run_dir_for(cfg, out, variant or (None if cfg.sight.ranges else "sight0"))
     try:
+        run_dir = config_mod.run_dir_for(cfg, out, variant or (None if cfg.sight.ranges else "sight0"))
         if variant or cfg.sight.ranges:
             return check_new_path(run_dir, "the run folder", folder=True)
         check_new_path(run_dir.parent.parent, "the run folder", folder=True)  # its variant: once d is known
@@ -130,6 +138,10 @@ def resumed_config(args: argparse.Namespace):
     if args.t_max is not None and not 1 <= args.t_max <= config_mod.MAX_T_MAX:
         raise ConfigError(f"--t-max: expected an integer in 1..{config_mod.MAX_T_MAX:,} (10^12 env steps), "
                           f"got {args.t_max}")
+    step = resume_step(args.resume)
+    if args.t_max is not None and step is not None and args.t_max < step:
+        raise ConfigError(f"--t-max {args.t_max:,}: below the step of the run's newest checkpoint ({step:,}); a "
+                          f"resumed run only goes on (its t_max is {cfg.t_max:,}): give a larger --t-max or none")
     return config_mod.check_threads(config_mod.replace(cfg, **changes), "--threads")
 
 

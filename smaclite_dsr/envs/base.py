@@ -12,6 +12,7 @@ sets one range per env (or one for all); `set_agent_sight_ranges` sets one per a
 """
 from __future__ import annotations
 
+import warnings
 from abc import ABC, abstractmethod
 from typing import Any, Sequence
 
@@ -105,8 +106,8 @@ def check_seed(seed: Any, who: str = "seed") -> int | None:
 
 def reset_options(options: Any, strict: bool = True) -> Any:
     """The sight range a gymnasium or PettingZoo `reset(options=...)` asks for: options are None or a
-    dict whose one key is 'sight_range'; without `strict` other keys are let pass (PettingZoo's API test
-    resets with options of its own)."""
+    dict whose one key is 'sight_range'; without `strict` other keys are let pass with a warning that names
+    them (PettingZoo's API test resets with options of its own, `{'options': 1}`)."""
     if options is None:
         return None
     if not isinstance(options, dict):
@@ -115,6 +116,8 @@ def reset_options(options: Any, strict: bool = True) -> Any:
     unknown = sorted(set(options) - {"sight_range"}, key=str)
     if unknown and strict:
         raise ValueError(f"unknown reset option(s) {unknown}; the one option is 'sight_range'")
+    if unknown:
+        warnings.warn(f"reset: unknown option(s) {unknown} ignored; the one option is 'sight_range'", stacklevel=3)
     return options.get("sight_range")
 
 
@@ -390,9 +393,12 @@ class VecEnv(ABC):
     def _check_env_ids(self, env_ids: Any) -> np.ndarray:
         """Env indices in 0..n_envs-1 (a negative index would silently address an env from the end)."""
         try:
-            ids = np.asarray(env_ids).reshape(-1)
+            ids = np.asarray(env_ids)
         except ValueError:
             raise ValueError(f"env_ids must be a list of env indices, got {env_ids!r}") from None
+        if ids.ndim > 1:
+            raise ValueError(f"env_ids must be a flat list of env indices, got an array of shape {ids.shape}")
+        ids = ids.reshape(-1)
         if ids.size and (ids.dtype.kind not in "iu" or ids.min() < 0 or ids.max() >= self.n_envs):
             raise ValueError(f"env_ids must be integers in 0..{self.n_envs - 1}, got {env_ids!r}")
         return ids.astype(np.int64)

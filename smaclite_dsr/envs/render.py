@@ -19,7 +19,7 @@ from typing import Iterable
 import numpy as np
 from PIL import Image, ImageDraw, ImageFont
 
-from smaclite_dsr.paths import check_replay_path
+from smaclite_dsr.output_paths import check_replay_path
 from smaclite_dsr.sim.clock import LOOPS_PER_STEP
 
 MAX_SCALE, MIN_SCALE = 20, 6

@@ -31,6 +31,7 @@ from pathlib import Path
 from typing import Any, Sequence
 
 from smaclite_dsr.experiments.methods import parse_method
+from smaclite_dsr.output_paths import name_problem
 from smaclite_dsr.paths import trainer_path
 from smaclite_dsr.scenario import load_scenario
 from smaclite_dsr.train.config import MAX_T_MAX, parse_set
@@ -133,6 +134,8 @@ def load_experiment(path: str | Path) -> Experiment:
     source = str(path)
     f = Fields(load_yaml(path), source)
     name = f.str("name", path.stem)
+    f.check(name_problem(name) is None, "name", f"one folder name (runs go to runs/<name>; this is "
+                                                f"{name_problem(name)})", name)
     description = f.str("description", "")
     seeds = _seeds(f, "seeds", 5)
     common = _overrides(f, "overrides")

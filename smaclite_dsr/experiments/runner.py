@@ -24,11 +24,10 @@ from pathlib import Path
 from typing import Any, Iterable
 
 from smaclite_dsr.envs.combat import kernel_cache
-from smaclite_dsr.experiments.methods import agent_unit_types, parse_method
 from smaclite_dsr.experiments.ray_backend import run_on_ray
 from smaclite_dsr.experiments.records import DONE_FILE, copy_record, is_finished
 from smaclite_dsr.experiments.resources import RETRIES, RunResources
-from smaclite_dsr.experiments.runs import RunSpec, SweepProgress, run_state
+from smaclite_dsr.experiments.runs import RunSpec, SweepProgress, run_state, spec_config
 from smaclite_dsr.scenario import load_scenario
 from smaclite_dsr.train import config as config_mod
 from smaclite_dsr.train import files
@@ -45,16 +44,32 @@ def _kind(scenario: str) -> str:
 
 
 def build_config(spec: RunSpec):
-    """The run's resolved config: the method's trainer and modifiers, the spec's overrides and budget."""
-    method = parse_method(spec.method)
-    scen = load_scenario(spec.scenario)
-    # the method owns mode, ranges, groups, controller and cost (over the settings); the constants come
-    # from the settings (+ucb_c=, --set sight.ucb_c=, sight.progress_window, ...)
-    sight = {f"sight.{k}": v
-             for k, v in method.sight_items(scen.kind, scen.sight_range, agent_unit_types(scen)).items()}
-    cfg = config_mod.resolve_config(spec.scenario, method.trainer, {**method.sets, **dict(spec.sets)},
-                                    {"seed": spec.seed, "t_max": spec.t_max, **sight}, f"method {spec.method!r}")
-    return resolve_sight(cfg)
+    """The run's config (`runs.spec_config`) with its sight set resolved against its env (`resolve_sight`)."""
+    return resolve_sight(spec_config(spec))
+
+
+RESUMABLE = ("t_max", "torch_threads", "device")
+"""Settings a continued run takes from the sweep that continues it (its budget; its threads and device,
+from the resources its task is given), so no drift."""
+
+
+def config_drift(spec: RunSpec, out: str | Path) -> list[str]:
+    """Settings in which an existing run folder differs from what the sweep asks for (RESUMABLE aside):
+    such a run is kept (skipped or continued) as it is, so say so."""
+    run_dir = spec.run_dir(out)
+    if not (run_dir / "config.yaml").is_file():
+        return []
+    try:
+        old = config_mod.load_run_config(run_dir).to_dict()
+        new = build_config(spec).to_dict()
+    except (ConfigError, ValueError):
+        return []
+    diffs = []
+    for key in sorted(set(old) | set(new)):
+        if key in RESUMABLE or old.get(key) == new.get(key):
+            continue
+        diffs.append(f"{key}: {old.get(key)!r} there, {new.get(key)!r} asked")
+    return diffs
 
 
 def execute(spec: RunSpec, out: str | Path, results: str | Path | None = None,

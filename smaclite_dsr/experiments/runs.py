@@ -11,9 +11,12 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from smaclite_dsr.experiments.methods import SWITCHES, agent_unit_types, parse_method
 from smaclite_dsr.experiments.records import is_finished
-from smaclite_dsr.scenario import scenario_label
-from smaclite_dsr.train.checkpoint import has_resume
+from smaclite_dsr.output_paths import under
+from smaclite_dsr.scenario import load_scenario, scenario_label
+from smaclite_dsr.train import config as config_mod
+from smaclite_dsr.train.checkpoint_files import has_resume
 from smaclite_dsr.train.logger import read_metrics
 
 
@@ -31,7 +34,24 @@ class RunSpec:
         return f"{scenario_label(self.scenario)}/{self.method}/seed{self.seed}"
 
     def run_dir(self, out: str | Path) -> Path:
-        return Path(out) / scenario_label(self.scenario) / self.method / f"seed{self.seed}"
+        """OUT/<scenario>/<method>/seed<k>, each name one folder name (else a ValueError naming it)."""
+        return under(out, scenario_label(self.scenario), self.method, f"seed{self.seed}", what="a run folder's name")
+
+
+def spec_config(spec: RunSpec):
+    """The run's config, checked (no env built, no torch): the method's trainer and modifiers, the spec's
+    overrides and budget; its sight set meets the env in `runner.build_config`."""
+    method = parse_method(spec.method)
+    scen = load_scenario(spec.scenario)
+    # the method owns mode, ranges, groups, controller and cost (over the settings); the constants come
+    # from the settings (+ucb_c=, --set sight.ucb_c=, sight.progress_window, ...)
+    sight = {f"sight.{k}": v
+             for k, v in method.sight_items(scen.kind, scen.sight_range, agent_unit_types(scen)).items()}
+    origins = {key: f"method {spec.method!r} (+{switch} sets {key})" for switch, keys in SWITCHES.items()
+               if switch in spec.method.split("+")[1:] for key in keys if key not in dict(spec.sets)}
+    return config_mod.resolve_config(spec.scenario, method.trainer, {**method.sets, **dict(spec.sets)},
+                                     {"seed": spec.seed, "t_max": spec.t_max, **sight}, f"method {spec.method!r}",
+                                     origins)
 
 
 def run_state(spec: RunSpec, out: str | Path, results: str | Path | None = None) -> str:

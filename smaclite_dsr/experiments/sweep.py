@@ -12,15 +12,14 @@ from __future__ import annotations
 import fnmatch
 import re
 from dataclasses import dataclass
-from pathlib import Path
 from typing import Any, Iterable, Sequence
 
 from smaclite_dsr.experiments.experiment_file import Experiment, Group, method_name
 from smaclite_dsr.experiments.methods import parse_method
-from smaclite_dsr.experiments.runner import build_config
-from smaclite_dsr.experiments.runs import RunSpec
+from smaclite_dsr.experiments.runs import RunSpec, spec_config
+from smaclite_dsr.output_paths import shown
 from smaclite_dsr.scenario import scenario_label
-from smaclite_dsr.train.config import load_run_config, resolve_config
+from smaclite_dsr.train.config import resolve_config
 from smaclite_dsr.validate import ConfigError
 
 SCALED_KEYS = ("test_interval", "log_interval", "epsilon_anneal_time", "sight.ucb_window")
@@ -80,7 +79,7 @@ def _scaled(g: Group, scenario: str, method: str, scale: float, sets: dict[str, 
     try:
         t_max = g.t_max if g.t_max is not None else _trainer_t_max(scenario, method, base, sets)
         if check or scale != 1.0:
-            cfg = build_config(RunSpec(scenario, method, 0, t_max, tuple(sorted({**base, **sets}.items()))))
+            cfg = spec_config(RunSpec(scenario, method, 0, t_max, tuple(sorted({**base, **sets}.items()))))
     except (ConfigError, ValueError) as exc:
         raise ConfigError(f"{g.where} ({g.name}): {scenario} {method}: {exc}") from None
     if scale != 1.0:
@@ -101,8 +100,14 @@ def _scaled(g: Group, scenario: str, method: str, scale: float, sets: dict[str, 
         t_max = int(sets["t_max"])
     elif scale != 1.0:
         t_max = max(1, int(round(t_max * scale)))
-    merged = {**base, **{k: v for k, v in sets.items() if k != "t_max"}}
-    return int(t_max), tuple(sorted(merged.items()))
+    merged = tuple(sorted({**base, **{k: v for k, v in sets.items() if k != "t_max"}}.items()))
+    if check and (scale != 1.0 or "t_max" in sets):  # what the scale or --set t_max made, checked as run
+        try:
+            spec_config(RunSpec(scenario, method, 0, t_max, merged))
+        except (ConfigError, ValueError) as exc:
+            how = f"--scale {scale:g}" if scale != 1.0 else "--set t_max"
+            raise ConfigError(f"{g.where} ({g.name}): {scenario} {method} with {how}: {exc}") from None
+    return int(t_max), merged
 
 
 def _trainer_t_max(scenario: str, method: str, base: dict, sets: dict) -> int:
@@ -119,54 +124,33 @@ _RANGE = re.compile(r"^\d+(-\d+)?(,\d+(-\d+)?)*$")
 def select(runs: Sequence[PlannedRun], patterns: Iterable[str]) -> list[PlannedRun]:
     """The runs matching any pattern: indices and ranges ('0-9,12'), a group's name ('flagship'), or
     globs on the run name '<scenario>/<method>/seed<k>' ('8m_vs_9m/*', '*+dsr/*', '*/seed0'); a pattern
-    without wildcards matches names containing it ('lbf-10x10-4p-2f-coop/')."""
-    patterns = [p.strip() for p in patterns if p and p.strip()]
+    without wildcards matches names containing it ('lbf-10x10-4p-2f-coop/'). No pattern: every run; an empty
+    pattern, or one that matches no run, is a ConfigError (a typo would otherwise run nothing, or everything)."""
+    patterns = list(patterns)
+    for p in patterns:
+        if not p.strip():
+            raise ConfigError(f"--only {p!r}: an empty pattern (give indices, a group's name or a glob, e.g. "
+                              f"--only '*/seed0')")
+        if not any(_matches(r, p.strip()) for r in runs):
+            groups = ", ".join(dict.fromkeys(r.group for r in runs))
+            raise ConfigError(f"--only {shown(p)}: matches no run of the grid ({len(runs)} runs, indices 0-"
+                              f"{len(runs) - 1}; groups: {groups})")
+    patterns = [p.strip() for p in patterns]
     if not patterns:
         return list(runs)
-    out = []
-    for r in runs:
-        for p in patterns:
-            if _RANGE.match(p):
-                if any(_in_range(r.index, part) for part in p.split(",")):
-                    out.append(r)
-                    break
-            elif p == r.group:
-                out.append(r)
-                break
-            elif any(c in p for c in "*?["):
-                if fnmatch.fnmatchcase(r.name, p):
-                    out.append(r)
-                    break
-            elif p in r.name:
-                out.append(r)
-                break
-    return out
+    return [r for r in runs if any(_matches(r, p) for p in patterns)]
+
+
+def _matches(r: PlannedRun, p: str) -> bool:
+    if _RANGE.match(p):
+        return any(_in_range(r.index, part) for part in p.split(","))
+    if p == r.group:
+        return True
+    if any(c in p for c in "*?["):
+        return fnmatch.fnmatchcase(r.name, p)
+    return p in r.name
 
 
 def _in_range(index: int, part: str) -> bool:
     lo, _, hi = part.partition("-")
     return int(lo) <= index <= int(hi or lo)
-
-
-RESUMABLE = ("t_max", "torch_threads", "device")
-"""Settings a continued run takes from the sweep that continues it (its budget; its threads and device,
-from the resources its task is given), so no drift."""
-
-
-def config_drift(spec: RunSpec, out: str | Path) -> list[str]:
-    """Settings in which an existing run folder differs from what the sweep asks for (RESUMABLE aside):
-    such a run is kept (skipped or continued) as it is, so say so."""
-    run_dir = spec.run_dir(out)
-    if not (run_dir / "config.yaml").is_file():
-        return []
-    try:
-        old = load_run_config(run_dir).to_dict()
-        new = build_config(spec).to_dict()
-    except (ConfigError, ValueError):
-        return []
-    diffs = []
-    for key in sorted(set(old) | set(new)):
-        if key in RESUMABLE or old.get(key) == new.get(key):
-            continue
-        diffs.append(f"{key}: {old.get(key)!r} there, {new.get(key)!r} asked")
-    return diffs

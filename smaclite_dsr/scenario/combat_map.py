@@ -38,6 +38,10 @@ MAX_EPISODE_LIMIT = 100_000
 """Longest episode, in env steps (SMAC's longest limit is 400)."""
 LIMITS = {"spawn_jitter": 10.0, "return_scale": 1e9, "sight_range": MAX_MAP_SIZE}
 """Largest accepted values of the scenario-level numbers shared by combat and dynamic-team files."""
+MIN_RETURN_SCALE = 1e-6
+"""Smallest `return_scale` (the divisor of every episode return DSR sees): an episode's return is bounded by
+the scenario (at most 20 scaled on combat maps, the episode's deliveries on RWARE), so above it the scaled
+returns stay far inside float range; 1e-308 made them infinite."""
 
 
 @dataclass(frozen=True)
@@ -151,7 +155,7 @@ def _parse_groups(f: Fields, name: str, table: Mapping[str, UnitType]) -> tuple[
 
 def parse_common(f: Fields) -> dict:
     """The scenario-level numbers that combat and dynamic-team files share, bounded."""
-    return dict(return_scale=f.float("return_scale", 20.0, positive=True, max=LIMITS["return_scale"]),
+    return dict(return_scale=f.float("return_scale", 20.0, min=MIN_RETURN_SCALE, max=LIMITS["return_scale"]),
                 sight_range=f.float("sight_range", 9.0, positive=True, max=LIMITS["sight_range"]),
                 enemy_search_range=f.float("enemy_search_range", 0.0, min=0.0, max=2 * MAX_MAP_SIZE),
                 description=f.str("description", ""))

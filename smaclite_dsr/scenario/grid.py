@@ -38,6 +38,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any
 
+from smaclite_dsr.scenario.combat_map import MIN_RETURN_SCALE
 from smaclite_dsr.validate import Fields
 
 MAX_SIDE = 128
@@ -176,7 +177,7 @@ def parse_lbf(data: dict, source: str) -> LBFScenario:
         max_num_food=max_num_food, force_coop=force_coop, min_player_level=min_pl, max_player_level=max_pl,
         min_food_level=min_fl, max_food_level=max_fl, penalty=f.float("penalty", 0.0, min=0.0, max=1e6),
         sight_range=float(_sight(f, max(size), rows, cols)),
-        return_scale=f.float("return_scale", 1.0, positive=True, max=1e9), description=f.str("description", ""),
+        return_scale=f.float("return_scale", 1.0, min=MIN_RETURN_SCALE, max=1e9), description=f.str("description", ""),
         avail_actions=f.str("avail_actions", "valid", choices=LBF_AVAIL_ACTIONS),
     )
     f.done()
@@ -262,7 +263,7 @@ def parse_rware(data: dict, source: str) -> RWAREScenario:
         shelf_rows=shelf_rows, column_height=column_height, n_agents=n_agents, request_queue_size=queue,
         max_inactivity_steps=inactivity, reward_type=f.str("reward_type", "individual", choices=RWARE_REWARD_TYPES),
         sight_range=float(_rware_sight(f, rows, cols, n_agents)),
-        return_scale=f.float("return_scale", 1.0, positive=True, max=1e9),
+        return_scale=f.float("return_scale", 1.0, min=MIN_RETURN_SCALE, max=1e9),
         description=f.str("description", ""),
     )
     f.done()

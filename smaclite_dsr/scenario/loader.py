@@ -5,8 +5,8 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any, Callable
 
-from smaclite_dsr.paths import scenario_dir
-from smaclite_dsr.validate import ConfigError, apply_overrides, file_kind, load_yaml
+from smaclite_dsr.paths import data_file, is_path, scenario_dir
+from smaclite_dsr.validate import ConfigError, apply_overrides, load_yaml
 
 PARSERS: dict[str, Callable[[dict, str], Any]] = {}
 """kind -> parser(data, source); each kind's module registers itself here."""
@@ -21,20 +21,8 @@ def known_scenarios() -> list[str]:
 
 
 def scenario_path(name_or_path: str | Path) -> Path:
-    """The file of a scenario name, or the path itself; an unknown name lists the known ones."""
-    p = Path(name_or_path)
-    if p.suffix in (".yaml", ".yml") or p.exists():
-        kind = file_kind(p)
-        if kind is not None:
-            raise ConfigError(f"{p}: {kind}, not a scenario file (a YAML file)")
-        if not p.is_file():
-            raise ConfigError(f"{p}: no such scenario file")
-        return p
-    path = scenario_dir() / f"{name_or_path}.yaml"
-    if str(name_or_path) == "units" or not path.is_file():
-        raise ConfigError(f"unknown scenario {str(name_or_path)!r}; known scenarios: {', '.join(known_scenarios())} "
-                          "(or give the path of a YAML file)")
-    return path
+    """The file of a scenario name (one of `scenarios/`), or the path itself (`paths.is_path`)."""
+    return data_file("scenario", name_or_path, scenario_dir(), known_scenarios())
 
 
 def load_scenario(name_or_path: str | Path, **overrides: Any):
@@ -50,4 +38,4 @@ def load_scenario(name_or_path: str | Path, **overrides: Any):
 
 def scenario_label(scenario: str | Path) -> str:
     """A scenario's name as run folders and reports show it: a YAML path's stem, or the name itself."""
-    return Path(scenario).stem if str(scenario).endswith((".yaml", ".yml")) else str(scenario)
+    return Path(scenario).stem if is_path(scenario) else str(scenario)

@@ -7,6 +7,7 @@ decides from it, and the other controllers keep one only to report the same per-
 """
 from __future__ import annotations
 
+import math
 from typing import Any, Protocol, Sequence, runtime_checkable
 
 import numpy as np
@@ -89,6 +90,11 @@ class ReturnWindow:
         """Episodes recorded since the start (e in equation (3))."""
 
     def add(self, i: int, value: float) -> None:
+        """Record a (scaled) return of range `i`; a NaN or an infinity is refused (one would poison the range's
+        mean, and so its UCB, for a whole window)."""
+        if not math.isfinite(value):
+            raise ValueError(f"sight controller: the scaled return of an episode at range #{i} is {value!r}, not "
+                             "a finite number (an env's reward, or a return_scale, out of range)")
         slot = self.total % self.size
         self.index[slot] = i
         self.value[slot] = value

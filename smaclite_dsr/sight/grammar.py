@@ -253,6 +253,8 @@ def method_modifiers(parts: Sequence[str], text: str) -> list[tuple[str, str, st
     out = []
     for part in parts:
         key, sep, value = part.partition("=")
+        if sep and not value.strip():
+            raise ValueError(f"method {text!r}: {part}: an empty value (give one, e.g. dsr=3,6,9, or drop the '=')")
         out.append((f"method {text!r}: {part}", key.strip(), value if sep else None))
     return out
 

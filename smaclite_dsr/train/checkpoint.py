@@ -25,20 +25,23 @@ from typing import Any, Iterator
 import numpy as np
 import torch
 
+from smaclite_dsr.scenario import scenario_label
 from smaclite_dsr.train import files
-
-MODEL_RE = re.compile(r"model_(\d+)\.pt$")
-RESUME_RE = re.compile(r"resume_(\d+)\.pt$")
-RESUME_KEPT = 2
-"""Resume files kept: the newest, and one to fall back to if it is damaged."""
+from smaclite_dsr.train.checkpoint_files import (  # noqa: F401
+    MODEL_RE,
+    RESUME_KEPT,
+    RESUME_RE,
+    checkpoint_dir,
+    has_resume,
+    latest_model,
+    models,
+    newest_resume,
+    numbered,
+)
 
 
 class CheckpointError(ValueError):
     """A checkpoint file is missing its checksum, damaged, unreadable or holds non-finite values."""
-
-
-def checkpoint_dir(run_dir: str | Path) -> Path:
-    return Path(run_dir) / "checkpoints"
 
 
 def rng_state(rng: np.random.Generator) -> dict[str, Any]:
@@ -76,15 +79,10 @@ def _tensors(arrays: dict[str, np.ndarray]) -> dict[str, torch.Tensor]:
     return {k: torch.from_numpy(np.ascontiguousarray(v)) for k, v in arrays.items()}
 
 
-def _numbered(folder: Path, pattern: re.Pattern) -> list[tuple[int, Path]]:
-    """(t_env, path) of the files matching `pattern`, oldest first."""
-    return sorted((int(m.group(1)), p) for p in folder.glob("*.pt") if (m := pattern.fullmatch(p.name)))
-
-
 def _prune(folder: Path, pattern: re.Pattern, keep: int) -> None:
     if keep <= 0:
         return
-    for _, path in _numbered(folder, pattern)[:-keep]:
+    for _, path in numbered(folder, pattern)[:-keep]:
         files.remove(_checksum_path(path))
         files.remove(path)
 
@@ -155,21 +153,10 @@ def verify(path: str | Path, device: str | torch.device = "cpu") -> dict[str, An
     return state
 
 
-def has_resume(run_dir: str | Path) -> bool:
-    """Whether the run has a resume file to continue from (intact or not: loading tells)."""
-    return newest_resume(run_dir) is not None
-
-
-def newest_resume(run_dir: str | Path) -> Path | None:
-    """The newest resume file (intact or not), None when there is none."""
-    found = _numbered(checkpoint_dir(run_dir), RESUME_RE)
-    return found[-1][1] if found else None
-
-
 def load_resume(run_dir: str | Path, device: str | torch.device = "cpu", stream=None) -> dict[str, Any]:
     """The newest intact resume file's state; a damaged newer one is skipped with a message."""
     folder = checkpoint_dir(run_dir)
-    found = _numbered(folder, RESUME_RE)
+    found = numbered(folder, RESUME_RE)
     if not found:
         raise FileNotFoundError(f"{run_dir}: no checkpoint to resume from (no {folder}/resume_<step>.pt)")
     problems = []
@@ -188,27 +175,58 @@ def load_resume(run_dir: str | Path, device: str | torch.device = "cpu", stream=
     raise CheckpointError(f"{run_dir}: no intact checkpoint to resume from: {'; '.join(problems)}")
 
 
-def models(run_dir: str | Path) -> list[Path]:
-    """The run's saved model files, oldest first; FileNotFoundError when it has none."""
-    folder = checkpoint_dir(run_dir)
-    found = _numbered(folder, MODEL_RE)
-    if not found:
-        raise FileNotFoundError(f"{run_dir}: no model checkpoint (no {folder}/model_<step>.pt)")
-    return [path for _, path in found]
-
-
-def latest_model(run_dir: str | Path) -> Path:
-    return models(run_dir)[-1]
-
-
 def load_model(path: str | Path, device: str | torch.device = "cpu") -> dict[str, Any]:
     return verify(path, device)
+
+
+def run_identity(cfg: Any) -> dict[str, str]:
+    """What a checkpoint says of the run that wrote it (saved in every model and resume file)."""
+    return {"scenario": scenario_label(cfg.scenario), "trainer": cfg.trainer, "learner": cfg.learner}
+
+
+def _networks(learner_state: dict[str, Any]) -> dict[str, dict[str, torch.Tensor]]:
+    """The networks of a learner's state (entries that are a module's state dict: names -> tensors)."""
+    return {k: v for k, v in learner_state.items() if isinstance(v, dict) and v
+            and all(isinstance(t, torch.Tensor) for t in v.values())}
+
+
+def check_belongs(state: dict[str, Any], path: str | Path, cfg: Any, learner_state: dict[str, Any],
+                  networks: tuple[str, ...] | None = None) -> None:
+    """Refuse a checkpoint of another run before its weights are copied, in the run's terms: the run it
+    names (scenario, trainer, learner) when it names one, else the first weight whose shape differs from the
+    network this run's config makes (`learner_state`: that learner's fresh state; `networks`: only these)."""
+    ours = run_identity(cfg)
+    theirs = state.get("run")
+    if isinstance(theirs, dict):
+        diff = [f"{k} {theirs.get(k)!r}" for k in ours if theirs.get(k) != ours[k]]
+        if diff:
+            raise CheckpointError(f"{path}: a checkpoint of another run ({', '.join(diff)}); this run's config.yaml "
+                                  f"says scenario {ours['scenario']!r}, trainer {ours['trainer']!r} "
+                                  f"({ours['learner']}): give a model or resume file of this run")
+    mine, saved = _networks(learner_state), state.get("learner")
+    if not isinstance(saved, dict):
+        raise CheckpointError(f"{path}: holds no learner state")
+    for net, weights in mine.items():
+        if networks is not None and net not in networks:
+            continue
+        there = saved.get(net)
+        if not isinstance(there, dict):
+            raise CheckpointError(f"{path}: has no {net} network, which this run's {ours['trainer']} "
+                                  f"({ours['learner']}) has: the file is of another trainer")
+        for key, tensor in weights.items():
+            other = there.get(key)
+            shape = tuple(other.shape) if isinstance(other, torch.Tensor) else None
+            if shape != tuple(tensor.shape):
+                found = "absent" if shape is None else f"of shape {list(shape)}"
+                raise CheckpointError(f"{path}: its {net} weight {key} is {found}, but this run's config "
+                                      f"({ours['scenario']}, {ours['trainer']}) makes it {list(tensor.shape)}: the "
+                                      "file is of another run, or the run folder's config.yaml is")
 
 
 def newest_intact_model(run_dir: str | Path, before: int | None = None) -> tuple[int, Path] | None:
     """(t_env, path) of the newest model file that verifies, among those older than step `before`
     (all when None); None when there is none."""
-    for t_env, path in reversed(_numbered(checkpoint_dir(run_dir), MODEL_RE)):
+    for t_env, path in reversed(numbered(checkpoint_dir(run_dir), MODEL_RE)):
         if before is not None and t_env >= before:
             continue
         try:

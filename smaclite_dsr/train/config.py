@@ -30,6 +30,7 @@ import yaml
 
 from smaclite_dsr.learners.configs import PRECISIONS
 from smaclite_dsr.learners.registry import LEARNERS
+from smaclite_dsr.output_paths import under
 from smaclite_dsr.paths import trainer_path
 from smaclite_dsr.scenario import load_scenario, scenario_label
 from smaclite_dsr.sight import CONTROLLERS, SightSpec
@@ -145,9 +146,15 @@ def _read(fields: Fields, name: str, hint: Any, default: Any) -> Any:
     raise TypeError(f"no reader for field {name} of type {hint}")
 
 
+@functools.lru_cache(maxsize=None)
+def _type_hints(cls: type) -> dict[str, Any]:
+    """A dataclass's field types, evaluated once (a sweep's check reads hundreds of configs)."""
+    return typing.get_type_hints(cls)
+
+
 def read_dataclass(cls: type, fields: Fields, skip: tuple[str, ...] = ()) -> Any:
     """Read every field of `cls` from `fields` by its annotated type (defaults where absent)."""
-    hints = typing.get_type_hints(cls)
+    hints = _type_hints(cls)
     values = {}
     for f in dataclasses.fields(cls):
         if f.name in skip:
@@ -373,9 +380,11 @@ def parse_set(items: list[str]) -> dict[str, Any]:
 
 
 def resolve_config(scenario: str, trainer: str, set_items: Mapping[str, Any] | None = None,
-                   flags: Mapping[str, Any] | None = None, flags_source: str = "command line") -> TrainConfig:
+                   flags: Mapping[str, Any] | None = None, flags_source: str = "command line",
+                   set_origins: Mapping[str, str] | None = None) -> TrainConfig:
     """Layer defaults < trainer file < its env-kind override < --set < flags, then validate. A bad
-    value is blamed on the layer that gave it (`flags_source` names where the flags came from)."""
+    value is blamed on the layer that gave it (`flags_source` names where the flags came from,
+    `set_origins` where a set item came from when not from --set: a method's switch)."""
     scen = load_scenario(scenario)  # the first name first: a misspelt scenario is named before the trainer
     kind = scen.kind
     path = trainer_path(trainer)
@@ -403,7 +412,7 @@ def resolve_config(scenario: str, trainer: str, set_items: Mapping[str, Any] | N
     if set_items:
         layers.append("--set " + ", ".join(set_items))
     origin = {key: f"{path} (env_overrides.{kind})" for key in overrides.get(kind, {})}
-    origin.update({key.split(".")[0]: f"--set {key}" for key in (set_items or {})})
+    origin.update({key.split(".")[0]: (set_origins or {}).get(key, f"--set {key}") for key in (set_items or {})})
     for key, value in (flags or {}).items():
         if value is not None:
             _set_dotted(data, key, value)
@@ -420,8 +429,10 @@ def resolve_config(scenario: str, trainer: str, set_items: Mapping[str, Any] | N
 
 
 def run_dir_for(cfg: TrainConfig, out: str | Path = "runs", variant: str | None = None) -> Path:
-    """runs/<scenario>/<trainer>/<variant>/seed<k>."""
-    return Path(out) / scenario_label(cfg.scenario) / cfg.trainer / (variant or cfg.sight.variant()) / f"seed{cfg.seed}"
+    """runs/<scenario>/<trainer>/<variant>/seed<k>, each name checked to be one folder name (`output_paths.under`:
+    a ValueError names the one that is not)."""
+    return under(out, scenario_label(cfg.scenario), cfg.trainer, variant or cfg.sight.variant(), f"seed{cfg.seed}",
+                 what="a run folder's name")
 
 
 def load_run_config(run_dir: str | Path) -> TrainConfig:

@@ -139,6 +139,7 @@ class Run:
         purge = None
         if resume:
             state = checkpoint.load_resume(self.run_dir, self.device)
+            checkpoint.check_belongs(state, checkpoint.newest_resume(self.run_dir), cfg, self.learner.state_dict())
             self.learner.load_state_dict(state["learner"])
             self.controller.load_state_dict(state["controller"])
             self.counters = Counters(**state["counters"])
@@ -299,7 +300,8 @@ class Run:
 
     def save(self) -> Path:
         c = self.counters
-        model = {"learner": self.learner.state_dict(), "controller": self.controller.state_dict()}
+        model = {"learner": self.learner.state_dict(), "controller": self.controller.state_dict(),
+                 "run": checkpoint.run_identity(self.cfg)}
         resume = {**model, "counters": dataclasses.asdict(c), "summaries": dataclasses.asdict(self.summaries),
                   "last_test": self.last_test, "rng": checkpoint.rng_state(self.rng)}
         buffer = self.buffer.state_dict() if self.cfg.save_buffer else None

@@ -94,6 +94,7 @@ def load_policy(run_dir: str | Path, model: str | Path | None = None, device: st
         policy = Policy.build(cfg, env, device)
     finally:
         env.close()
+    checkpoint.check_belongs(state, path, cfg, policy.learner.state_dict(), ("agent",) if agent_only else None)
     policy.learner.load_state_dict(state["learner"], agent_only=agent_only)
     policy.controller.load_state_dict(state["controller"])
     policy.path, policy.t_env = path, int(state["t_env"])
