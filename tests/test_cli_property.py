@@ -194,3 +194,13 @@ def test_a_model_or_resume_file_of_another_run_is_refused_in_the_runs_terms(worl
     assert main(["--resume", str(run), "--t-max", "5000", "--no-progress"]) == 2
     err = capsys.readouterr().err.strip().splitlines()[-1]
     assert "a checkpoint of another run (trainer 'mappo', learner 'ppo')" in err, err
+
+
+def test_report_refuses_a_config_copied_from_another_run(world, tmp_path, capsys):
+    folder = tmp_path / "runs" / "3m" / "qmix" / "seed0"
+    shutil.copytree(world["qmix"], folder)  # an LBF run's files under a 3m folder
+    assert main(["report", str(tmp_path / "runs")]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.count("\n") == 0 and "the config of a run of lbf-8x8-2p-2f-coop with qmix, in the folder of scenario " \
+                                    "'3m', method 'qmix'" in err, err
+    assert not (tmp_path / "runs" / "report").exists()

@@ -252,3 +252,11 @@ def test_a_return_scale_that_would_overflow_is_refused_and_a_controller_takes_on
             controller.update(3.0, bad)
     controller.update(3.0, 1.0)
     assert controller.stats()[3.0] == (1.0, 1)  # the refused returns left nothing behind
+
+
+def test_a_two_dimensional_env_ids_is_refused():
+    env = smaclite_dsr.make_vec_env("3m", 2, seed=0)
+    env.reset()
+    with pytest.raises(ValueError, match=r"env_ids must be a flat list of env indices, got an array of shape \(1, 2\)"):
+        env.reset_envs([[0, 1]])
+    env.close()

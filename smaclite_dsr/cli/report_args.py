@@ -27,7 +27,9 @@ from pathlib import Path
 
 from smaclite_dsr.cli.values import integer, output_folder
 from smaclite_dsr.experiments.experiment_file import MAX_RUNS
+from smaclite_dsr.experiments.methods import reference_of
 from smaclite_dsr.experiments.records import discover
+from smaclite_dsr.scenario import scenario_label
 from smaclite_dsr.validate import ConfigError
 
 
@@ -53,8 +55,18 @@ def check(args: argparse.Namespace) -> None:
         raise ConfigError(f"{root}: no such folder" if not root.exists() else f"{root}: a file, not a folder of runs")
     if args.out is None:
         output_folder(str(root / "report"))
+    runs = discover(root)
+    for r in runs:  # a config.yaml copied from another run would put its curves in the wrong row
+        ref = reference_of(r.method)
+        trainer = (ref[1] if ref else r.method).split("/")[0].split("+")[0]
+        if (r.scenario_ref and scenario_label(r.scenario_ref) != r.scenario) or \
+                (r.trainer_ref and not ref and r.trainer_ref != trainer):
+            raise ConfigError(f"{r.run_dir / 'config.yaml'}: the config of a run of {scenario_label(r.scenario_ref)} "
+                              f"with {r.trainer_ref}, in the folder of scenario {r.scenario!r}, method {r.method!r}: "
+                              f"{root} must hold <scenario>/<method>/seed<k>/ (is it a folder above that?), or the "
+                              "file belongs to another run")
     if args.metric:
-        logged = sorted({k for r in discover(root) for k in r.metrics})
+        logged = sorted({k for r in runs for k in r.metrics})
         for metric in args.metric:
             if metric not in logged:
                 raise ConfigError(f"--metric {metric!r}: no run under {root} logged it (logged: "

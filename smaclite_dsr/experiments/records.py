@@ -77,6 +77,8 @@ class RunData:
     """The run's configured ranges (config.yaml `sight.ranges`): its d is the largest."""
     scenario_ref: str = ""
     """The scenario as the run's config names it (a name or a YAML path)."""
+    trainer_ref: str = ""
+    """The trainer the run's config names."""
 
     @property
     def last_step(self) -> int:
@@ -121,17 +123,18 @@ def load_run(run_dir: str | Path, scenario: str, method: str, seed: int) -> RunD
     steps = np.array([r["step"] for r in lines], dtype=np.int64)
     keys = sorted({k for r in lines for k, v in r.items() if k.startswith("test/") and isinstance(v, (int, float))})
     metrics = {k: np.array([r.get(k, np.nan) for r in lines], dtype=np.float64) for k in keys}
-    t_max, sight_set, scenario_ref = 0, (), ""
+    t_max, sight_set, scenario_ref, trainer_ref = 0, (), "", ""
     if (run_dir / CONFIG_FILE).is_file():
         cfg = load_yaml(run_dir / CONFIG_FILE)
         t_max = int(cfg.get("t_max", 0))
         sight = cfg.get("sight")
         if isinstance(sight, dict) and isinstance(sight.get("ranges"), list):
             sight_set = tuple(float(v) for v in sight["ranges"])
-        scenario_ref = str(cfg.get("scenario", ""))
+        scenario_ref, trainer_ref = str(cfg.get("scenario", "")), str(cfg.get("trainer", ""))
     finished = is_finished(run_dir, t_max) or (steps.size > 0 and steps[-1] >= t_max > 0)
     return RunData(scenario, method, seed, run_dir, t_max, steps, metrics, bool(finished),
-                   sight_log=read_jsonl(run_dir / SIGHT_FILE), sight_set=sight_set, scenario_ref=scenario_ref)
+                   sight_log=read_jsonl(run_dir / SIGHT_FILE), sight_set=sight_set, scenario_ref=scenario_ref,
+                   trainer_ref=trainer_ref)
 
 
 def discover(root: str | Path, exclude: Path | None = None) -> list[RunData]:
