@@ -132,8 +132,8 @@ def test_out_under_a_regular_file(tmp_path, capsys):
     blocker.write_text("a file, not a folder\n")
     assert main([LBF, "qmix", "--t-max", "300", "--out", str(blocker / "runs"), *TINY]) == 2
     line = _one_error_line(capsys.readouterr().err)
-    run = blocker / "runs" / LBF / "qmix"  # refused before the run starts (its variant is named once d is known)
-    assert line == f"smaclite-train: error: the run folder {run}: {blocker} is a file, not a folder"
+    # refused as the command line is parsed, before the run's config is read
+    assert line == f"smaclite-train: error: argument --out: {blocker / 'runs'}: {blocker} is a file, not a folder"
     assert blocker.read_text() == "a file, not a folder\n"
     assert sorted(p.name for p in tmp_path.iterdir()) == ["notes.txt"]
 
