@@ -74,6 +74,7 @@ output_folder = _checked(lambda text: check_new_path(text, "", folder=True))
 replay_file = _checked(lambda text: check_replay_path(text, ""))
 """A .gif (or .mp4 with the video extra) to write."""
 
+
 def check_cuda() -> None:
     """Refuse `cuda` where the machine shows no GPU device (an NVIDIA /dev/nvidia<k>, or ROCm's /dev/kfd), before
     torch loads; torch's own `cuda.is_available()` is asked again once it has (`train.loop`, `train.policy`)."""

@@ -78,6 +78,9 @@ def load_policy(run_dir: str | Path, model: str | Path | None = None, device: st
     cfg = load_run_config(run_dir) if cfg is None else cfg
     path = Path(model) if model else checkpoint.latest_model(run_dir)
     device = cfg.device if device is None else device
+    if str(device).startswith("cuda") and not torch.cuda.is_available():
+        raise ValueError(f"device {device}: this torch cannot use a GPU here (torch.cuda.is_available() is False); "
+                         "use --device cpu")
     try:
         state = checkpoint.load_model(path, device)
     except checkpoint.CheckpointError as exc:
