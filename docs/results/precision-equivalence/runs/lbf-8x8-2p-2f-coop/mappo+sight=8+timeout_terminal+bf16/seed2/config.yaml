@@ -1,0 +1,52 @@
+scenario: lbf-8x8-2p-2f-coop
+trainer: mappo
+learner: ppo
+seed: 2
+t_max: 1000000
+device: cpu
+torch_threads: 1
+precision: bfloat16
+parallel_envs: 10
+timeout_as_terminal: true
+runner: parallel
+overlap_collection: false
+test_interval: 50000
+test_episodes: 100
+test_parallel_envs: 10
+test_generalisation: false
+log_interval: 10000
+save_interval: 50000
+keep_checkpoints: 0
+save_buffer: true
+critic_type: cv_critic
+agent: gru
+hidden_dim: 64
+obs_agent_id: true
+obs_last_action: false
+lr: 0.0003
+gamma: 0.99
+batch_size: 10
+buffer_size: 10
+grad_norm_clip: 10.0
+q_nstep: 5
+epochs: 4
+eps_clip: 0.2
+entropy_coef: 0.001
+target_update_interval_or_tau: 0.01
+standardise_rewards: false
+test_greedy: false
+skip_padding: true
+env_args:
+  avail_actions: all
+sight:
+  mode: fixed
+  ranges:
+  - 8.0
+  ucb_c: 2.0
+  ucb_window: 5000
+  controller: swucb
+  per_type: {}
+  joint: false
+  cost: none
+  cost_lambda: 0.0
+  cost_table: {}
