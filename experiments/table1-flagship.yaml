@@ -21,6 +21,18 @@
 # Done: all 10 runs, 2.1-2.55 h each here, two at a time (results: docs/results/table1-flagship/).
 # Next if time is left (not in this file, not started): the -6s row (d = 6 against DSR over {2, 4, 6}).
 #
+# The row at the paper's horizon, 5M steps in bfloat16 (issue 52), measured before any run: bfloat16 passed
+# its equivalence check for QMIX (docs/results/precision-equivalence), so its cost was measured on this
+# task with the row's settings (`--sight 10 --set precision=bfloat16 test_interval=50000 test_episodes=100
+# env_args.avail_actions=all`, seeds 100 and 101, not study seeds; 2026-12-25, this 2-core machine):
+#   one thread, beside another training run: 300,000 steps in 824 s (364 env steps/s with its test points)
+#   two threads, alone on the machine:         150,000 steps in 318 s (472 env steps/s)
+# So a 5M run is about 3.8 hours two at a time, or 2.9 hours alone on both cores (one thread alone is no
+# faster: the whole loop's 499 steps/s of docs/speed.md). Neither fits a process here, which lives at
+# most 3 hours, with any margin; the 5M runs are not started. MAPPO's 10M pilot (the issue's other
+# branch) does not fit either: its 20.05M runs took about 8 hours in float32, and bfloat16 does not speed
+# MAPPO up (0.97-1.08x, docs/speed.md).
+#
 # Section 2, the dilemma on that task with the fast learner (group `dilemma`): MAPPO as the CPU study
 # (trainers/mappo.yaml with standardise_rewards: true, 50 test episodes, the package's valid-action LBF
 # mask) on lbf-10x10-4p-4f-coop: d = 2, 6, 10, DSR over {2, ..., 10} (c = 2, w = 5000), the fixed
