@@ -23,7 +23,13 @@
 #   smaclite-train sweep experiments/dsr-vs-cama.yaml --only pilot-dtsz --order seed --workers 2 \
 #       --out ~/smaclite-runs/dsr-vs-cama --results docs/results/dsr-vs-cama/runs
 #
-# Pilot results: (none yet)
+# Pilot results, first stage (seed 100 to 400k, `--set t_max=400000`, 2026-12-25, this 2-core machine,
+# beside other runs; 5.2-6.7 minutes per 50k with the test points, so a 1M run is about 2 hours):
+#   step                 50k 100k 150k 200k 250k 300k 350k 400k
+#   test win, 3-5 a side 0.01 0.03 0.03 0.02 0.00 0.02 0.03 0.01
+#   test win, 6-8 a side 0.01 0.00 0.00 0.00 0.00 0.00 0.00 0.00
+# Nothing learned yet without the handicap (the unmended simulator's pilots: nothing reached 0.1 by
+# 325k). Seed 100 continues to 1M (from its checkpoint where its run folder survives), seed 101 beside it.
 #
 # The study groups (`dsr`: +dsr over {3, 6, 9}, `cama`: +cama, then `alone`), 5 seeds each at the
 # pilot's budget, are added here once the pilot has fixed it.
