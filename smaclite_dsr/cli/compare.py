@@ -21,8 +21,6 @@ from smaclite_dsr.train.config import parse_set
 
 def run(args: argparse.Namespace) -> int:
     methods = split_methods(args.methods)
-    if not methods:
-        return fail("--methods: give at least one method", "compare")
     sets = tuple(parse_set(args.set).items())
     specs = [RunSpec(args.scenario, m, seed, args.t_max, sets) for m in methods for seed in range(args.seeds)]
     for m in methods:  # every method is checked (trainer, modifiers, ranges) before anything runs

@@ -18,8 +18,7 @@ import dataclasses
 from pathlib import Path
 
 from smaclite_dsr.cli.values import ENVS, EPISODES, SEED, SIGHT, check_cuda, device, number, replay_file
-from smaclite_dsr.scenario import scenario_label
-from smaclite_dsr.train.checkpoint_files import MODEL_RE, models
+from smaclite_dsr.train.checkpoint_files import MODEL_RE, models, run_identity
 from smaclite_dsr.train.config import load_run_config
 from smaclite_dsr.validate import ConfigError
 
@@ -54,8 +53,7 @@ def check_same_run(model: Path, cfg, run_dir: str) -> None:
         theirs = load_run_config(owner)
     except ConfigError:
         return
-    ours = {"scenario": scenario_label(cfg.scenario), "trainer": cfg.trainer, "learner": cfg.learner}
-    other = {"scenario": scenario_label(theirs.scenario), "trainer": theirs.trainer, "learner": theirs.learner}
+    ours, other = run_identity(cfg), run_identity(theirs)
     diff = [f"{k} {other[k]!r}" for k in ours if other[k] != ours[k]]
     if diff:
         raise ConfigError(f"--model {model}: a model of the run in {owner} ({', '.join(diff)}), not of this run "

@@ -25,7 +25,6 @@ from typing import Any, Iterator
 import numpy as np
 import torch
 
-from smaclite_dsr.scenario import scenario_label
 from smaclite_dsr.train import files
 from smaclite_dsr.train.checkpoint_files import (  # noqa: F401
     MODEL_RE,
@@ -37,6 +36,7 @@ from smaclite_dsr.train.checkpoint_files import (  # noqa: F401
     models,
     newest_resume,
     numbered,
+    run_identity,
 )
 
 
@@ -177,11 +177,6 @@ def load_resume(run_dir: str | Path, device: str | torch.device = "cpu", stream=
 
 def load_model(path: str | Path, device: str | torch.device = "cpu") -> dict[str, Any]:
     return verify(path, device)
-
-
-def run_identity(cfg: Any) -> dict[str, str]:
-    """What a checkpoint says of the run that wrote it (saved in every model and resume file)."""
-    return {"scenario": scenario_label(cfg.scenario), "trainer": cfg.trainer, "learner": cfg.learner}
 
 
 def _networks(learner_state: dict[str, Any]) -> dict[str, dict[str, torch.Tensor]]:

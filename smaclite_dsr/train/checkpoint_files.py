@@ -5,6 +5,9 @@ from __future__ import annotations
 
 import re
 from pathlib import Path
+from typing import Any
+
+from smaclite_dsr.scenario import scenario_label
 
 MODEL_RE = re.compile(r"model_(\d+)\.pt$")
 RESUME_RE = re.compile(r"resume_(\d+)\.pt$")
@@ -49,3 +52,9 @@ def resume_step(run_dir: str | Path) -> int | None:
     """The step of the run's newest resume file (intact or not), None when it has none."""
     found = numbered(checkpoint_dir(run_dir), RESUME_RE)
     return found[-1][0] if found else None
+
+
+def run_identity(cfg: Any) -> dict[str, str]:
+    """What a checkpoint says of the run that wrote it (saved in every model and resume file), read from a
+    run's config alone, so the command line can compare two runs' before torch loads."""
+    return {"scenario": scenario_label(cfg.scenario), "trainer": cfg.trainer, "learner": cfg.learner}
