@@ -35,7 +35,7 @@ from smaclite_dsr.learners.batch import EpisodeBatch
 from smaclite_dsr.learners.configs import ImQattenConfig
 from smaclite_dsr.learners.double_q import bootstrap_values
 from smaclite_dsr.learners.optim import gradient_step, make_optimiser
-from smaclite_dsr.learners.padding import drop_absent_slots, episode_steps, on_rows
+from smaclite_dsr.learners.padding import drop_absent_slots, episode_steps
 from smaclite_dsr.learners.precision import Precision
 from smaclite_dsr.learners.running_stats import RunningMeanStd
 from smaclite_dsr.nets import mixers
@@ -137,8 +137,7 @@ class ImQattenLearner:
              filled: torch.Tensor) -> torch.Tensor:
         """qs [B, T, A], entities [B, T, n_ent, d], emask [B, n_ent] -> Q_tot [B, T], on real transitions only."""
         per_step = emask.unsqueeze(1).expand(-1, qs.shape[1], -1)
-        return on_rows(lambda *rows: self.precision.run(mixer, *rows), filled, qs, entities, per_step,
-                       bucketed=self.precision.enabled)
+        return self.precision.on_rows(mixer, filled, qs, entities, per_step)
 
     def td_targets(self, batch: EpisodeBatch, q: torch.Tensor, rewards: torch.Tensor) -> torch.Tensor:
         """y(t) [B, T] from the live Q-values [B, T+1, A, n_actions] (double Q) and the target networks."""
@@ -166,8 +165,7 @@ class ImQattenLearner:
         td_loss = td_error.square().sum() / mask.sum()
 
         if self.precision.enabled:  # on real transitions, their count bucketed (`nets.row_buckets`)
-            logits = on_rows(lambda now, nxt: self.precision.run(self.inverse_model, now, nxt), mask,
-                             f[:, :-1], f[:, 1:], bucketed=True)
+            logits = self.precision.on_rows(self.inverse_model, mask, f[:, :-1], f[:, 1:])
         else:
             logits = self.inverse_model(f[:, :-1], f[:, 1:])  # [B, T, A, n_actions]
         present = (batch.entity_mask[:, :n] < 0.5).float()

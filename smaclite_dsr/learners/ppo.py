@@ -35,7 +35,7 @@ from smaclite_dsr.learners.agent_inputs import Acting, AgentInputs
 from smaclite_dsr.learners.batch import EpisodeBatch
 from smaclite_dsr.learners.configs import PPOConfig
 from smaclite_dsr.learners.optim import gradient_step
-from smaclite_dsr.learners.padding import episode_steps, on_rows
+from smaclite_dsr.learners.padding import episode_steps
 from smaclite_dsr.learners.precision import Precision
 from smaclite_dsr.learners.running_stats import RunningMeanStd
 from smaclite_dsr.nets.agents import AGENTS
@@ -183,8 +183,7 @@ class PPOLearner:
         run = self.precision.run
         if not self.cfg.skip_padding:
             return run(critic, batch.obs, batch.state)
-        return on_rows(lambda obs, state: run(critic, obs, state), episode_steps(batch.filled), batch.obs, batch.state,
-                       bucketed=self.precision.enabled)
+        return self.precision.on_rows(critic, episode_steps(batch.filled), batch.obs, batch.state)
 
     def critic_targets(self, batch: EpisodeBatch, rewards: torch.Tensor) -> torch.Tensor:
         """n-step targets [B, T, n_agents] from the target critic (fixed during an update: computed once,

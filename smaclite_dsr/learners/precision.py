@@ -18,6 +18,7 @@ from typing import Any, Callable
 import torch
 
 from smaclite_dsr.learners.configs import PRECISIONS
+from smaclite_dsr.learners.padding import on_rows
 
 
 def _to_float32(x: Any) -> Any:
@@ -49,3 +50,9 @@ class Precision:
         with self.products():
             out = fn(*args, **kwargs)
         return _to_float32(out)
+
+    def on_rows(self, fn: Callable[..., torch.Tensor], rows: torch.Tensor, *tensors: torch.Tensor) -> torch.Tensor:
+        """fn run in this precision on the rows of `tensors` (each [B, T, ...]) where `rows` [B, T] is
+        true, zeros elsewhere (`padding.on_rows`); in bfloat16 the row count is bucketed, so that oneDNN
+        meets a few shapes only (`nets.row_buckets`)."""
+        return on_rows(lambda *r: self.run(fn, *r), rows, *tensors, bucketed=self.enabled)

@@ -33,7 +33,6 @@ from smaclite_dsr.learners.batch import EpisodeBatch
 from smaclite_dsr.learners.configs import QLearningConfig
 from smaclite_dsr.learners.double_q import bootstrap_values
 from smaclite_dsr.learners.optim import gradient_step, make_optimiser
-from smaclite_dsr.learners.padding import on_rows
 from smaclite_dsr.learners.precision import Precision
 from smaclite_dsr.learners.running_stats import RunningMeanStd
 from smaclite_dsr.nets import mixers
@@ -112,8 +111,7 @@ class QLearner:
         run = self.precision.run
         if not self.cfg.skip_padding:
             return run(mixer, qs, states)
-        return on_rows(lambda q, s: run(mixer, q.unsqueeze(0), s.unsqueeze(0)).squeeze(0), filled, qs, states,
-                       bucketed=self.precision.enabled)
+        return self.precision.on_rows(lambda q, s: mixer(q.unsqueeze(0), s.unsqueeze(0)).squeeze(0), filled, qs, states)
 
     def td_targets(self, batch: EpisodeBatch, q: torch.Tensor, target_q: torch.Tensor,
                    rewards: torch.Tensor) -> torch.Tensor:
