@@ -35,7 +35,21 @@
 # and d = 21 differ by 0.02-0.11, much less than d = 9 and d = 21, so the -15s and -21s rows should
 # look alike here. At d = 21 the distance features (divided by 9, as SMAC) reach 2.3 where d = 9
 # keeps them below 1. The calibration's trained 2M models are not on this machine (its run folders did
-# not survive); a trained model's row is added from the first finished 2M d = 9 model of this study.
+# not survive); a trained d = 9 model's row is added from the first finished 2M d = 9 model of this study.
+# Check 1 on the study's own trained models (`--run RUN --model M --ranges 3 6 9 15 21`, same seed; each
+# model at its own acting range, the test epsilon 0.05), added once the first d = 21 runs had finished:
+#   model (win rate)              allies in sight at d = 3 / 6 / 9 / 15 / 21   enemies in sight at d = 3 / 6 / 9 / 15 / 21
+#   d = 21 seed 0, 200k (0.00)    0.45 / 0.59 / 0.73 / 0.90 / 0.99             0.34 / 0.53 / 0.72 / 0.93 / 0.99
+#   d = 21 seed 0, 1.0M (0.03)    0.30 / 0.52 / 0.69 / 0.91 / 0.99             0.32 / 0.57 / 0.71 / 0.91 / 1.00
+#   d = 21 seed 0, 1.5M (0.45)    0.53 / 0.78 / 0.92 / 0.99 / 1.00             0.39 / 0.76 / 0.90 / 0.99 / 1.00
+#   d = 21 seed 0, 2M (0.94)      0.66 / 0.93 / 0.98 / 1.00 / 1.00             0.46 / 0.87 / 0.96 / 1.00 / 1.00
+#   d = 21 seed 1, 2M (0.67)      0.76 / 0.98 / 1.00 / 1.00 / 1.00             0.47 / 0.94 / 0.99 / 1.00 / 1.00
+#   DSR-21 seed 0, 2M, d = 15 (0.96) 0.73 / 0.93 / 0.97 / 1.00 / 1.00          0.47 / 0.90 / 0.96 / 1.00 / 1.00
+# While the full range's QMIX has not yet learned (to 1M) its units spread out, and d = 9 would show
+# 0.69-0.73 of what d = 21 shows; as it learns to win it pulls the fight together, and its 2M policies
+# (and DSR's) keep every unit within 9 of each other nearly always (0.96-1.00 in sight at d = 9). So on
+# this map the ranges differ in the states of a learning policy, not in those of a learned one: d = 21
+# can only hurt while QMIX learns, which is where the first seeds differ (when they learn, not where they end).
 # Check 2, does the study's commit play the calibration's games? QMIX at d = 9, seed 0, on the study's
 # commit to 200k: its test points at steps 38, 100,014 and 200,051 equal
 # the calibration's record exactly (return mean and std, episode length, win rate, training episodes), and
