@@ -1,0 +1,62 @@
+scenario: 3s_vs_5z
+trainer: qmix
+learner: q_learning
+seed: 1
+t_max: 2000000
+device: cpu
+torch_threads: 1
+parallel_envs: 1
+timeout_as_terminal: true
+runner: episode
+overlap_collection: false
+test_interval: 100000
+test_episodes: 100
+test_parallel_envs: 10
+test_generalisation: false
+log_interval: 10000
+save_interval: 100000
+keep_checkpoints: 0
+save_buffer: true
+mixer: qmix
+agent: gru
+hidden_dim: 128
+obs_agent_id: true
+obs_last_action: false
+lr: 0.0005
+optimizer: adam
+optim_alpha: 0.99
+optim_eps: 1.0e-05
+gamma: 0.99
+batch_size: 32
+buffer_size: 5000
+grad_norm_clip: 10.0
+double_q: true
+target_update_interval: 200
+standardise_rewards: true
+epsilon_start: 1.0
+epsilon_finish: 0.05
+epsilon_anneal_time: 50000
+evaluation_epsilon: 0.05
+mixing_embed_dim: 32
+hypernet_layers: 2
+hypernet_embed: 64
+skip_padding: true
+env_args: {}
+sight:
+  mode: dsr
+  ranges:
+  - 3.0
+  - 6.0
+  - 9.0
+  - 12.0
+  - 15.0
+  - 18.0
+  - 21.0
+  ucb_c: 2.0
+  ucb_window: 5000
+  controller: swucb
+  per_type: {}
+  joint: false
+  cost: none
+  cost_lambda: 0.0
+  cost_table: {}
