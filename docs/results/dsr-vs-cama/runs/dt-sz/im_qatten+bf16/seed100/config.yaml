@@ -2,7 +2,7 @@ scenario: dt-sz
 trainer: im_qatten
 learner: im_qatten
 seed: 100
-t_max: 400000
+t_max: 650000
 device: cpu
 torch_threads: 1
 precision: bfloat16
