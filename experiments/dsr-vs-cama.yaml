@@ -30,6 +30,16 @@
 #   test win, 6-8 a side 0.01 0.00 0.00 0.00 0.00 0.00 0.00 0.00
 # Nothing learned yet without the handicap (the unmended simulator's pilots: nothing reached 0.1 by
 # 325k). Seed 100 continues to 1M (from its checkpoint where its run folder survives), seed 101 beside it.
+# Second stage (same machine, side by side): seed 100 resumed from its 400k checkpoint to 650k
+# (`--only '*/seed100' --set t_max=650000`, 2,469 s; a resumed run tests once more at its first
+# step, here 400,312), seed 101 to 200k (`--only '*/seed101' --set t_max=200000`, 1,400 s):
+#   step                 50k  100k 150k 200k 250k 300k 350k 400k 450k 500k 550k 600k 650k
+#   seed 100, 3-5 a side 0.01 0.03 0.03 0.02 0.00 0.02 0.03 0.01 0.01 0.03 0.01 0.00 0.03
+#   seed 100, 6-8 a side 0.01 0.00 0.00 0.00 0.00 0.00 0.00 0.00 0.00 0.00 0.00 0.00 0.00
+#   seed 101, 3-5 a side 0.01 0.00 0.01 0.00
+#   seed 101, 6-8 a side 0.00 0.00 0.00 0.00
+# Still no win rate above 0.03 by 650k; the test return creeps up (seed 100: 4.6 of 20 at 400k, 5.5 at
+# 650k; on 6-8 a side 7.0 to 8.0), so the rule's 1M is still to be reached before the handicap is kept.
 #
 # The study groups (`dsr`: +dsr over {3, 6, 9}, `cama`: +cama, then `alone`), 5 seeds each at the
 # pilot's budget, are added here once the pilot has fixed it.
