@@ -180,9 +180,8 @@ class PPOLearner:
     def values(self, critic: nn.Module, batch: EpisodeBatch) -> torch.Tensor:
         """V [B, T+1, n_agents] at every step; with `skip_padding`, at the steps of each episode only
         (0 after its final observation)."""
-        run = self.precision.run
         if not self.cfg.skip_padding:
-            return run(critic, batch.obs, batch.state)
+            return self.precision.run(critic, batch.obs, batch.state)
         return self.precision.on_rows(critic, episode_steps(batch.filled), batch.obs, batch.state)
 
     def critic_targets(self, batch: EpisodeBatch, rewards: torch.Tensor) -> torch.Tensor:

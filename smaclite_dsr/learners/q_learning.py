@@ -108,9 +108,8 @@ class QLearner:
     def _mix(self, mixer: nn.Module, qs: torch.Tensor, states: torch.Tensor, filled: torch.Tensor) -> torch.Tensor:
         """Q_tot [B, T, 1] of qs [B, T, n] and states [B, T, s]; with `skip_padding`, on real
         transitions only (0 elsewhere)."""
-        run = self.precision.run
         if not self.cfg.skip_padding:
-            return run(mixer, qs, states)
+            return self.precision.run(mixer, qs, states)
         return self.precision.on_rows(lambda q, s: mixer(q.unsqueeze(0), s.unsqueeze(0)).squeeze(0), filled, qs, states)
 
     def td_targets(self, batch: EpisodeBatch, q: torch.Tensor, target_q: torch.Tensor,
